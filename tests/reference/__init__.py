@@ -1,0 +1,1 @@
+"""Independent reference calculations for validating ``tlp_env`` (numpy/scipy only)."""

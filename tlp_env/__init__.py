@@ -1,0 +1,35 @@
+"""tlp-env: a simulator of single-tendon tension leg platforms (Adrezin & Benaroya, 1999).
+
+Public physics API::
+
+    from tlp_env import presets, SeaState, simulate, static_equilibrium
+    cfg = presets.quarter_issc()
+    sea = SeaState(hs=15.0, current_tidal=1.0, seed=1)
+    res = simulate(cfg, sea, 1200.0)
+"""
+
+from __future__ import annotations
+
+from . import presets
+from .config import HullParams, HydroParams, NumericsParams, SiteParams, TendonParams, TLPConfig
+from .simulate import Response, StaticResult, TendonSlackWarning, simulate, static_equilibrium
+from .waves import SeaState
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "HullParams",
+    "HydroParams",
+    "NumericsParams",
+    "Response",
+    "SeaState",
+    "SiteParams",
+    "StaticResult",
+    "TLPConfig",
+    "TendonParams",
+    "TendonSlackWarning",
+    "__version__",
+    "presets",
+    "simulate",
+    "static_equilibrium",
+]

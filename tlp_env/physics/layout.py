@@ -1,0 +1,105 @@
+"""Index constants shared by the Python set-up code and the numba kernels.
+
+The kernels take flat float64/int64 parameter vectors instead of dataclasses (numba cannot
+take our frozen dataclasses); this module names every slot once. Units are SI.
+"""
+
+# ---------------------------------------------------------------- float parameters (FP_*)
+FP_SEG = 0  # nominal segment arc length h = l / (n_nodes - 1) [m]
+FP_LENGTH = 1  # tendon length l [m]
+FP_WET_WEIGHT = 2  # tendon effective weight per length w_e [N/m]
+FP_RHO = 3  # water density [kg/m^3]
+FP_G = 4  # gravity [m/s^2]
+FP_DEPTH = 5  # water depth d [m]
+FP_AWP = 6  # column water-plane area [m^2]
+FP_IWP = 7  # water-plane second moment [m^4]
+FP_VP = 8  # pontoon volume [m^3]
+FP_ZP = 9  # pontoon centroid height above keel [m]
+FP_MASS = 10  # hull mass [kg]
+FP_ZG = 11  # CG height above keel [m]
+FP_KPHI = 12  # pitch spring [N m/rad]
+FP_LH = 13  # hull length [m]
+FP_DH = 14  # column diameter [m]
+FP_CD_HULL = 15
+FP_CM_HULL = 16
+FP_CD_TENDON = 17
+FP_CM_TENDON = 18
+FP_DO = 19  # tendon outer diameter [m]
+FP_RHO_AIR = 20
+FP_CD_WIND = 21
+FP_RAMP = 22  # wave ramp duration [s]
+FP_DT = 23  # time step [s]
+FP_WIND_U = 24  # wind speed at reference height [m/s]
+FP_WIND_H = 25  # wind reference height [m]
+FP_WIND_N = 26  # wind exponent n [-]
+FP_ACT_TAU = 27  # tensioner lag time constant [s]
+FP_ACT_RATE = 28  # tensioner rate limit [m/s]
+FP_ACT_MIN = 29  # stroke lower limit [m]
+FP_ACT_MAX = 30  # stroke upper limit [m]
+FP_FK = 31  # 1.0: Froude-Krylov keel pressure, 0.0: quasi-static buoyancy
+FP_PONTOON_MORISON = 32  # 1.0: pontoon wave inertia force
+FP_LEV0 = 33  # stretched height of the lowest hull level [m]
+FP_DLEV = 34  # spacing of hull levels [m]
+FP_AO = 35  # tendon outer area [m^2]
+FP_KIN_DT = 36  # kinematics evaluation interval [s]
+FP_SIZE = 37
+
+# ---------------------------------------------------------------- int parameters (IP_*)
+IP_N = 0  # number of segments N (nodes 0..N)
+IP_NLEV = 1  # hull levels
+IP_KIN_EVERY = 2  # steps per kinematics interval
+IP_NCOMP = 3  # wave components
+IP_SIZE = 4
+
+# ---------------------------------------------------------------- state scalars (ST_*)
+ST_TIME = 0  # simulated time [s]
+ST_STROKE = 1  # tensioner stroke [m] (tendon pulled in; > 0 raises tension)
+ST_STROKE_CMD = 2  # commanded stroke [m]
+ST_STEP = 3  # integer step counter (stored as float)
+ST_KIN_INTERVAL = 4  # index of the kinematics interval held in the buffers (-1: none)
+ST_STROKE_RATE = 5  # stroke rate [m/s]
+ST_SIZE = 6
+
+# ---------------------------------------------------------------- diagnostics (DG_*)
+DG_L = 0  # projected tendon length L [m]
+DG_P_TOP = 1  # vertical tension at the pin [N]
+DG_T_TOP = 2  # axial tension at the top [N]
+DG_T_BOTTOM = 3  # axial tension at the anchor [N]
+DG_V_MIN = 4  # smallest vertical tension over the segments [N]
+DG_ETA = 5  # wave elevation at the hull (ramped) [m]
+DG_ETA_BUOY = 6  # elevation used for buoyancy [m]
+DG_KEEL_DRY = 7  # 1 if the keel is out of the water
+DG_DECK_WET = 8  # 1 if the deck is under water
+DG_F_HULL = 9  # horizontal fluid + wind force on the hull [N]
+DG_M_HULL = 10  # fluid + wind moment on the hull about the pin [N m]
+DG_U_HULL = 11  # current + wave velocity at mid-draft of the hull [m/s]
+DG_ENERGY = 12  # mechanical energy (kinetic + potential) [J]
+DG_SIZE = 13
+
+# ---------------------------------------------------------------- output columns (OUT_*)
+OUT_TIME = 0
+OUT_SURGE = 1
+OUT_SURGE_VEL = 2
+OUT_PITCH = 3
+OUT_PITCH_RATE = 4
+OUT_SETDOWN = 5
+OUT_T_TOP = 6
+OUT_T_BOTTOM = 7
+OUT_V_MIN = 8
+OUT_ETA = 9
+OUT_STROKE = 10
+OUT_ENERGY = 11
+OUT_F_HULL = 12
+OUT_U_HULL = 13
+OUT_SIZE = 14
+
+# ---------------------------------------------------------------- kernel status codes
+STATUS_OK = 0
+STATUS_NONFINITE = 1  # state became NaN/inf: integration stopped
+STATUS_GEOMETRY = 2  # a segment turned horizontal (|dy| >= h): integration stopped
+
+# event kinds
+EV_SLACK = 0  # vertical tension <= 0 somewhere along the tendon
+EV_KEEL_DRY = 1
+EV_DECK_WET = 2
+EV_NAMES = ("slack", "keel_out_of_water", "deck_under_water")
