@@ -257,14 +257,20 @@ class HydroParams:
     Morison's equation (eq 103) on the tendon and on the hull column, with the relative
     velocity in the drag term. ``cd`` and ``cm`` apply to tendon and hull unless the
     per-member override (``cd_tendon``, ``cm_tendon``, ``cd_hull``, ``cm_hull``) is set. The
-    added-mass coefficient is ``C_A = C_M - 1`` (eq 23).
+    added-mass coefficient is ``C_A = C_M - 1`` (eq 23) unless ``ca`` decouples it.
 
     Attributes
     ----------
     cd : float
         Drag coefficient ``C_D`` [-], >= 0.
     cm : float
-        Inertia coefficient ``C_M`` [-], >= 1 (so that ``C_A >= 0``).
+        Inertia coefficient ``C_M`` [-] of the wave inertia force (eq 103), >= 1 while
+        ``C_A = C_M - 1`` (so that ``C_A >= 0``); >= 0 when ``ca`` is set.
+    ca : float or None
+        Added-mass coefficient ``C_A`` [-] of tendon and hull, >= 0. ``None`` (default) ties
+        it to the inertia coefficient, ``C_A = C_M - 1`` (eq 23); a value decouples the
+        structure's added mass from the wave inertia force (as offshore codes allow), e.g.
+        for a Monte Carlo over ``C_M`` in [0.6, 2.0] with the slender-cylinder ``C_A = 1``.
     cd_tendon, cm_tendon, cd_hull, cm_hull : float or None
         Per-member overrides [-]; ``None`` uses ``cd`` / ``cm``.
     cd_wind : float
@@ -281,6 +287,7 @@ class HydroParams:
 
     cd: float = 1.0
     cm: float = 2.0
+    ca: float | None = None
     cd_tendon: float | None = None
     cm_tendon: float | None = None
     cd_hull: float | None = None
@@ -296,12 +303,20 @@ class HydroParams:
         for name in ("cd_tendon", "cd_hull"):
             if getattr(self, name) is not None:
                 _non_negative(g, name, getattr(self, name), "")
+        if self.ca is not None:
+            _non_negative(g, "ca", self.ca, "")
         for name in ("cm", "cm_tendon", "cm_hull"):
             value = getattr(self, name)
             if value is None:
                 continue
-            if _check_number(g, name, value) < 1.0:
-                raise ValueError(f"hydro.{name} must be >= 1 (C_A = C_M - 1 >= 0), got {value!r}")
+            v = _check_number(g, name, value)
+            if self.ca is None and v < 1.0:
+                raise ValueError(
+                    f"hydro.{name} must be >= 1 while hydro.ca is None (C_A = C_M - 1 >= 0), "
+                    f"got {value!r}; set hydro.ca to decouple the added mass"
+                )
+            if v < 0.0:
+                raise ValueError(f"hydro.{name} must be >= 0, got {value!r}")
         if self.vertical_wave_force not in _VERTICAL_WAVE_FORCE:
             raise ValueError(
                 f"hydro.vertical_wave_force must be one of {_VERTICAL_WAVE_FORCE}, "
@@ -321,6 +336,16 @@ class HydroParams:
     def tendon_cm(self) -> float:
         """Effective tendon inertia coefficient [-]."""
         return self.cm if self.cm_tendon is None else float(self.cm_tendon)
+
+    @property
+    def tendon_ca(self) -> float:
+        """Effective tendon added-mass coefficient [-]."""
+        return self.tendon_cm - 1.0 if self.ca is None else float(self.ca)
+
+    @property
+    def hull_ca(self) -> float:
+        """Effective hull added-mass coefficient [-]."""
+        return self.hull_cm - 1.0 if self.ca is None else float(self.ca)
 
     @property
     def hull_cd(self) -> float:
@@ -484,7 +509,7 @@ class TLPConfig:
     @property
     def tendon_added_mass_per_length(self) -> float:
         """``C_A rho A_o`` [kg/m] (eq 22)."""
-        return (self.hydro.tendon_cm - 1.0) * self.site.water_density * self.tendon.outer_area
+        return self.hydro.tendon_ca * self.site.water_density * self.tendon.outer_area
 
     @property
     def tendon_wet_weight_per_length(self) -> float:

@@ -651,12 +651,15 @@ def evaluate(z, zv, st, fp, ip, omega, tabs, nacts, kas, kbs, nows, uc_node, uc_
 @njit(cache=True)
 def integrate(z, zv, acc, st, fp, ip, omega, tabs, nacts, kas, kbs, nows, uc_node, uc_lev,
               mask, mdiag, moff, kband, chol, n_steps, out_every, out_sc, out_shape,
-              row0, with_energy, ev_active, ev_count, ev_times, ev_duration, extremes):
+              row0, with_energy, ev_active, ev_count, ev_times, ev_duration, extremes, dg,
+              seg):
     """Advance the state by ``n_steps`` steps of ``fp[FP_DT]`` and record every
     ``out_every`` steps (rows from ``row0``; ``out_every <= 0`` records nothing).
 
     ``acc`` must hold the accelerations of the current state (from :func:`evaluate`).
-    ``extremes`` = (min vertical tension [N], its time [s], max axial top tension [N]).
+    ``extremes`` = (min vertical tension [N], its time [s], max axial top tension [N]);
+    ``dg`` receives the diagnostics (``DG_*``) of the last step and ``seg[1]`` its segment
+    heights [m].
 
     Returns
     -------
@@ -668,8 +671,6 @@ def integrate(z, zv, acc, st, fp, ip, omega, tabs, nacts, kas, kbs, nows, uc_nod
     half = 0.5 * dt
     qdt = 0.25 * dt * dt
     f = np.empty(m)
-    dg = np.zeros(16)
-    seg = np.empty((2, m))
     w = np.empty(m)
     rhs = np.empty(m)
     zv_old = np.empty(m)

@@ -19,8 +19,17 @@ from .. import waves
 from ..config import TLPConfig
 from . import kernels
 from .layout import (
+    DG_DECK_WET,
     DG_ENERGY,
+    DG_ETA,
+    DG_F_HULL,
+    DG_KEEL_DRY,
+    DG_L,
     DG_SIZE,
+    DG_T_BOTTOM,
+    DG_T_TOP,
+    DG_U_HULL,
+    DG_V_MIN,
     FP_ACT_MAX,
     FP_ACT_MIN,
     FP_ACT_RATE,
@@ -68,6 +77,7 @@ from .layout import (
     ST_SIZE,
     ST_STROKE,
     ST_STROKE_CMD,
+    ST_STROKE_RATE,
     STATUS_OK,
 )
 
@@ -141,7 +151,7 @@ def _hull_mass_matrix(cfg: TLPConfig) -> tuple[float, float, float]:
     """(M_yy, M_y_phi, M_phi_phi) of the hull about the pin, with strip-theory added mass."""
     h, rho = cfg.hull, cfg.site.water_density
     t = cfg.draft
-    ca = cfg.hydro.hull_cm - 1.0
+    ca = cfg.hydro.hull_ca
     ma = ca * rho * h.waterplane_area
     myy = h.mass + ma * t
     myp = h.mass * h.cg_height + ma * t * t / 2.0
@@ -249,6 +259,13 @@ class Model:
         return SimState(self, z)
 
     @property
+    def current_hull(self) -> float:
+        """Steady current at the hull's mid-draft [m/s] (what a current meter averages to)."""
+        depth = self.cfg.site.depth
+        return float(waves.current_velocity(self.sea, 0.5 * (depth + self.cfg.tendon.length),
+                                            depth))
+
+    @property
     def n_nodes(self) -> int:
         """Tendon nodes including anchor and pin."""
         return self.n + 1
@@ -294,10 +311,10 @@ class SimState:
             self.z, self.zv, self.st[ST_STROKE], md.fp, md.ip, md.mdiag, md.moff, md.kband,
             self._seg,
         )
-        if self.dg[4] < self.extremes[0]:
-            self.extremes[0] = self.dg[4]
+        if self.dg[DG_V_MIN] < self.extremes[0]:
+            self.extremes[0] = self.dg[DG_V_MIN]
             self.extremes[1] = self.time
-        self.extremes[2] = max(self.extremes[2], self.dg[2])
+        self.extremes[2] = max(self.extremes[2], self.dg[DG_T_TOP])
 
     @property
     def time(self) -> float:
@@ -328,10 +345,51 @@ class SimState:
             self.kas, self.kbs, self.nows, md.uc_node, md.uc_lev, md.mask, md.mdiag, md.moff,
             md.kband, md.chol, int(n_steps), int(out_every), out_sc, out_shape, int(row0),
             bool(with_energy), self.ev_active, self.ev_count, self.ev_times, self.ev_duration,
-            self.extremes,
+            self.extremes, self.dg, self._seg,
         )
         self.status = int(status)
         return int(status), int(rows), int(done)
+
+    def snapshot(self) -> dict[str, Any]:
+        """The physical quantities of the current state (SI units, signs as in
+        :mod:`tlp_env.config`).
+
+        Keys: ``time`` [s]; ``surge`` [m], ``surge_velocity`` [m/s] of the hull (keel pin);
+        ``pitch`` [rad], ``pitch_rate`` [rad/s]; ``setdown`` [m]; ``tension_top``,
+        ``tension_bottom`` (axial) and ``tension_min`` (smallest vertical tension along the
+        tendon) [N]; ``wave_elevation`` at the hull [m]; ``current_hull`` (steady current at
+        mid-draft) and ``flow_hull`` (current + wave velocity there) [m/s]; ``hull_force``
+        [N]; ``stroke``, ``stroke_command`` [m] and ``stroke_rate`` [m/s]; ``keel_dry`` and
+        ``deck_wet`` (bool); ``tendon_x`` node heights and ``tendon_y`` lateral displacements
+        [m] (anchor first); ``tendon_velocity`` [m/s].
+        """
+        md = self.model
+        n = md.n
+        dg = self.dg
+        x = np.concatenate([[0.0], np.cumsum(self._seg[1, 1:])])
+        return {
+            "time": self.time,
+            "surge": float(self.z[n - 1]),
+            "surge_velocity": float(self.zv[n - 1]),
+            "pitch": float(self.z[n]),
+            "pitch_rate": float(self.zv[n]),
+            "setdown": float(md.cfg.tendon.length - dg[DG_L]),
+            "tension_top": float(dg[DG_T_TOP]),
+            "tension_bottom": float(dg[DG_T_BOTTOM]),
+            "tension_min": float(dg[DG_V_MIN]),
+            "wave_elevation": float(dg[DG_ETA]),
+            "current_hull": md.current_hull,
+            "flow_hull": float(dg[DG_U_HULL]),
+            "hull_force": float(dg[DG_F_HULL]),
+            "stroke": float(self.st[ST_STROKE]),
+            "stroke_command": float(self.st[ST_STROKE_CMD]),
+            "stroke_rate": float(self.st[ST_STROKE_RATE]),
+            "keel_dry": bool(dg[DG_KEEL_DRY] > 0.5),
+            "deck_wet": bool(dg[DG_DECK_WET] > 0.5),
+            "tendon_x": x,
+            "tendon_y": np.concatenate([[0.0], self.z[:n]]),
+            "tendon_velocity": np.concatenate([[0.0], self.zv[:n]]),
+        }
 
     def record(self, row: int, out_sc: np.ndarray, out_shape: np.ndarray) -> None:
         """Write the current state (after :meth:`refresh`) into output row ``row``."""
