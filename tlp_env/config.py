@@ -277,12 +277,15 @@ class HydroParams:
         Air drag coefficient of the column above the water line [-], >= 0.
     vertical_wave_force : {"quasi_static", "froude_krylov"}
         How waves change the vertical force on the hull. ``"quasi_static"`` (the paper,
-        eq 64): buoyancy follows the instantaneous elevation at the hull. ``"froude_krylov"``:
-        the dynamic pressure of linear waves on the keel, attenuated with depth by
-        ``cosh(k x_keel) / cosh(k d)`` for each component (what offshore codes do).
+        eq 64): buoyancy follows the instantaneous elevation at the hull and is the only
+        vertical wave force. ``"froude_krylov"``: the dynamic pressure of linear waves on the
+        keel, attenuated with depth by ``cosh(k x_keel) / cosh(k d)`` for each component,
+        plus the pontoon's vertical wave inertia ``C_M rho V_P dw/dt`` (what offshore codes
+        do).
     pontoon_added_mass : bool
-        Whether the pontoon volume carries added mass ``C_A rho V_P`` and the wave inertia
-        force ``C_M rho V_P du/dt`` at its centroid (no drag either way).
+        Whether the pontoon volume carries horizontal added mass ``C_A rho V_P`` and the
+        horizontal wave inertia force ``C_M rho V_P du/dt`` at its centroid (no drag either
+        way).
     """
 
     cd: float = 1.0

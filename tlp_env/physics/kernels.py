@@ -119,25 +119,32 @@ def kinematics_exact(t, omega, table, n_active, out):
     """Exact linear-wave kinematics at time ``t`` [s] for every point of a table.
 
     ``table[p, :, n] = (TcC, TcS, TsC, TsS)`` are the precomputed coefficients of component
-    ``n`` at point ``p``; ``out[p, :] = (u, du/dt, w, dw/dt)`` (for the surface point:
-    ``(eta, deta/dt, eta_fk, deta_fk/dt)``). ``fastmath`` lets the sums vectorise; the
-    result is still bit-for-bit repeatable for a given build.
+    ``n`` at point ``p``; ``out[p, :] = (u, du/dt, d2u/dt2, w, dw/dt, d2w/dt2)`` (for the
+    surface point: the elevation and its Froude-Krylov counterpart in place of u and w).
+    ``fastmath`` lets the sums vectorise; the result is still bit-for-bit repeatable for a
+    given build.
     """
     ncomp = omega.shape[0]
     cw = np.empty(ncomp)
     sw = np.empty(ncomp)
     ocw = np.empty(ncomp)
     osw = np.empty(ncomp)
+    o2cw = np.empty(ncomp)
+    o2sw = np.empty(ncomp)
     for n in range(ncomp):
         cw[n] = math.cos(omega[n] * t)
         sw[n] = math.sin(omega[n] * t)
         ocw[n] = omega[n] * cw[n]
         osw[n] = omega[n] * sw[n]
+        o2cw[n] = omega[n] * ocw[n]
+        o2sw[n] = omega[n] * osw[n]
     for p in range(table.shape[0]):
         u = 0.0
         du = 0.0
+        ddu = 0.0
         w = 0.0
         dw = 0.0
+        ddw = 0.0
         ta = table[p, 0]
         tb = table[p, 1]
         tc = table[p, 2]
@@ -145,12 +152,16 @@ def kinematics_exact(t, omega, table, n_active, out):
         for n in range(n_active[p]):
             u += ta[n] * cw[n] + tb[n] * sw[n]
             du += tb[n] * ocw[n] - ta[n] * osw[n]
+            ddu -= ta[n] * o2cw[n] + tb[n] * o2sw[n]
             w += td[n] * cw[n] - tc[n] * sw[n]
             dw -= tc[n] * ocw[n] + td[n] * osw[n]
+            ddw -= td[n] * o2cw[n] - tc[n] * o2sw[n]
         out[p, 0] = u
         out[p, 1] = du
-        out[p, 2] = w
-        out[p, 3] = dw
+        out[p, 2] = ddu
+        out[p, 3] = w
+        out[p, 4] = dw
+        out[p, 5] = ddw
 
 
 @njit(cache=True)
@@ -168,8 +179,9 @@ def ramp_factor(t, ramp):
 def hermite(ka, kb, tau, dtk, r, rdot, out):
     """Cubic Hermite interpolation of kinematics between interval ends, then the ramp.
 
-    Values use the exact values and time derivatives at both ends (fourth-order accurate);
-    the time derivatives are the derivative of the same cubic.
+    Each of ``u, du/dt, w, dw/dt`` is interpolated from its exact value and exact time
+    derivative at both ends (fourth-order accurate: relative amplitude error below
+    ``(omega dt_k)^4 / 384``).
     """
     t2 = tau * tau
     t3 = t2 * tau
@@ -177,20 +189,14 @@ def hermite(ka, kb, tau, dtk, r, rdot, out):
     h10 = (t3 - 2.0 * t2 + tau) * dtk
     h01 = -2.0 * t3 + 3.0 * t2
     h11 = (t3 - t2) * dtk
-    g00 = (6.0 * t2 - 6.0 * tau) / dtk
-    g10 = 3.0 * t2 - 4.0 * tau + 1.0
-    g01 = (-6.0 * t2 + 6.0 * tau) / dtk
-    g11 = 3.0 * t2 - 2.0 * tau
     for p in range(ka.shape[0]):
-        for q in (0, 2):
-            a0 = ka[p, q]
-            a1 = ka[p, q + 1]
-            b0 = kb[p, q]
-            b1 = kb[p, q + 1]
-            val = h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1
-            der = g00 * a0 + g10 * a1 + g01 * b0 + g11 * b1
-            out[p, q] = r * val
-            out[p, q + 1] = r * der + rdot * val
+        for q in (0, 3):
+            val = h00 * ka[p, q] + h10 * ka[p, q + 1] + h01 * kb[p, q] + h11 * kb[p, q + 1]
+            der = (h00 * ka[p, q + 1] + h10 * ka[p, q + 2] + h01 * kb[p, q + 1]
+                   + h11 * kb[p, q + 2])
+            o = 0 if q == 0 else 2
+            out[p, o] = r * val
+            out[p, o + 1] = r * der + rdot * val
 
 
 @njit(cache=True)
@@ -210,7 +216,7 @@ def kinematics_at(t, step, fp, ip, st, omega, tabs, nacts, kas, kbs, nows):
     held = int(st[ST_KIN_INTERVAL])
     if j != held:
         for g in range(3):
-            if j == held + 1:
+            if held >= 0 and j == held + 1:
                 kas[g][:, :] = kbs[g]
             else:
                 kinematics_exact(j * dtk, omega, tabs[g], nacts[g], kas[g])
@@ -396,7 +402,9 @@ def forces(z, zv, stroke, fp, ip, kin_t, kin_h, kin_s, uc_node, uc_lev, mask, ou
             du = wl * kin_h[jl, 1] + (1.0 - wl) * kin_h[jh, 1]
             dw = wl * kin_h[jl, 3] + (1.0 - wl) * kin_h[jh, 3]
             fy = fp[FP_CM_HULL] * rho * vp * du
-            fx = fp[FP_CM_HULL] * rho * vp * dw
+            # vertical wave inertia of the pontoon only with the Froude-Krylov option: the
+            # paper's quasi-static model lets buoyancy alone carry the vertical wave force
+            fx = fp[FP_CM_HULL] * rho * vp * dw if fp[FP_FK] > 0.5 else 0.0
             f_hull += fy
             fv_hull += fx
             m_hull += zp * (cphi * fy - sphi * fx)

@@ -285,8 +285,8 @@ class SimState:
         self.acc = np.zeros(m)
         self.st = np.zeros(ST_SIZE)
         self.st[ST_KIN_INTERVAL] = -1.0
-        self.kas = tuple(np.zeros((t.shape[0], 4)) for t in model.tabs)
-        self.kbs = tuple(np.zeros((t.shape[0], 4)) for t in model.tabs)
+        self.kas = tuple(np.zeros((t.shape[0], 6)) for t in model.tabs)
+        self.kbs = tuple(np.zeros((t.shape[0], 6)) for t in model.tabs)
         self.nows = tuple(np.zeros((t.shape[0], 4)) for t in model.tabs)
         self.ev_active = np.zeros(3, dtype=np.int64)
         self.ev_count = np.zeros(3, dtype=np.int64)
