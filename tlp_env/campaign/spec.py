@@ -1,0 +1,608 @@
+"""Campaign specifications: TOML parsing, validation and the runs they define.
+
+A spec is a TOML file (or the equivalent dict); ``docs/campaigns.md`` documents every key.
+Example::
+
+    [campaign]
+    name = "cd_monte_carlo"
+    seed = 15
+    wave_seeds = "common"          # "per_run" (default), "per_sample" or "common"
+
+    [simulation]
+    preset = "tall_tlp"
+    duration = 1200.0              # [s], includes the wave ramp
+    start = "static"               # or "rest"
+    tendon_loads = "all"           # "all", "hull" or an int k
+
+    [sea]                          # SeaState fields (SI)
+    hs = 15.0
+    current_tidal = -1.0
+
+    [fixed]                        # dotted TLPConfig paths
+    "hydro.cm" = 2.0
+
+    [[vary]]                       # a sampled parameter
+    path = "hydro.cd"
+    distribution = "uniform"
+    low = 0.6
+    high = 2.0
+
+    [sampling]
+    method = "random"              # or "lhs"
+    count = 20
+
+    [outputs]
+    series = ["pitch", "surge", "setdown", "tension_top"]
+    tendon_heights = [825.0]       # tendon surge at these heights above the anchor [m]
+
+Every key is checked: an unknown or invalid key raises :class:`SpecError` naming it (e.g.
+``vary[0].high``). The values of varied parameters are *samples*: a value the model rejects
+(``hydro.cd = -1``) makes that run fail with ``"invalid sample: ..."``, not the spec.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from . import sampling
+from .sampling import Distribution, GridAxis
+
+__all__ = [
+    "PLOTS",
+    "PRESETS",
+    "SERIES",
+    "STATISTICS",
+    "CampaignSpec",
+    "RunTask",
+    "SpecError",
+    "load_spec",
+    "tendon_output_name",
+]
+
+PRESETS = ("quarter_issc", "tall_tlp", "light_hull", "heavy_hull")
+
+#: Time-series outputs: name -> (Response attribute, unit, description).
+SERIES: dict[str, tuple[str, str, str]] = {
+    "surge": ("surge", "m", "hull surge (keel pin), along +y"),
+    "surge_velocity": ("surge_velocity", "m/s", "hull surge velocity"),
+    "pitch": ("pitch", "rad", "hull pitch, towards +y"),
+    "pitch_rate": ("pitch_rate", "rad/s", "hull pitch rate"),
+    "setdown": ("setdown", "m", "set-down l - L (hull lowered)"),
+    "tension_top": ("tension_top", "N", "axial tendon tension at the keel pin"),
+    "tension_bottom": ("tension_bottom", "N", "axial tendon tension at the anchor"),
+    "tension_min": ("tension_min", "N", "smallest vertical tension along the tendon"),
+    "wave_elevation": ("wave_elevation", "m", "wave elevation at the hull"),
+    "hull_force": ("hull_force", "N", "horizontal fluid and wind force on the hull"),
+    "energy": ("energy", "J", "mechanical energy about the still-water level"),
+}
+
+#: Statistics of every output, computed after the wave ramp (see :mod:`.stats`).
+STATISTICS = ("mean", "std", "min", "max", "highest_third", "peak_frequency")
+
+#: Plot kinds (see :mod:`.plots`); ``"auto"`` picks by the number of runs.
+PLOTS = ("overlay", "band", "range", "profiles", "psd", "scatter")
+
+_SIM_VARIABLE = ("preset", "tendon_loads")
+_DEFAULT_SERIES = ("pitch", "surge", "setdown", "tension_top", "tension_bottom")
+
+
+class SpecError(ValueError):
+    """An invalid campaign spec; ``key`` names the offending key (e.g. ``"vary[0].high"``)."""
+
+    def __init__(self, key: str, message: str, source: str | None = None) -> None:
+        self.key = key
+        self.source = source
+        where = f"{source}: " if source else ""
+        super().__init__(f"{where}campaign spec key '{key}': {message}")
+
+
+def tendon_output_name(height: float) -> str:
+    """Output name of the tendon surge at ``height`` [m] above the anchor, e.g.
+    ``"tendon_surge_825m"``."""
+    return f"tendon_surge_{height:g}m"
+
+
+@dataclass(frozen=True)
+class RunTask:
+    """Everything a worker needs to run one simulation of a campaign (picklable)."""
+
+    index: int
+    cell: int
+    sample: int
+    params: dict[str, Any]
+    wave_seed: int
+    preset: str
+    fixed: dict[str, Any]
+    sea: dict[str, Any]
+    duration: float
+    start: str
+    tendon_loads: Any
+    output_dt: float | None
+    series: tuple[str, ...]
+    tendon_heights: tuple[float, ...]
+    profile_times: tuple[float, ...]
+    keep_timeseries: bool
+    spec_hash: str
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    """A validated campaign spec (build it with :func:`load_spec`).
+
+    Attributes
+    ----------
+    name, title, description : str
+        Identification (``name`` names the output directory of multi-spec runs).
+    seed : int
+        Root of the campaign's ``numpy.random.SeedSequence``.
+    wave_seeds : {"per_run", "per_sample", "common"}
+        Wave realisation per run, per sampled point, or one for all runs.
+    preset : str
+        Base preset (a function of :mod:`tlp_env.presets`).
+    duration : float
+        Simulated time per run [s] (the first ``numerics.ramp_duration`` is left out of the
+        statistics).
+    start : {"static", "rest"}
+        Initial state of every run.
+    tendon_loads : {"all", "hull"} or int
+        Load case (the paper's Fig. 9).
+    output_dt : float or None
+        Output sampling interval [s] (``None``: ``numerics.output_dt``).
+    sea : dict
+        Base :class:`~tlp_env.waves.SeaState` fields (the seed comes from ``seed``).
+    fixed : dict
+        Fixed dotted :class:`~tlp_env.config.TLPConfig` overrides.
+    grid, sampled : tuple
+        Varied parameters (:class:`~.sampling.GridAxis`, :class:`~.sampling.Distribution`).
+    count : int
+        Points per grid cell; ``method`` draws sampled points ("random" or "lhs").
+    series, tendon_heights, profile_times : tuple
+        Outputs: time series, tendon-surge heights [m], tendon-profile snapshot times [s].
+    keep_timeseries : bool
+        Keep the time series in the result file (statistics and PSDs are always kept).
+    plots : tuple of str
+        Figures of the report (:data:`PLOTS`), or ``("auto",)``.
+    plot_outputs : tuple of str
+        Outputs drawn in the time-series figures (default: pitch, surge, tendon surges).
+    table_statistics : tuple of str
+        Statistics listed in the report's run table.
+    dpi : int
+        PNG resolution.
+    text : str or None
+        The TOML source, when read from a file.
+    """
+
+    name: str
+    title: str
+    description: str
+    seed: int
+    wave_seeds: str
+    preset: str
+    duration: float
+    start: str
+    tendon_loads: Any
+    output_dt: float | None
+    sea: dict[str, Any]
+    fixed: dict[str, Any]
+    grid: tuple[GridAxis, ...]
+    sampled: tuple[Distribution, ...]
+    count: int
+    method: str
+    series: tuple[str, ...]
+    tendon_heights: tuple[float, ...]
+    profile_times: tuple[float, ...]
+    keep_timeseries: bool
+    plots: tuple[str, ...] = ("auto",)
+    plot_outputs: tuple[str, ...] = ()
+    table_statistics: tuple[str, ...] = ("mean", "std", "min", "max")
+    dpi: int = 100
+    text: str | None = field(default=None, compare=False)
+    source: str | None = field(default=None, compare=False)
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        """All output names: the series, then the tendon surges."""
+        return self.series + tuple(tendon_output_name(h) for h in self.tendon_heights)
+
+    @property
+    def varied(self) -> tuple[str, ...]:
+        """Paths of the varied parameters (grid first, then sampled)."""
+        return tuple(a.path for a in self.grid) + tuple(d.path for d in self.sampled)
+
+    @property
+    def n_runs(self) -> int:
+        """Number of runs."""
+        return sampling.n_runs(self.grid, self.count)
+
+    def physics_dict(self) -> dict[str, Any]:
+        """Everything that determines the numbers of the runs (JSON-safe)."""
+        return {
+            "seed": self.seed, "wave_seeds": self.wave_seeds, "preset": self.preset,
+            "duration": self.duration, "start": self.start, "tendon_loads": self.tendon_loads,
+            "output_dt": self.output_dt, "sea": self.sea, "fixed": self.fixed,
+            "grid": [{"path": a.path, "values": list(a.values)} for a in self.grid],
+            "sampled": [dataclasses.asdict(d) for d in self.sampled],
+            "count": self.count, "method": self.method, "series": list(self.series),
+            "tendon_heights": list(self.tendon_heights),
+            "profile_times": list(self.profile_times), "keep_timeseries": self.keep_timeseries,
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """The whole normalised spec (JSON-safe)."""
+        d = self.physics_dict()
+        d.update(name=self.name, title=self.title, description=self.description,
+                 plots=list(self.plots), plot_outputs=list(self.plot_outputs),
+                 table_statistics=list(self.table_statistics), dpi=self.dpi)
+        return d
+
+    @property
+    def hash(self) -> str:
+        """SHA-256 (hex, 16 characters) of :meth:`physics_dict`: equal hashes, equal runs."""
+        text = json.dumps(self.physics_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def runs(self) -> list[dict[str, Any]]:
+        """The design: ``{"index", "cell", "sample", "params", "wave_seed"}`` per run."""
+        runs = sampling.design(self.seed, self.grid, self.sampled, self.count, self.method)
+        for r in runs:
+            r["wave_seed"] = sampling.wave_seed(self.seed, self.wave_seeds, r["index"],
+                                                r["sample"])
+        return runs
+
+    def tasks(self) -> list[RunTask]:
+        """One :class:`RunTask` per run, in run order."""
+        h = self.hash
+        return [
+            RunTask(index=r["index"], cell=r["cell"], sample=r["sample"], params=r["params"],
+                    wave_seed=r["wave_seed"], preset=self.preset, fixed=dict(self.fixed),
+                    sea=dict(self.sea), duration=self.duration, start=self.start,
+                    tendon_loads=self.tendon_loads, output_dt=self.output_dt,
+                    series=self.series, tendon_heights=self.tendon_heights,
+                    profile_times=self.profile_times, keep_timeseries=self.keep_timeseries,
+                    spec_hash=h)
+            for r in self.runs()
+        ]
+
+
+# ---------------------------------------------------------------------------- parsing
+class _Table:
+    """A TOML table being read: every key must be consumed, leftovers are errors."""
+
+    def __init__(self, data: Any, name: str, source: str | None) -> None:
+        self.name = name
+        self.source = source
+        if data is None:
+            data = {}
+        if not isinstance(data, Mapping):
+            raise SpecError(name, f"must be a table, got {type(data).__name__}", source)
+        self.data = dict(data)
+        self.used: set[str] = set()
+
+    def key(self, k: str) -> str:
+        return f"{self.name}.{k}" if self.name else k
+
+    def error(self, k: str, message: str) -> SpecError:
+        return SpecError(self.key(k), message, self.source)
+
+    def has(self, k: str) -> bool:
+        return k in self.data
+
+    def get(self, k: str, default: Any = None) -> Any:
+        self.used.add(k)
+        return self.data.get(k, default)
+
+    def require(self, k: str) -> Any:
+        if k not in self.data:
+            raise self.error(k, "is required")
+        return self.get(k)
+
+    def number(self, k: str, default: Any = None, *, required: bool = False,
+               positive: bool = False, minimum: float | None = None) -> Any:
+        v = self.require(k) if required else self.get(k, default)
+        if v is None:
+            return None
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise self.error(k, f"must be a finite number, got {v!r}")
+        if positive and v <= 0:
+            raise self.error(k, f"must be > 0, got {v!r}")
+        if minimum is not None and v < minimum:
+            raise self.error(k, f"must be >= {minimum:g}, got {v!r}")
+        return float(v)
+
+    def integer(self, k: str, default: Any = None, *, minimum: int = 0) -> int:
+        v = self.get(k, default)
+        if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
+            raise self.error(k, f"must be an integer >= {minimum}, got {v!r}")
+        return int(v)
+
+    def string(self, k: str, default: Any = None, choices: tuple[str, ...] | None = None) -> str:
+        v = self.get(k, default)
+        if not isinstance(v, str):
+            raise self.error(k, f"must be a string, got {v!r}")
+        if choices is not None and v not in choices:
+            raise self.error(k, f"must be one of {list(choices)}, got {v!r}")
+        return v
+
+    def strings(self, k: str, default: tuple[str, ...], choices: Any = None) -> tuple[str, ...]:
+        v = self.get(k, list(default))
+        if isinstance(v, str) or not isinstance(v, (list, tuple)) or not all(
+                isinstance(s, str) for s in v):
+            raise self.error(k, f"must be a list of strings, got {v!r}")
+        if choices is not None:
+            for s in v:
+                if s not in choices:
+                    raise self.error(k, f"unknown entry {s!r}; allowed: {sorted(choices)}")
+        if len(set(v)) != len(v):
+            raise self.error(k, f"has duplicate entries: {v!r}")
+        return tuple(v)
+
+    def numbers(self, k: str, default: tuple[float, ...] = ()) -> tuple[float, ...]:
+        v = self.get(k, list(default))
+        if not isinstance(v, (list, tuple)) or not all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+                for x in v):
+            raise self.error(k, f"must be a list of finite numbers, got {v!r}")
+        return tuple(float(x) for x in v)
+
+    def finish(self) -> None:
+        extra = sorted(set(self.data) - self.used)
+        if extra:
+            raise self.error(extra[0], f"unknown key (known: {sorted(self.used)})")
+
+
+def _check_tendon_loads(value: Any, key: str, source: str | None) -> Any:
+    if isinstance(value, str) and value in ("all", "hull"):
+        return value
+    if isinstance(value, int) and not isinstance(value, bool) and value >= 0:
+        return int(value)
+    raise SpecError(key, f"must be 'all', 'hull' or an integer k >= 0, got {value!r}", source)
+
+
+def _base_config(preset: str, fixed: dict[str, Any], source: str | None) -> Any:
+    from .. import presets
+
+    cfg = getattr(presets, preset)()
+    try:
+        return cfg.replace(**fixed) if fixed else cfg
+    except (ValueError, TypeError) as exc:
+        bad = next((k for k in fixed if k in str(exc)), None)
+        raise SpecError(f'fixed."{bad}"' if bad else "fixed", str(exc), source) from None
+
+
+def _parse_vary(items: Any, source: str | None, sea_fields: frozenset[str]
+                ) -> tuple[list[GridAxis], list[Distribution]]:
+    if items is None:
+        items = []
+    if not isinstance(items, list):
+        raise SpecError("vary", "must be an array of tables ([[vary]])", source)
+    grid: list[GridAxis] = []
+    sampled: list[Distribution] = []
+    seen: set[str] = set()
+    for i, item in enumerate(items):
+        t = _Table(item, f"vary[{i}]", source)
+        if not t.has("path"):
+            raise t.error("path", "is required")
+        path = t.string("path")
+        if path in seen:
+            raise t.error("path", f"{path!r} is varied twice")
+        seen.add(path)
+        group, dot, name = path.partition(".")
+        if path in _SIM_VARIABLE:
+            pass
+        elif group == "sea" and dot:
+            if name not in sea_fields:
+                raise t.error("path", f"SeaState has no field {name!r}; fields: "
+                                      f"{sorted(sea_fields)}")
+        elif not dot:
+            raise t.error("path", f"must be a dotted TLPConfig path ('hydro.cd'), 'sea.FIELD' "
+                                  f"or one of {list(_SIM_VARIABLE)}, got {path!r}")
+        if t.has("values"):
+            if t.has("distribution"):
+                raise t.error("values", "give either values (a grid) or a distribution")
+            values = t.get("values")
+            if not isinstance(values, list) or not values:
+                raise t.error("values", f"must be a non-empty list, got {values!r}")
+            for j, v in enumerate(values):
+                if isinstance(v, (dict, list)):
+                    raise t.error(f"values[{j}]", f"must be a number or string, got {v!r}")
+                if path == "preset" and v not in PRESETS:
+                    raise t.error(f"values[{j}]", f"unknown preset {v!r}; one of {PRESETS}")
+                if path == "tendon_loads":
+                    _check_tendon_loads(v, t.key(f"values[{j}]"), source)
+            if len({json.dumps(v) for v in values}) != len(values):
+                raise t.error("values", f"has duplicate entries: {values!r}")
+            grid.append(GridAxis(path, tuple(values)))
+        elif t.has("distribution"):
+            kind = t.string("distribution", None, tuple(sampling.DISTRIBUTIONS))
+            if path in _SIM_VARIABLE:
+                raise t.error("distribution", f"{path} can only take grid values")
+            a_key, b_key = sampling.DISTRIBUTIONS[kind]
+            a = t.number(a_key, required=True)
+            b = t.number(b_key, required=True)
+            if kind == "uniform" and not a < b:
+                raise t.error(b_key, f"must be > {a_key} ({a:g}), got {b:g}")
+            if kind != "uniform" and b <= 0:
+                raise t.error(b_key, f"must be > 0, got {b:g}")
+            sampled.append(Distribution(path, kind, a, b))
+        else:
+            raise t.error("values", "give values = [...] (a grid) or distribution = "
+                                    f"{list(sampling.DISTRIBUTIONS)}")
+        t.finish()
+    return grid, sampled
+
+
+def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
+                   text: str | None = None) -> CampaignSpec:
+    """Validate a spec given as a (TOML-like) mapping; see :func:`load_spec`."""
+    from .. import presets
+    from ..waves import SeaState
+
+    top = _Table(data, "", source)
+    camp = _Table(top.get("campaign"), "campaign", source)
+    simt = _Table(top.get("simulation"), "simulation", source)
+    seat = _Table(top.get("sea"), "sea", source)
+    fixt = _Table(top.get("fixed"), "fixed", source)
+    samt = _Table(top.get("sampling"), "sampling", source)
+    outt = _Table(top.get("outputs"), "outputs", source)
+    rept = _Table(top.get("report"), "report", source)
+    vary = top.get("vary")
+    top.finish()
+
+    default_name = Path(source).stem if source else "campaign"
+    name = camp.string("name", default_name)
+    if not name or any(c in name for c in "/\\") or name.startswith("."):
+        raise camp.error("name", f"must be a plain non-empty name (used as a directory), "
+                                 f"got {name!r}")
+    title = camp.string("title", name)
+    description = camp.string("description", "")
+    seed = camp.integer("seed", 0)
+    wave_seeds = camp.string("wave_seeds", "per_run", sampling.WAVE_SEED_MODES)
+    camp.finish()
+
+    preset = simt.string("preset", "quarter_issc", PRESETS)
+    duration = simt.number("duration", required=True, positive=True)
+    start = simt.string("start", "static", ("static", "rest"))
+    tendon_loads = _check_tendon_loads(simt.get("tendon_loads", "all"),
+                                       "simulation.tendon_loads", source)
+    output_dt = simt.number("output_dt", None, positive=True)
+    simt.finish()
+
+    sea_fields = frozenset(f.name for f in dataclasses.fields(SeaState))
+    sea = dict(seat.data)
+    for k in sea:
+        seat.used.add(k)
+        if k not in sea_fields:
+            raise seat.error(k, f"SeaState has no field {k!r}; fields: {sorted(sea_fields)}")
+        if k == "seed":
+            raise seat.error(k, "wave seeds come from campaign.seed and campaign.wave_seeds; "
+                                "vary 'sea.seed' in a grid to set them explicitly")
+    try:
+        SeaState(**sea)
+    except ValueError as exc:
+        bad = next((k for k in sea if f"SeaState.{k} " in str(exc)), None)
+        raise SpecError(f"sea.{bad}" if bad else "sea", str(exc), source) from None
+
+    fixed = dict(fixt.data)
+    fixt.used.update(fixed)
+    for k in fixed:
+        if k.startswith("sea."):
+            raise SpecError(f'fixed."{k}"', "put SeaState fields in the [sea] table", source)
+    cfg = _base_config(preset, fixed, source)
+
+    grid, sampled = _parse_vary(vary, source, sea_fields)
+    presets_used = [preset]
+    for axis in grid:
+        if axis.path == "preset":
+            presets_used = list(axis.values)
+    for i, path in enumerate([a.path for a in grid] + [d.path for d in sampled]):
+        if path in _SIM_VARIABLE or path.startswith("sea."):
+            continue
+        if path in fixed:
+            raise SpecError(f"vary[{i}].path", f"{path!r} is also in [fixed]", source)
+        for p in presets_used:
+            try:
+                getattr(presets, p)().get(path)
+            except ValueError as exc:
+                raise SpecError(f"vary[{i}].path", str(exc), source) from None
+    for i, path in enumerate([a.path for a in grid] + [d.path for d in sampled]):
+        if path.startswith("sea.") and path[4:] in sea:
+            raise SpecError(f"vary[{i}].path", f"{path!r} is also in [sea]", source)
+
+    if samt.has("count"):
+        count = samt.integer("count", minimum=1)
+    elif sampled:
+        raise samt.error("count", "is required when a parameter is sampled")
+    else:
+        count = 1
+    method = samt.string("method", "random", sampling.METHODS)
+    samt.finish()
+
+    series = outt.strings("series", _DEFAULT_SERIES, SERIES)
+    heights = outt.numbers("tendon_heights", ())
+    for j, h in enumerate(heights):
+        if not 0.0 <= h <= cfg.tendon.length:
+            raise outt.error(f"tendon_heights[{j}]", f"must be in [0, tendon.length = "
+                                                     f"{cfg.tendon.length:g}] m, got {h:g}")
+    if len(set(heights)) != len(heights):
+        raise outt.error("tendon_heights", f"has duplicate entries: {list(heights)}")
+    if not series and not heights:
+        raise outt.error("series", "no outputs: give series or tendon_heights")
+    ramp = cfg.numerics.ramp_duration
+    default_profiles = tuple(float(t) for t in
+                             [round(ramp + (duration - ramp) * k / 5, 6) for k in range(6)])
+    profile_times = outt.numbers("profile_times", default_profiles if duration > ramp else ())
+    for j, t in enumerate(profile_times):
+        if not 0.0 <= t <= duration:
+            raise outt.error(f"profile_times[{j}]", f"must be in [0, duration = {duration:g}] s,"
+                                                    f" got {t:g}")
+    keep = outt.get("keep_timeseries", True)
+    if not isinstance(keep, bool):
+        raise outt.error("keep_timeseries", f"must be true or false, got {keep!r}")
+    outt.finish()
+    if duration <= ramp:
+        raise SpecError("simulation.duration", f"must exceed numerics.ramp_duration "
+                                               f"({ramp:g} s): statistics leave the ramp out",
+                        source)
+
+    outputs = series + tuple(tendon_output_name(h) for h in heights)
+    plots = rept.strings("plots", ("auto",), (*PLOTS, "auto"))
+    if "auto" in plots and len(plots) > 1:
+        raise rept.error("plots", "'auto' cannot be combined with other plot kinds")
+    default_plot = tuple(o for o in outputs if o == "pitch" or o == "surge"
+                         or o.startswith("tendon_surge_")) or outputs[:3]
+    plot_outputs = rept.strings("outputs", default_plot, outputs)
+    table = rept.strings("statistics", ("mean", "std", "min", "max"), STATISTICS)
+    dpi = rept.integer("dpi", 100, minimum=20)
+    rept.finish()
+
+    return CampaignSpec(
+        name=name, title=title, description=description, seed=seed, wave_seeds=wave_seeds,
+        preset=preset, duration=duration, start=start, tendon_loads=tendon_loads,
+        output_dt=output_dt, sea=sea, fixed=fixed, grid=tuple(grid), sampled=tuple(sampled),
+        count=count, method=method, series=series, tendon_heights=heights,
+        profile_times=profile_times, keep_timeseries=keep, plots=plots,
+        plot_outputs=plot_outputs, table_statistics=table, dpi=dpi, text=text, source=source,
+    )
+
+
+def load_spec(spec: str | Path | Mapping[str, Any] | CampaignSpec) -> CampaignSpec:
+    """Read and validate a campaign spec.
+
+    Parameters
+    ----------
+    spec : path, mapping or CampaignSpec
+        A TOML file, the equivalent nested dict, or an already validated spec (returned as is).
+
+    Returns
+    -------
+    CampaignSpec
+
+    Raises
+    ------
+    SpecError
+        Naming the first invalid key (also for TOML syntax errors, key ``"<toml>"``).
+    """
+    if isinstance(spec, CampaignSpec):
+        return spec
+    if isinstance(spec, Mapping):
+        return spec_from_dict(spec)
+    path = Path(spec)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise SpecError("<file>", f"cannot read {str(path)!r}: {exc.strerror}",
+                        str(path)) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError("<toml>", str(exc), str(path)) from None
+    return spec_from_dict(data, source=str(path), text=text)
