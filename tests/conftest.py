@@ -10,7 +10,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from tlp_env import TLPConfig, presets  # noqa: E402
+from tlp_env import TLPConfig, presets
 
 
 def taut_string_kwargs(cfg: TLPConfig) -> dict:

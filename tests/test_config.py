@@ -9,8 +9,15 @@ import math
 
 import pytest
 
-from tlp_env import HullParams, HydroParams, NumericsParams, SiteParams, TendonParams, TLPConfig
-from tlp_env import presets
+from tlp_env import (
+    HullParams,
+    HydroParams,
+    NumericsParams,
+    SiteParams,
+    TendonParams,
+    TLPConfig,
+    presets,
+)
 
 
 @pytest.mark.parametrize(

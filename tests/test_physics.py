@@ -15,14 +15,14 @@ import pytest
 from conftest import coupled_modes_kwargs, taut_string_kwargs
 
 import tlp_env
+from tests.reference.coupled_modes import beam_string_hull_frequencies, coupled_frequencies
+from tests.reference.string_modes import bessel_frequencies
+from tests.reference.taut_string import static_offset
 from tlp_env import SeaState, presets, simulate, static_equilibrium, waves
 from tlp_env.physics import layout as lay
 from tlp_env.physics.linear import linear_modes
 from tlp_env.physics.model import build_model
 from tlp_env.simulate import run_model
-from tests.reference.coupled_modes import beam_string_hull_frequencies, coupled_frequencies
-from tests.reference.string_modes import bessel_frequencies
-from tests.reference.taut_string import static_offset
 
 
 def _zero_crossing_period(t: np.ndarray, y: np.ndarray) -> float:
@@ -270,7 +270,7 @@ def test_hull_morison_force_matches_quadrature(issc):
         keel = cfg.tendon.length - keel
         d = cfg.site.depth
         x = np.linspace(keel, d + eta, 4001)
-        u, w, du, dw = waves.kinematics(comps, x, y, state.time, stretching="wheeler")
+        u, _, du, _ = waves.kinematics(comps, x, y, state.time, stretching="wheeler")
         xs = np.minimum(x * d / (d + eta), d)  # current stretched with the column
         uc = waves.current_velocity(sea, xs, d)
         rho, dh, a = cfg.site.water_density, cfg.hull.outer_diameter, cfg.hull.waterplane_area
@@ -379,5 +379,5 @@ def test_simulate_argument_errors(issc, kwargs, match):
 
 
 def test_dt_above_stability_limit_is_refused(issc):
-    with pytest.raises(ValueError, match="numerics.dt"):
+    with pytest.raises(ValueError, match=r"numerics\.dt"):
         build_model(issc.replace(**{"numerics.dt": 1.0}), SeaState())

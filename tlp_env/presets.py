@@ -92,7 +92,7 @@ def tall_tlp(**numerics: object) -> TLPConfig:
     effective weight per length is negative, so the tension grows towards the anchor).
     The paper lowered ``J_cm`` "to raise the pitch frequency to a realistic level ... well
     above the forcing frequencies"; we keep the quarter-ISSC pitch spring (3.7e11 N m/rad),
-    which puts the pitch period near 1.2 s, well above the wave band.
+    which puts the pitch period at 0.65 s (pin free to surge), well above the wave band.
 
     Parameters
     ----------
