@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from . import presets
 from .config import HullParams, HydroParams, NumericsParams, SiteParams, TendonParams, TLPConfig
+from .physics.linear import Modes, linear_modes
 from .simulate import Response, StaticResult, TendonSlackWarning, simulate, static_equilibrium
 from .waves import SeaState
 
@@ -20,6 +21,7 @@ __version__ = "0.1.0"
 __all__ = [
     "HullParams",
     "HydroParams",
+    "Modes",
     "NumericsParams",
     "Response",
     "SeaState",
@@ -29,6 +31,7 @@ __all__ = [
     "TendonParams",
     "TendonSlackWarning",
     "__version__",
+    "linear_modes",
     "presets",
     "simulate",
     "static_equilibrium",
