@@ -509,22 +509,19 @@ def band_matvec(kband, x, out):
 @njit(cache=True)
 def band_cholesky_solve(chol, b):
     """Solve ``A x = b`` in place given the lower band Cholesky factor of ``A`` (bandwidth 2),
-    in scipy's ``cholesky_banded(lower=True)`` layout."""
+    in scipy's ``cholesky_banded(lower=True)`` layout except that row 0 holds the
+    reciprocals of the diagonal (multiplications keep the substitution chains short)."""
     m = b.shape[0]
-    for i in range(m):
-        s = b[i]
-        if i >= 1:
-            s -= chol[1, i - 1] * b[i - 1]
-        if i >= 2:
-            s -= chol[2, i - 2] * b[i - 2]
-        b[i] = s / chol[0, i]
-    for i in range(m - 1, -1, -1):
-        s = b[i]
-        if i + 1 < m:
-            s -= chol[1, i] * b[i + 1]
-        if i + 2 < m:
-            s -= chol[2, i] * b[i + 2]
-        b[i] = s / chol[0, i]
+    b[0] = b[0] * chol[0, 0]
+    if m > 1:
+        b[1] = (b[1] - chol[1, 0] * b[0]) * chol[0, 1]
+    for i in range(2, m):
+        b[i] = (b[i] - chol[1, i - 1] * b[i - 1] - chol[2, i - 2] * b[i - 2]) * chol[0, i]
+    b[m - 1] = b[m - 1] * chol[0, m - 1]
+    if m > 1:
+        b[m - 2] = (b[m - 2] - chol[1, m - 2] * b[m - 1]) * chol[0, m - 2]
+    for i in range(m - 3, -1, -1):
+        b[i] = (b[i] - chol[1, i] * b[i + 1] - chol[2, i] * b[i + 2]) * chol[0, i]
 
 
 @njit(cache=True)

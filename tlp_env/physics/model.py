@@ -535,6 +535,7 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
     a_band[0] += mdiag
     a_band[1, n - 1] += moff
     chol = scipy.linalg.cholesky_banded(a_band, lower=True)
+    chol[0] = 1.0 / chol[0]  # the kernel multiplies by the reciprocal diagonal
 
     model = Model(
         cfg=cfg, sea=sea, tendon_loads=tendon_loads, n=n, fp=fp, ip=ip,
