@@ -73,6 +73,7 @@ from .layout import (
     IP_NCOMP,
     IP_NLEV,
     IP_SIZE,
+    OUT_SIZE,
     ST_KIN_INTERVAL,
     ST_SIZE,
     ST_STROKE,
@@ -297,6 +298,7 @@ class SimState:
         self.status = STATUS_OK
         self._f = np.zeros(m)
         self._seg = np.zeros((2, m))
+        self._no_output = (np.zeros((0, OUT_SIZE)), np.zeros((0, m)))
         self.refresh()
 
     def refresh(self) -> None:
@@ -337,8 +339,7 @@ class SimState:
         """Advance ``n_steps`` time steps; returns ``(status, rows_written, steps_done)``."""
         md = self.model
         if out_sc is None:
-            out_sc = np.zeros((0, 14))
-            out_shape = np.zeros((0, md.n + 1))
+            out_sc, out_shape = self._no_output
             out_every = 0
         status, rows, done = kernels.integrate(
             self.z, self.zv, self.acc, self.st, md.fp, md.ip, md.omega, md.tabs, md.nacts,
