@@ -18,6 +18,14 @@ from .waves import SeaState
 
 __version__ = "0.1.0"
 
+try:  # the Gymnasium environment (the "env" extra): the core package works without it
+    import gymnasium as _gymnasium  # noqa: F401
+except ImportError:  # pragma: no cover - depends on the installed extras
+    pass
+else:
+    from . import registration as _registration  # noqa: F401 - registers tlp_env/* ids
+    from .env import TLPEnv  # noqa: F401
+
 __all__ = [
     "HullParams",
     "HydroParams",
