@@ -213,7 +213,8 @@ def proto_source() -> str:
         lines.append(f"message {msg_name} {{")
         for s in specs:
             typ = s.type if s.type == _MAP else ("repeated " if s.repeated else "") + s.type
-            lines.append(f"  {typ.replace(',', ', ')} {s.name} = {s.number};  // [{s.unit}] {s.doc}")
+            typ = typ.replace(",", ", ")
+            lines.append(f"  {typ} {s.name} = {s.number};  // [{s.unit}] {s.doc}")
         lines.append("}")
         lines.append("")
     return "\n".join(lines)

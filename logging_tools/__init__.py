@@ -1,0 +1,80 @@
+"""Telemetry of tlp-env: every environment step to MCAP, read back as numpy arrays,
+salvaged after a crash, replayed in rerun, re-simulated bit for bit.
+
+::
+
+    import gymnasium as gym
+    import tlp_env
+    from logging_tools import McapRecorder, read_recording
+
+    env = McapRecorder(gym.make("tlp_env/Passive-v0"), "recordings/")
+    env.reset(seed=1)
+    ...
+    rec = read_recording(env.paths[0])
+    rec.telemetry["surge"], rec.metadata["sea_state"]
+
+Modules: :mod:`~logging_tools.topics` (topic names, schema versions, frames),
+:mod:`~logging_tools.schemas` (protobuf messages), :mod:`~logging_tools.recorder`,
+:mod:`~logging_tools.reader`, :mod:`~logging_tools.recover`,
+:mod:`~logging_tools.resimulate`, :mod:`~logging_tools.replay` (the only one importing
+rerun) and :mod:`~logging_tools.geometry` (frames of the viewers). Needs the ``telemetry``
+extra: ``pip install 'tlp-env[telemetry]'``.
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
+
+__all__ = [
+    "CorruptRecordingError",
+    "McapRecorder",
+    "NotMcapError",
+    "Recording",
+    "RecordingError",
+    "RecoveryReport",
+    "ResimulationReport",
+    "TruncatedRecordingError",
+    "make_recording_vec_env",
+    "read_recording",
+    "recover",
+    "resimulate",
+    "to_rerun",
+]
+
+_WHERE = {
+    "McapRecorder": "recorder",
+    "make_recording_vec_env": "recorder",
+    "CorruptRecordingError": "reader",
+    "NotMcapError": "reader",
+    "Recording": "reader",
+    "RecordingError": "reader",
+    "TruncatedRecordingError": "reader",
+    "read_recording": "reader",
+    "RecoveryReport": "recover",
+    "recover": "recover",
+    "ResimulationReport": "resimulate",
+    "resimulate": "resimulate",
+    "to_rerun": "replay",
+}
+
+
+def __getattr__(name: str) -> Any:
+    """Import on first use, so that reading a file does not import gymnasium or rerun."""
+    module = _WHERE.get(name)
+    if module is None:
+        raise AttributeError(f"module 'logging_tools' has no attribute {name!r}")
+    try:
+        value = getattr(import_module(f".{module}", __name__), name)
+    except ImportError as exc:
+        if exc.name and exc.name.split(".")[0] in ("mcap", "google", "foxglove_schemas_protobuf",
+                                                    "mcap_protobuf", "rerun", "gymnasium"):
+            raise ImportError(f"logging_tools.{name} needs the telemetry extra ({exc.name} is "
+                              "missing): pip install 'tlp-env[telemetry]'") from exc
+        raise
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
