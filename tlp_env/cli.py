@@ -175,8 +175,36 @@ def _build_simulate(sub: Any) -> None:
     p.set_defaults(func=_cmd_simulate)
 
 
+def _build_campaign(sub: Any) -> None:
+    from .campaign.cli import build_parser  # argparse only; the machinery loads on use
+
+    build_parser(sub)
+
+
+def _build_run(sub: Any) -> None:
+    from logging_tools.cli import build_run  # argparse only; gymnasium/mcap load on use
+
+    build_run(sub)
+
+
+def _build_replay(sub: Any) -> None:
+    from logging_tools.cli import build_replay  # argparse only; rerun loads on use
+
+    build_replay(sub)
+
+
+def _build_recover(sub: Any) -> None:
+    from logging_tools.cli import build_recover  # argparse only; mcap loads on use
+
+    build_recover(sub)
+
+
 #: sub-command builders: name -> function(subparsers) adding the parser.
-COMMANDS: dict[str, Callable[[Any], None]] = {"simulate": _build_simulate}
+COMMANDS: dict[str, Callable[[Any], None]] = {"simulate": _build_simulate,
+                                              "campaign": _build_campaign,
+                                              "run": _build_run,
+                                              "replay": _build_replay,
+                                              "recover": _build_recover}
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -125,7 +125,8 @@ class RunTask:
     duration: float
     start: str
     tendon_loads: Any
-    output_dt: float | None
+    output_dt: float
+    ramp_duration: float
     series: tuple[str, ...]
     tendon_heights: tuple[float, ...]
     profile_times: tuple[float, ...]
@@ -155,7 +156,9 @@ class CampaignSpec:
     tendon_loads : {"all", "hull"} or int
         Load case (the paper's Fig. 9).
     output_dt : float or None
-        Output sampling interval [s] (``None``: ``numerics.output_dt``).
+        Output sampling interval [s] as given (``None``: ``numerics.output_dt``);
+        ``sample_dt`` is the value used and ``ramp_duration`` [s] the wave ramp left out of
+        the statistics (both from the base configuration, the same for every run).
     sea : dict
         Base :class:`~tlp_env.waves.SeaState` fields (the seed comes from ``seed``).
     fixed : dict
@@ -200,6 +203,8 @@ class CampaignSpec:
     tendon_heights: tuple[float, ...]
     profile_times: tuple[float, ...]
     keep_timeseries: bool
+    sample_dt: float
+    ramp_duration: float
     plots: tuple[str, ...] = ("auto",)
     plot_outputs: tuple[str, ...] = ()
     table_statistics: tuple[str, ...] = ("mean", "std", "min", "max")
@@ -265,8 +270,9 @@ class CampaignSpec:
             RunTask(index=r["index"], cell=r["cell"], sample=r["sample"], params=r["params"],
                     wave_seed=r["wave_seed"], preset=self.preset, fixed=dict(self.fixed),
                     sea=dict(self.sea), duration=self.duration, start=self.start,
-                    tendon_loads=self.tendon_loads, output_dt=self.output_dt,
-                    series=self.series, tendon_heights=self.tendon_heights,
+                    tendon_loads=self.tendon_loads, output_dt=self.sample_dt,
+                    ramp_duration=self.ramp_duration, series=self.series,
+                    tendon_heights=self.tendon_heights,
                     profile_times=self.profile_times, keep_timeseries=self.keep_timeseries,
                     spec_hash=h)
             for r in self.runs()
@@ -379,11 +385,13 @@ def _base_config(preset: str, fixed: dict[str, Any], source: str | None) -> Any:
 
 
 def _parse_vary(items: Any, source: str | None, sea_fields: frozenset[str]
-                ) -> tuple[list[GridAxis], list[Distribution]]:
+                ) -> tuple[list[GridAxis], list[Distribution], list[str]]:
+    """Grid axes, sampled distributions and all paths in the order of the spec."""
     if items is None:
         items = []
     if not isinstance(items, list):
         raise SpecError("vary", "must be an array of tables ([[vary]])", source)
+    paths: list[str] = []
     grid: list[GridAxis] = []
     sampled: list[Distribution] = []
     seen: set[str] = set()
@@ -395,6 +403,7 @@ def _parse_vary(items: Any, source: str | None, sea_fields: frozenset[str]
         if path in seen:
             raise t.error("path", f"{path!r} is varied twice")
         seen.add(path)
+        paths.append(path)
         group, dot, name = path.partition(".")
         if path in _SIM_VARIABLE:
             pass
@@ -437,7 +446,7 @@ def _parse_vary(items: Any, source: str | None, sea_fields: frozenset[str]
             raise t.error("values", "give values = [...] (a grid) or distribution = "
                                     f"{list(sampling.DISTRIBUTIONS)}")
         t.finish()
-    return grid, sampled
+    return grid, sampled, paths
 
 
 def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
@@ -497,23 +506,31 @@ def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
         if k.startswith("sea."):
             raise SpecError(f'fixed."{k}"', "put SeaState fields in the [sea] table", source)
     cfg = _base_config(preset, fixed, source)
+    ramp = cfg.numerics.ramp_duration
+    if duration <= ramp:
+        raise SpecError("simulation.duration", f"must exceed numerics.ramp_duration "
+                                               f"({ramp:g} s): statistics leave the ramp out",
+                        source)
 
-    grid, sampled = _parse_vary(vary, source, sea_fields)
+    grid, sampled, paths = _parse_vary(vary, source, sea_fields)
     presets_used = [preset]
     for axis in grid:
         if axis.path == "preset":
             presets_used = list(axis.values)
-    for i, path in enumerate([a.path for a in grid] + [d.path for d in sampled]):
+    for i, path in enumerate(paths):
         if path in _SIM_VARIABLE or path.startswith("sea."):
             continue
         if path in fixed:
             raise SpecError(f"vary[{i}].path", f"{path!r} is also in [fixed]", source)
+        if path in ("numerics.output_dt", "numerics.ramp_duration"):
+            raise SpecError(f"vary[{i}].path", f"{path!r} cannot vary: all runs share one "
+                                               "time grid and statistics window", source)
         for p in presets_used:
             try:
                 getattr(presets, p)().get(path)
             except ValueError as exc:
                 raise SpecError(f"vary[{i}].path", str(exc), source) from None
-    for i, path in enumerate([a.path for a in grid] + [d.path for d in sampled]):
+    for i, path in enumerate(paths):
         if path.startswith("sea.") and path[4:] in sea:
             raise SpecError(f"vary[{i}].path", f"{path!r} is also in [sea]", source)
 
@@ -536,7 +553,6 @@ def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
         raise outt.error("tendon_heights", f"has duplicate entries: {list(heights)}")
     if not series and not heights:
         raise outt.error("series", "no outputs: give series or tendon_heights")
-    ramp = cfg.numerics.ramp_duration
     default_profiles = tuple(float(t) for t in
                              [round(ramp + (duration - ramp) * k / 5, 6) for k in range(6)])
     profile_times = outt.numbers("profile_times", default_profiles if duration > ramp else ())
@@ -548,10 +564,6 @@ def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
     if not isinstance(keep, bool):
         raise outt.error("keep_timeseries", f"must be true or false, got {keep!r}")
     outt.finish()
-    if duration <= ramp:
-        raise SpecError("simulation.duration", f"must exceed numerics.ramp_duration "
-                                               f"({ramp:g} s): statistics leave the ramp out",
-                        source)
 
     outputs = series + tuple(tendon_output_name(h) for h in heights)
     plots = rept.strings("plots", ("auto",), (*PLOTS, "auto"))
@@ -569,7 +581,9 @@ def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
         preset=preset, duration=duration, start=start, tendon_loads=tendon_loads,
         output_dt=output_dt, sea=sea, fixed=fixed, grid=tuple(grid), sampled=tuple(sampled),
         count=count, method=method, series=series, tendon_heights=heights,
-        profile_times=profile_times, keep_timeseries=keep, plots=plots,
+        profile_times=profile_times, keep_timeseries=keep,
+        sample_dt=output_dt if output_dt is not None else cfg.numerics.output_dt,
+        ramp_duration=ramp, plots=plots,
         plot_outputs=plot_outputs, table_statistics=table, dpi=dpi, text=text, source=source,
     )
 

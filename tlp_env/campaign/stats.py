@@ -135,7 +135,7 @@ def dependence(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray
         range, and ``relative_change`` = ``change / |mean y|``; ``ratio`` = max |y| / min |y|
         and ``spread`` = (max y - min y) / |mean y|.
     """
-    from scipy.stats import linregress
+    from scipy.special import stdtr  # (scipy.stats takes a second to import)
 
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
@@ -146,13 +146,26 @@ def dependence(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray
         return {**out, "slope": math.nan, "intercept": math.nan, "r": math.nan,
                 "p_value": math.nan, "stderr": math.nan, "change": math.nan,
                 "relative_change": math.nan, "ratio": math.nan, "spread": math.nan}
-    fit = linregress(x, y)
+    n = x.size
+    dx, dy = x - x.mean(), y - y.mean()
+    sxx, syy, sxy = float(dx @ dx), float(dy @ dy), float(dx @ dy)
+    slope = sxy / sxx
+    intercept = float(y.mean()) - slope * float(x.mean())
+    r = sxy / np.sqrt(sxx * syy) if syy > 0 else 0.0
+    r = float(np.clip(r, -1.0, 1.0))
+    dof = n - 2
+    resid = max(0.0, syy - slope * sxy)
+    stderr = float(np.sqrt(resid / dof / sxx))
+    if stderr > 0:
+        p_value = float(2.0 * stdtr(dof, -abs(slope) / stderr))
+    else:
+        p_value = 0.0 if slope != 0 else 1.0
     mean = abs(float(np.mean(y)))
-    change = float(fit.slope) * float(np.ptp(x))
+    change = slope * float(np.ptp(x))
     ay = np.abs(y)
     return {
-        **out, "slope": float(fit.slope), "intercept": float(fit.intercept),
-        "r": float(fit.rvalue), "p_value": float(fit.pvalue), "stderr": float(fit.stderr),
+        **out, "slope": slope, "intercept": intercept, "r": r, "p_value": p_value,
+        "stderr": stderr,
         "change": change, "relative_change": change / mean if mean > 0 else math.nan,
         "ratio": float(ay.max() / ay.min()) if ay.min() > 0 else math.inf,
         "spread": float(np.ptp(y)) / mean if mean > 0 else math.nan,

@@ -1,0 +1,58 @@
+"""Stochastic response campaigns: Monte Carlo and grids of simulations, their statistics,
+figures and report, on this machine or a Dask cluster.
+
+::
+
+    from tlp_env import campaign
+    res = campaign.run("campaigns/cd_monte_carlo.toml", "out/cd")   # all cores
+    res.dataset["surge"].sel(statistic="mean")                      # xarray
+
+Modules (a newcomer finds each idea in the file named after it):
+
+* :mod:`.spec` — the TOML spec: parsing, validation (:class:`SpecError` names the key),
+  the runs it defines; :mod:`.sampling` — grids, random / Latin-hypercube samples, seeds.
+* :mod:`.worker` — one run: sample, simulate, statistics (all backends call it).
+* :mod:`.backends` — serial, local process pool, Dask; the progress bar.
+* :mod:`.store` — the campaign directory: atomic run files, resuming, the NetCDF result.
+* :mod:`.stats` — statistics and PSDs; :mod:`.plots` (matplotlib) and :mod:`.report`.
+* :mod:`.runner` — :func:`run`, tying them together; :mod:`.cli` — ``tlp campaign``.
+
+Attributes are imported lazily: ``import tlp_env.campaign`` costs nothing until used.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+__all__ = [
+    "CampaignResult",
+    "CampaignSpec",
+    "DaskBackend",
+    "ProcessBackend",
+    "ResumeError",
+    "SerialBackend",
+    "SpecError",
+    "load_spec",
+    "open_result",
+    "run",
+]
+
+_WHERE = {
+    "CampaignResult": "runner", "run": "runner",
+    "CampaignSpec": "spec", "SpecError": "spec", "load_spec": "spec",
+    "DaskBackend": "backends", "ProcessBackend": "backends", "SerialBackend": "backends",
+    "ResumeError": "store", "open_result": "store",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _WHERE:
+        value = getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

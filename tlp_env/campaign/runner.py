@@ -1,0 +1,143 @@
+"""``run(spec, out_dir)``: execute a campaign, resumably, and assemble its results."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from . import store
+from .backends import Backend, Progress, SerialBackend, make_backend
+from .spec import CampaignSpec, load_spec
+from .worker import execute
+
+__all__ = ["CampaignResult", "run"]
+
+
+@dataclass
+class CampaignResult:
+    """What :func:`run` did.
+
+    Attributes
+    ----------
+    spec : CampaignSpec
+        The validated spec.
+    out_dir : Path
+        The campaign directory.
+    dataset : xarray.Dataset
+        All runs (also in ``out_dir / "campaign.nc"``).
+    n_runs, n_new, n_skipped, n_failed : int
+        Runs in all, run now, found finished on disk, failed (with a reason).
+    wall_time : float
+        Wall time of :func:`run` [s], of which ``run_time`` executing runs.
+    backend : str
+        Where the new runs executed.
+    figures : list of Path
+        PNG files written; ``report`` the ``report.md`` (or None).
+    """
+
+    spec: CampaignSpec
+    out_dir: Path
+    dataset: Any
+    n_runs: int
+    n_new: int
+    n_skipped: int
+    n_failed: int
+    wall_time: float
+    run_time: float
+    backend: str
+    figures: list[Path] = field(default_factory=list)
+    report: Path | None = None
+
+    @property
+    def result_file(self) -> Path:
+        """The combined NetCDF file."""
+        return self.out_dir / store.RESULT
+
+    def failures(self) -> list[tuple[int, str]]:
+        """``(run, reason)`` of every failed run."""
+        ds = self.dataset
+        return [(int(i), str(r)) for i, s, r in
+                zip(ds["run"].values, ds["status"].values, ds["reason"].values, strict=True)
+                if s != "ok"]
+
+
+def run(spec: str | Path | dict[str, Any] | CampaignSpec, out_dir: str | Path, *,
+        workers: int | None = None, scheduler: str | None = None,
+        dask_local: int | None = None, backend: Backend | None = None,
+        progress: bool | None = None, restart: bool = False, plots: bool = True,
+        report: bool = True, context: str = "spawn") -> CampaignResult:
+    """Run a campaign: every run not yet on disk, then the result file, figures and report.
+
+    Parameters
+    ----------
+    spec : path, dict or CampaignSpec
+        The spec (see :mod:`tlp_env.campaign.spec`).
+    out_dir : path
+        Campaign directory; finished runs already there (same spec hash) are skipped.
+    workers : int, optional
+        Local worker processes (default: all cores; 1 runs in this process).
+    scheduler : str, optional
+        Dask scheduler address (``"tcp://HOST:PORT"``): run on that cluster.
+    dask_local : int, optional
+        Start a Dask ``LocalCluster`` with this many workers.
+    backend : Backend, optional
+        An existing backend (then ``workers``, ``scheduler`` and ``dask_local`` are ignored;
+        it is not closed), to share one pool between campaigns.
+    progress : bool, optional
+        Progress bar on stderr (default: when stderr is a terminal).
+    restart : bool
+        Discard the finished runs in ``out_dir`` (needed when its spec differs).
+    plots, report : bool
+        Write ``figures/*.png`` and ``report.md`` (needs matplotlib).
+    context : {"spawn", "forkserver"}
+        Start method of local worker processes.
+
+    Returns
+    -------
+    CampaignResult
+
+    Raises
+    ------
+    SpecError
+        For an invalid spec (naming the key).
+    ResumeError
+        If ``out_dir`` holds runs of another spec and ``restart`` is false.
+    """
+    t0 = time.perf_counter()
+    spec = load_spec(spec)
+    out = store.prepare(out_dir, spec, restart=restart)
+    done = store.finished_runs(out, spec)
+    tasks = [t for t in spec.tasks() if t.index not in done]
+    own = backend is None
+    if own:
+        backend = (SerialBackend() if len(tasks) <= 1 and scheduler is None
+                   and dask_local is None else
+                   make_backend(workers, scheduler, dask_local, context=context))
+    assert backend is not None
+    bar = Progress(spec.name, spec.n_runs, len(done), enabled=progress)
+    t_run = time.perf_counter()
+    try:
+        for result in backend.map_unordered(execute, tasks):
+            store.write_run(out, result)
+            bar.update(result)
+    finally:
+        bar.close()
+        if own:
+            backend.close()
+    run_time = time.perf_counter() - t_run
+    ds = store.assemble(out, spec)
+    store.write_dataset(ds, out / store.RESULT)
+    figures: list[Path] = []
+    report_path = None
+    if plots or report:
+        from . import report as _report
+
+        figures, report_path = _report.write(ds, spec, out, plots=plots, report=report)
+    return CampaignResult(
+        spec=spec, out_dir=out, dataset=ds, n_runs=spec.n_runs, n_new=len(tasks),
+        n_skipped=len(done), n_failed=int(ds.attrs["n_failed"]),
+        wall_time=time.perf_counter() - t0, run_time=run_time, backend=backend.describe(),
+        figures=figures, report=report_path,
+    )

@@ -1,0 +1,310 @@
+"""The on-disk campaign directory: finished runs, resumption, the combined result file.
+
+Layout of ``DIR``::
+
+    DIR/campaign.json        the normalised spec and its hash (written first)
+    DIR/spec.toml            the spec as given (when read from a file)
+    DIR/runs/run_00012.npz   one file per finished run (written atomically as it finishes)
+    DIR/campaign.nc          all runs in one NetCDF file (xarray), with spec and versions
+    DIR/figures/*.png, DIR/report.md
+
+A run file holds the run's JSON metadata and its arrays (statistics, PSDs, tendon profiles,
+time series). It is written to a temporary name and moved into place with ``os.replace``, so
+a killed campaign leaves only complete run files; running the same spec again skips them. A
+directory whose spec hash differs refuses to resume (``restart=True`` discards its runs).
+
+Run files need only numpy; assembling :func:`assemble` needs xarray, writing it netCDF4.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import platform
+import shutil
+import sys
+import tempfile
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .spec import SERIES, STATISTICS, CampaignSpec
+
+__all__ = [
+    "MANIFEST",
+    "RESULT",
+    "RUNS",
+    "ResumeError",
+    "assemble",
+    "finished_runs",
+    "open_result",
+    "prepare",
+    "read_run",
+    "run_path",
+    "versions",
+    "write_dataset",
+    "write_run",
+]
+
+MANIFEST = "campaign.json"
+RESULT = "campaign.nc"
+RUNS = "runs"
+
+
+class ResumeError(ValueError):
+    """``DIR`` holds runs of a different spec (or is not a campaign directory)."""
+
+
+def versions() -> dict[str, str]:
+    """Versions of the package and of the libraries that produce the numbers."""
+    from .. import __version__
+
+    out = {"tlp_env": __version__, "python": sys.version.split()[0],
+           "platform": platform.platform()}
+    for mod in ("numpy", "scipy", "numba", "xarray", "netCDF4", "dask", "distributed"):
+        m = sys.modules.get(mod)
+        if m is None:
+            with contextlib.suppress(ImportError):
+                m = __import__(mod)
+        if m is not None:
+            out[mod] = str(getattr(m, "__version__", "?"))
+    return out
+
+
+def _atomic_write(path: Path, write: Any) -> None:
+    """Call ``write(file)`` on a temporary file next to ``path``, then move it into place."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def run_path(out_dir: str | Path, index: int) -> Path:
+    """Path of the file of run ``index``."""
+    return Path(out_dir) / RUNS / f"run_{index:05d}.npz"
+
+
+def prepare(out_dir: str | Path, spec: CampaignSpec, *, restart: bool = False) -> Path:
+    """Create (or check, to resume) the campaign directory ``out_dir``.
+
+    Raises
+    ------
+    ResumeError
+        If ``out_dir`` holds runs of a spec with another hash and ``restart`` is false.
+    """
+    out = Path(out_dir)
+    manifest = out / MANIFEST
+    if manifest.exists() and not restart:
+        try:
+            old = json.loads(manifest.read_text())
+            old_hash = old["spec_hash"]
+        except (OSError, ValueError, KeyError) as exc:
+            raise ResumeError(f"{manifest} is not a campaign manifest ({exc}); use another "
+                              "output directory") from None
+        if old_hash != spec.hash:
+            n = len(list((out / RUNS).glob("run_*.npz")))
+            raise ResumeError(
+                f"{out} holds campaign {old.get('name')!r} with a different spec (hash "
+                f"{old_hash} != {spec.hash}); its {n} finished run(s) would be mixed with "
+                "new ones: use another output directory or restart (--restart) to discard them")
+    elif out.exists() and not manifest.exists() and (out / RUNS).exists():
+        raise ResumeError(f"{out}/{RUNS} exists but {MANIFEST} is missing; use another "
+                          "output directory")
+    if restart and (out / RUNS).exists():
+        shutil.rmtree(out / RUNS)
+    (out / RUNS).mkdir(parents=True, exist_ok=True)
+    for stale in (out / RUNS).glob(".run_*.tmp"):  # left by a killed campaign
+        with contextlib.suppress(OSError):
+            stale.unlink()
+    doc = {"name": spec.name, "spec_hash": spec.hash, "n_runs": spec.n_runs,
+           "spec": spec.to_dict(), "versions": versions()}
+    text = json.dumps(doc, indent=2, sort_keys=True, allow_nan=True) + "\n"
+    _atomic_write(manifest, lambda f: f.write(text.encode()))
+    if spec.text is not None:
+        _atomic_write(out / "spec.toml", lambda f: f.write(spec.text.encode()))
+    return out
+
+
+def write_run(out_dir: str | Path, result: dict[str, Any]) -> Path:
+    """Write one run's result (from :func:`~.worker.execute`) atomically; returns the path."""
+    meta = json.dumps(result["meta"], sort_keys=True, allow_nan=True)
+    arrays = {k: np.asarray(v) for k, v in result["arrays"].items()}
+    path = run_path(out_dir, int(result["meta"]["index"]))
+    _atomic_write(path, lambda f: np.savez(f, meta=np.array(meta), **arrays))
+    return path
+
+
+def read_run(path: str | Path, *, meta_only: bool = False) -> dict[str, Any]:
+    """Read a run file: ``{"meta": dict, "arrays": dict}`` (arrays omitted if ``meta_only``)."""
+    with np.load(path, allow_pickle=False) as z:
+        meta = json.loads(str(z["meta"]))
+        arrays = {} if meta_only else {k: z[k] for k in z.files if k != "meta"}
+    return {"meta": meta, "arrays": arrays}
+
+
+def finished_runs(out_dir: str | Path, spec: CampaignSpec) -> dict[int, Path]:
+    """The runs of ``spec`` already on disk, by index (files of another spec are errors;
+    unreadable files are ignored and will be run again)."""
+    found: dict[int, Path] = {}
+    for path in sorted((Path(out_dir) / RUNS).glob("run_*.npz")):
+        try:
+            meta = read_run(path, meta_only=True)["meta"]
+        except (OSError, ValueError, KeyError):
+            continue
+        if meta.get("spec_hash") != spec.hash:
+            raise ResumeError(f"{path} belongs to another spec (hash {meta.get('spec_hash')} "
+                              f"!= {spec.hash})")
+        if 0 <= int(meta["index"]) < spec.n_runs:
+            found[int(meta["index"])] = path
+    return found
+
+
+def _param_coord(values: list[Any]) -> np.ndarray:
+    if all(isinstance(v, int) and not isinstance(v, bool) for v in values):
+        return np.asarray(values, dtype=np.int64)
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        return np.asarray(values, dtype=float)
+    return np.asarray([str(v) for v in values], dtype=object)
+
+
+def assemble(out_dir: str | Path, spec: CampaignSpec) -> Any:
+    """Combine all run files of ``spec`` in ``out_dir`` into one :class:`xarray.Dataset`.
+
+    Dimensions ``run``, ``statistic``, ``time`` (with the time series), ``omega`` (PSDs),
+    ``snapshot`` and ``node`` (tendon profiles). Each output ``o`` gives ``o`` (run,
+    statistic), ``o_psd`` (run, omega) and, if kept, ``o_series`` (run, time). Varied
+    parameters are coordinates along ``run`` named by their path (``"hydro.cd"``).
+    """
+    try:
+        import xarray as xr
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ImportError("campaign results need xarray: pip install 'tlp-env[campaign]'"
+                          ) from exc
+    from .. import presets
+
+    paths = finished_runs(out_dir, spec)
+    missing = sorted(set(range(spec.n_runs)) - set(paths))
+    if missing:
+        raise ResumeError(f"{len(missing)} run(s) missing in {out_dir}, e.g. {missing[:5]}")
+    runs = [read_run(paths[i]) for i in range(spec.n_runs)]
+    outputs = spec.outputs
+    first = runs[0]["arrays"]
+    omega = first["omega"]
+    n = spec.n_runs
+    max_nodes = max(r["arrays"]["x"].shape[0] for r in runs)
+    n_snap = first["snapshot_time"].shape[0]
+    coords: dict[str, Any] = {
+        "run": ("run", np.arange(n)),
+        "statistic": ("statistic", np.asarray(STATISTICS, dtype=object)),
+        "omega": ("omega", omega, {"units": "rad/s", "long_name": "angular frequency"}),
+        "snapshot_time": ("snapshot", first["snapshot_time"],
+                          {"units": "s", "long_name": "time of the tendon-profile snapshot"}),
+        "cell": ("run", np.asarray([r["meta"]["cell"] for r in runs]),
+                 {"long_name": "grid cell"}),
+        "sample": ("run", np.asarray([r["meta"]["sample"] for r in runs]),
+                   {"long_name": "sample (point) number within the cell"}),
+    }
+    for path in spec.varied:
+        coords[path] = ("run", _param_coord([r["meta"]["params"][path] for r in runs]),
+                        {"long_name": f"varied parameter {path}"})
+    if spec.keep_timeseries:
+        t = np.arange(first["series"].shape[1]) * spec.sample_dt
+        coords["time"] = ("time", t, {"units": "s"})
+    data: dict[str, Any] = {}
+    for j, name in enumerate(outputs):
+        unit, long_name = ((SERIES[name][1], SERIES[name][2]) if name in SERIES else
+                           ("m", f"tendon surge {name[len('tendon_surge_'):-1]} m above the "
+                                 "anchor"))
+        attrs = {"units": unit, "long_name": long_name}
+        data[name] = (("run", "statistic"), np.stack([r["arrays"]["stats"][j] for r in runs]),
+                      {**attrs, "note": "statistics after the wave ramp; peak_frequency in "
+                                        "rad/s, the others in units"})
+        data[f"{name}_psd"] = (("run", "omega"),
+                               np.stack([r["arrays"]["psd"][j] for r in runs]),
+                               {"units": f"({unit})^2 s/rad", "long_name": f"PSD of {name}"})
+        if spec.keep_timeseries:
+            data[f"{name}_series"] = (("run", "time"),
+                                      np.stack([r["arrays"]["series"][j] for r in runs]), attrs)
+    profiles = np.full((n, n_snap, max_nodes), np.nan)
+    heights = np.full((n, max_nodes), np.nan)
+    for i, r in enumerate(runs):
+        k = r["arrays"]["x"].shape[0]
+        if k:
+            profiles[i, :, :k] = r["arrays"]["profiles"]
+            heights[i, :k] = r["arrays"]["x"]
+    data["tendon_profile"] = (("run", "snapshot", "node"), profiles,
+                              {"units": "m", "long_name": "tendon lateral displacement"})
+    data["node_height"] = (("run", "node"), heights,
+                           {"units": "m", "long_name": "node height above the anchor "
+                                                       "(static equilibrium)"})
+    scalar = {
+        "status": ("", "ok or failed", object), "reason": ("", "why the run failed", object),
+        "wave_seed": ("", "wave-phase seed", np.int64),
+        "slack_episodes": ("", "episodes of tendon slack or compression", np.int64),
+        "slack_duration": ("s", "total time of tendon slack or compression", float),
+        "keel_out_episodes": ("", "episodes of the keel out of the water", np.int64),
+        "deck_under_episodes": ("", "episodes of the deck under water", np.int64),
+        "min_tension": ("N", "smallest vertical tension along the tendon", float),
+        "min_tension_time": ("s", "time of the smallest tension", float),
+        "dt": ("s", "integration time step", float),
+        "wall_time": ("s", "wall time of the run (not reproducible)", float),
+    }
+    for key, (unit, long_name, dtype) in scalar.items():
+        values = np.asarray([r["meta"][key] for r in runs], dtype=dtype)
+        data[key] = ("run", values, {"units": unit, "long_name": long_name} if unit
+                     else {"long_name": long_name})
+    data["warnings"] = ("run", np.asarray(["\n".join(r["meta"]["warnings"]) for r in runs],
+                                          dtype=object), {"long_name": "warnings of the run"})
+    base = getattr(presets, spec.preset)()
+    n_failed = sum(r["meta"]["status"] != "ok" for r in runs)
+    attrs = {
+        "title": spec.title, "name": spec.name, "description": spec.description,
+        "spec": json.dumps(spec.to_dict(), sort_keys=True),
+        "spec_toml": spec.text or "", "spec_hash": spec.hash,
+        "versions": json.dumps(versions(), sort_keys=True),
+        "base_config": (base.replace(**spec.fixed) if spec.fixed else base).to_json(),
+        "ramp_duration": spec.ramp_duration, "output_dt": spec.sample_dt,
+        "n_runs": n, "n_failed": int(n_failed),
+        "created": datetime.now(UTC).isoformat(timespec="seconds"),
+        "Conventions": "CF-1.8",
+    }
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def write_dataset(ds: Any, path: str | Path) -> Path:
+    """Write the combined dataset to NetCDF (zlib-compressed arrays), atomically."""
+    path = Path(path)
+    encoding = {name: {"zlib": True, "complevel": 4} for name, v in ds.data_vars.items()
+                if v.dtype.kind == "f" and v.ndim >= 2}
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def open_result(out_dir: str | Path) -> Any:
+    """Load ``DIR/campaign.nc`` into memory as an :class:`xarray.Dataset`."""
+    import xarray as xr
+
+    path = Path(out_dir) / RESULT
+    if not path.exists():
+        raise FileNotFoundError(f"{path} does not exist (run the campaign first)")
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        return ds.load()
