@@ -320,6 +320,7 @@ def test_slack_is_reported_not_fatal(issc):
     slack = [e for e in res.events if e["kind"] == "slack"]
     assert slack and res.min_tension <= 0.0
     assert res.event_durations["slack"] > 0.0
+    assert res.event_counts["slack"] == len(slack)
     assert np.all(np.isfinite(res.surge))
 
 

@@ -123,7 +123,9 @@ class Response:
         Lateral displacement of every node [m] (anchor first, keel pin last).
     events : list of dict
         Every episode of tendon slack/compression (``kind="slack"``), keel out of the water
-        or deck under water, with its start time [s]; ``event_durations`` totals [s].
+        or deck under water, with its start time [s] (the first 4096 of each kind);
+        ``event_counts`` the number of episodes of each kind (never capped) and
+        ``event_durations`` their total time [s].
     min_tension : float
         Smallest vertical tension anywhere along the tendon over the run [N], and
         ``min_tension_time`` [s] when it occurred.
@@ -148,6 +150,7 @@ class Response:
     tendon: np.ndarray
     events: list = field(default_factory=list)
     event_durations: dict = field(default_factory=dict)
+    event_counts: dict = field(default_factory=dict)
     min_tension: float = math.nan
     min_tension_time: float = math.nan
     status: str = "ok"
@@ -190,7 +193,8 @@ class Response:
             "pitch_std": float(np.std(self.pitch[s])),
             "pitch_max_abs": float(np.max(np.abs(self.pitch[s]))),
             "min_tension": float(self.min_tension),
-            "slack_events": float(sum(1 for e in self.events if e["kind"] == "slack")),
+            "slack_events": float(self.event_counts.get(
+                "slack", sum(1 for e in self.events if e["kind"] == "slack"))),
         }
 
     def to_xarray(self) -> Any:
@@ -326,6 +330,7 @@ def run_model(model: Model, state: Any, duration: float, output_dt: float, *,
         events.extend({"kind": name, "time": float(t)} for t in times)
     events.sort(key=lambda e: e["time"])
     durations = {name: float(state.ev_duration[k]) for k, name in enumerate(lay.EV_NAMES)}
+    counts = {name: int(state.ev_count[k]) for k, name in enumerate(lay.EV_NAMES)}
     if state.ev_count[lay.EV_SLACK] > 0:
         warnings.warn(
             f"tendon compression/slack: {int(state.ev_count[lay.EV_SLACK])} episode(s), "
@@ -345,7 +350,7 @@ def run_model(model: Model, state: Any, duration: float, output_dt: float, *,
         tension_min=col[lay.OUT_V_MIN].copy(), wave_elevation=col[lay.OUT_ETA].copy(),
         energy=col[lay.OUT_ENERGY].copy(), hull_force=col[lay.OUT_F_HULL].copy(),
         x=model.x_ref.copy(), tendon=out_shape.copy(), events=events,
-        event_durations=durations, min_tension=float(state.extremes[0]),
+        event_durations=durations, event_counts=counts, min_tension=float(state.extremes[0]),
         min_tension_time=float(state.extremes[1]), status=_STATUS[status], dt=model.dt,
         ramp_duration=model.cfg.numerics.ramp_duration, tendon_loads=model.tendon_loads,
         config=model.cfg.to_dict(), sea_state=model.sea.to_dict(),
