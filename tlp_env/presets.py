@@ -118,7 +118,10 @@ def _mass_ratio_case(ratio: float, numerics: dict[str, object]) -> TLPConfig:
 
     The column diameter is sized so that the still-water top tension is ``0.35 M g`` plus
     twice the tendon's wet weight (a taut tendon either way); no pontoon; the centre of
-    gravity at mid-hull; ``J_cm`` of a solid cylinder of the hull's size.
+    gravity at mid-hull; ``J_cm`` of a solid cylinder of the hull's size. The pitch spring
+    is the larger of the tendon-group value and the one that puts the pitch period about
+    the (fixed) pin at 2 s, above the wave band as in a real TLP (the heavy hull's
+    tendon-group value alone would leave its pitch resonance at 6.6 s, inside the band).
     """
     rho, g, depth, length, hull_length = 1025.0, 9.81, 505.0, 470.0, 67.5
     tendon = TendonParams(
@@ -131,13 +134,18 @@ def _mass_ratio_case(ratio: float, numerics: dict[str, object]) -> TLPConfig:
     draft = depth - length
     area = (mass * g + top_tension) / (rho * g * draft)
     diameter = math.sqrt(4.0 * area / math.pi)
+    inertia_cm = mass * (3.0 * (diameter / 2.0) ** 2 + hull_length**2) / 12.0
+    added = rho * area * draft**3 / 3.0  # C_A = 1 over the draft, about the pin
+    inertia_pin = inertia_cm + mass * (hull_length / 2.0) ** 2 + added
+    pitch_stiffness = max(tendon_group_pitch_stiffness(tendon),
+                          inertia_pin * (2.0 * math.pi / 2.0) ** 2)
     hull = HullParams(
         length=hull_length,
         outer_diameter=diameter,
         mass=mass,
-        inertia_cm=mass * (3.0 * (diameter / 2.0) ** 2 + hull_length**2) / 12.0,
+        inertia_cm=inertia_cm,
         cg_height=hull_length / 2.0,
-        pitch_stiffness=tendon_group_pitch_stiffness(tendon),
+        pitch_stiffness=pitch_stiffness,
     )
     return TLPConfig(
         tendon=tendon,
