@@ -105,18 +105,19 @@ def test_inertia_coefficient_barely_matters(tall):
 
 def test_mass_ratio_light_hull_feels_tendon_loads_heavy_does_not():
     """Section 14: with the hull 100 x lighter than the tendon, fluid forces on the tendon
-    raise the surge response strongly (peak |surge| up by more than 15 %); with the hull
-    100 x heavier, barely (peak within 3 %). (The standard deviation of the light hull's
-    surge drops a little instead: the tendon's drag also damps; see docs/model.md.)"""
+    raise the surge response strongly (peak |surge| up by more than 25 %, its standard
+    deviation by more than 10 %; 33 % and 13 % in this sea, 42 % and 22 % in Hs 9 m); with the
+    hull 100 x heavier, barely (both within 3 %)."""
     sea = SeaState(hs=15.0, current_tidal=-1.0, seed=3)
-    ratios = {}
+    peaks, stds = {}, {}
     for name in ("light_hull", "heavy_hull"):
         cfg = getattr(presets, name)()
-        peak_all = _stats(_run(cfg, sea, tendon_loads="all"))[2]
-        peak_hull = _stats(_run(cfg, sea, tendon_loads="hull"))[2]
-        ratios[name] = peak_all / peak_hull
-    assert ratios["light_hull"] > 1.15
-    assert abs(ratios["heavy_hull"] - 1.0) < 0.03
+        _, std_all, peak_all = _stats(_run(cfg, sea, tendon_loads="all"))
+        _, std_hull, peak_hull = _stats(_run(cfg, sea, tendon_loads="hull"))
+        peaks[name] = peak_all / peak_hull
+        stds[name] = std_all / std_hull
+    assert peaks["light_hull"] > 1.25 and stds["light_hull"] > 1.10
+    assert abs(peaks["heavy_hull"] - 1.0) < 0.03 and abs(stds["heavy_hull"] - 1.0) < 0.03
 
 
 def test_mass_ratio_presets_have_the_stated_ratios():

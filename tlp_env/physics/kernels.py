@@ -456,8 +456,6 @@ def forces(z, zv, stroke, fp, ip, kin_t, kin_h, kin_s, uc_node, uc_lev, mask, ou
     cm_t = fp[FP_CM_TENDON] * rho * fp[FP_AO]
     inv2h = 0.5 / h
     for i in range(1, n + 1):
-        if mask[i] == 0.0:
-            continue
         # unit tangent at the node: mean of the adjacent segments (exact to second order)
         y_i = z[i - 1]
         y_m = z[i - 2] if i >= 2 else 0.0
@@ -469,12 +467,18 @@ def forces(z, zv, stroke, fp, ip, kin_t, kin_h, kin_s, uc_node, uc_lev, mask, ou
             sy = (y_i - y_m) / h
             cy = seg[1, i] / h
             dl = 0.5 * h
-        u = kin_t[i, 0]
-        du = kin_t[i, 1]
-        w = kin_t[i, 2]
-        dw = kin_t[i, 3]
-        vn = -w * sy + (u + uc_node[i] - zv[i - 1]) * cy
-        fn = cd_t * abs(vn) * vn + cm_t * (du * cy - dw * sy)
+        if mask[i] == 0.0:
+            # no environmental load here: the node still moves through (still) water,
+            # so its drag on its own velocity (the tendon's only damping) remains
+            vn = -zv[i - 1] * cy
+            fn = cd_t * abs(vn) * vn
+        else:
+            u = kin_t[i, 0]
+            du = kin_t[i, 1]
+            w = kin_t[i, 2]
+            dw = kin_t[i, 3]
+            vn = -w * sy + (u + uc_node[i] - zv[i - 1]) * cy
+            fn = cd_t * abs(vn) * vn + cm_t * (du * cy - dw * sy)
         out_f[i - 1] += fn * cy * dl
 
     dg[DG_L] = length

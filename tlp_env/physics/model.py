@@ -118,9 +118,10 @@ def parse_tendon_loads(tendon_loads: Any, n_segments: int) -> np.ndarray:
     """Node mask of the load case: ``"all"``, ``"hull"`` or an int ``k`` (hull + top k nodes).
 
     Returns an array of length ``n_segments + 1`` with 1.0 on the tendon nodes that carry
-    fluid loads. The pin node (the top of the tendon, connected to the hull) is loaded in
-    every case, as in the paper ("the hull (and the top of the tendon since they are
-    connected)").
+    the environmental (wave and current) loads. The pin node (the top of the tendon,
+    connected to the hull) is loaded in every case, as in the paper ("the hull (and the top
+    of the tendon since they are connected)"). Unloaded nodes keep their added mass and the
+    drag on their own velocity through still water (the tendon's only damping).
     """
     mask = np.zeros(n_segments + 1)
     if isinstance(tendon_loads, str):
