@@ -199,12 +199,26 @@ def _build_recover(sub: Any) -> None:
     build_recover(sub)
 
 
+def _build_train(sub: Any) -> None:
+    from agents.cli import build_train  # argparse only; SB3/torch load on use
+
+    build_train(sub)
+
+
+def _build_evaluate(sub: Any) -> None:
+    from agents.cli import build_evaluate  # argparse only; SB3/torch load on use
+
+    build_evaluate(sub)
+
+
 #: sub-command builders: name -> function(subparsers) adding the parser.
 COMMANDS: dict[str, Callable[[Any], None]] = {"simulate": _build_simulate,
                                               "campaign": _build_campaign,
                                               "run": _build_run,
                                               "replay": _build_replay,
-                                              "recover": _build_recover}
+                                              "recover": _build_recover,
+                                              "train": _build_train,
+                                              "evaluate": _build_evaluate}
 
 
 def build_parser() -> argparse.ArgumentParser:

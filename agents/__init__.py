@@ -1,0 +1,49 @@
+"""Station-keeping agents for :class:`tlp_env.TLPEnv`: classical baselines, training and
+evaluation with stable-baselines3, and a committed trained model.
+
+* :mod:`agents.baselines`: :class:`PassiveController`, :class:`ScheduledController`
+  (stroke scheduled on the measured current + surge-velocity feedback, tuned gains).
+* :mod:`agents.sea_states`: the disjoint seed ranges of training, validation and test.
+* :mod:`agents.config`: :class:`TrainConfig` (TOML/JSON files).
+* :mod:`agents.train`: :func:`train` (``tlp train``).
+* :mod:`agents.evaluate`: :func:`compare`, :func:`load_agent` (``tlp evaluate``).
+* ``agents/models/``: the trained model (``load_agent(agents.evaluate.DEFAULT_MODEL)``).
+
+Importing :mod:`agents` loads numpy only; stable-baselines3 and torch load when a model is
+trained or loaded. See ``docs/agents.md``.
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
+
+__all__ = [
+    "DEFAULT_MODEL",
+    "PassiveController",
+    "ScheduledController",
+    "ScheduledGains",
+    "TrainConfig",
+    "compare",
+    "load_agent",
+    "load_config",
+    "train",
+]
+
+_WHERE = {
+    "PassiveController": "baselines",
+    "ScheduledController": "baselines",
+    "ScheduledGains": "baselines",
+    "TrainConfig": "config",
+    "load_config": "config",
+    "train": "train",
+    "compare": "evaluate",
+    "load_agent": "evaluate",
+    "DEFAULT_MODEL": "evaluate",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _WHERE:
+        return getattr(import_module(f".{_WHERE[name]}", __name__), name)
+    raise AttributeError(f"module 'agents' has no attribute {name!r}")

@@ -1,0 +1,274 @@
+"""Classical station-keeping controllers with the stable-baselines3 ``predict`` interface.
+
+* :class:`PassiveController`: no action (the neutral stroke, ``a = 0``).
+* :class:`ScheduledController`: the tensioner stroke scheduled on the measured mean current,
+  plus surge-velocity feedback; :data:`TUNED_GAINS` are its gains tuned on training sea
+  states (:func:`tune_scheduled_controller`, ``docs/agents.md``).
+
+Both take observations of :class:`tlp_env.TLPEnv` (one of shape ``(12,)`` or a batch
+``(n, 12)``) and return actions in ``[-1, 1]`` of shape ``(1,)`` or ``(n, 1)``, so they run
+wherever an SB3 model does (``stable_baselines3.common.evaluation.evaluate_policy``, the
+evaluation of :mod:`agents.evaluate`).
+
+Design of the scheduled controller
+----------------------------------
+The current's drag pushes the hull off the wellhead; the offset is about drag / tension
+(an inverted pendulum), so pulling the tendon in (higher tension) reduces it. The drag
+grows with the square of the current, so a strong current is where tension pays: in the
+env's reward, the offset term ``-(y / R)^2`` falls by about ``2 x`` per unit of relative
+tension increase ``x`` while the excursion term costs ``-x^2``; the optimum is
+``x (1 + x)^3 = (y_0 / R)^2``, i.e. nothing in weak currents and the full +3 m stroke above
+about 1.6 m/s. The controller is
+
+``a = clip(ramp(|u|) + k_v sign(y) v_f, -1, 1)``,
+``ramp(|u|) = clip((|u| - u_0) / (u_1 - u_0), 0, 1)``
+
+with ``u`` the averaged current meter [m/s] (observation 11), ``y`` the surge [m]
+(observation 0) and ``v_f`` the surge velocity [m/s] (observation 1) through a first-order
+low-pass of time constant ``tau_v`` [s] (the tensioner cannot follow wave-frequency motion:
+2 s lag, 0.2 m/s). The feedback term pulls in while the hull moves away from the wellhead
+and pays out while it comes back: the restoring force ``T y / L`` then does negative work
+over a cycle (parametric damping of the 117 s surge mode).
+
+This module imports only numpy (and :mod:`tlp_env` / gymnasium in the tuning function).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "CURRENT_SCALE",
+    "TUNED_GAINS",
+    "PassiveController",
+    "ScheduledController",
+    "ScheduledGains",
+    "tune_scheduled_controller",
+]
+
+#: Scaling of the current-meter observations (``tlp_env.env.OBSERVATION``: "/ 2 m/s").
+CURRENT_SCALE = 2.0
+#: Indices in ``tlp_env.env.OBSERVATION``.
+_SURGE, _SURGE_VELOCITY, _CURRENT = 0, 1, 11
+
+
+def _batch(obs: Any) -> tuple[np.ndarray, bool]:
+    """Observations as a (n, 12) float array and whether the input was a single one."""
+    arr = np.asarray(obs, dtype=np.float64)
+    if arr.ndim == 1:
+        return arr[None, :], True
+    if arr.ndim != 2:
+        raise ValueError(f"observations must have shape (12,) or (n, 12), got {arr.shape}")
+    return arr, False
+
+
+class PassiveController:
+    """The passive platform: always the neutral stroke (``a = 0``).
+
+    ``predict`` has the signature of ``stable_baselines3``'s ``BaseAlgorithm.predict``.
+    """
+
+    name = "passive"
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, None]:
+        """Zero action(s).
+
+        :param observation: one observation ``(12,)`` or a batch ``(n, 12)``.
+        :param state: ignored (stateless).
+        :param episode_start: ignored.
+        :param deterministic: ignored (deterministic).
+        :return: ``(action, None)``, action of shape ``(1,)`` or ``(n, 1)`` (float32).
+        """
+        arr, single = _batch(observation)
+        action = np.zeros((arr.shape[0], 1), dtype=np.float32)
+        return (action[0] if single else action), None
+
+
+@dataclass(frozen=True, kw_only=True)
+class ScheduledGains:
+    """Gains of :class:`ScheduledController`.
+
+    Attributes
+    ----------
+    current_start : float
+        ``u_0`` [m/s]: below this measured current speed the scheduled stroke is 0.
+    current_full : float
+        ``u_1`` [m/s] (> ``u_0``): at and above it the scheduled stroke is full pull-in (+1).
+    velocity_gain : float
+        ``k_v`` [1 / (m/s)]: action per m/s of filtered surge velocity away from the
+        wellhead (0: no feedback).
+    velocity_filter : float
+        ``tau_v`` [s] (> 0): time constant of the low-pass filter of the surge velocity.
+    """
+
+    current_start: float = 0.9
+    current_full: float = 1.7
+    velocity_gain: float = 0.0
+    velocity_filter: float = 10.0
+
+    def __post_init__(self) -> None:
+        for name in ("current_start", "current_full", "velocity_gain", "velocity_filter"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ValueError(f"ScheduledGains.{name} must be a finite number, got {v!r}")
+            object.__setattr__(self, name, float(v))
+        if not 0.0 <= self.current_start < self.current_full:
+            raise ValueError("ScheduledGains needs 0 <= current_start < current_full [m/s], got "
+                             f"{self.current_start} and {self.current_full}")
+        if self.velocity_filter <= 0.0:
+            raise ValueError(f"ScheduledGains.velocity_filter must be > 0 s, "
+                             f"got {self.velocity_filter}")
+
+
+TUNED_GAINS = ScheduledGains(current_start=0.9, current_full=1.7, velocity_gain=0.0,
+                             velocity_filter=10.0)
+"""Gains tuned on the training sea states ``agents.sea_states.TUNING_SEEDS`` with
+:func:`tune_scheduled_controller` (``docs/agents.md`` gives the tuning table)."""
+
+
+class ScheduledController:
+    """Tension scheduled on the measured mean current plus surge-velocity feedback.
+
+    ``a = clip(ramp(|u|) + k_v sign(y) v_f, -1, 1)`` (see the module docstring).
+
+    Parameters
+    ----------
+    gains : ScheduledGains, optional
+        The gains (default :data:`TUNED_GAINS`).
+    control_dt : float
+        Control step of the environment [s] (the filter's sample time), > 0.
+    """
+
+    name = "baseline"
+
+    def __init__(self, gains: ScheduledGains | None = None, *, control_dt: float = 1.0) -> None:
+        self.gains = TUNED_GAINS if gains is None else gains
+        if not (isinstance(control_dt, (int, float)) and math.isfinite(control_dt)
+                and control_dt > 0.0):
+            raise ValueError(f"control_dt must be > 0 s, got {control_dt!r}")
+        self.control_dt = float(control_dt)
+        self._alpha = 1.0 - math.exp(-self.control_dt / self.gains.velocity_filter)
+
+    def schedule(self, current: Any) -> np.ndarray:
+        """The scheduled action (no feedback) for measured current(s) ``current`` [m/s]."""
+        g = self.gains
+        u = np.abs(np.asarray(current, dtype=np.float64))
+        return np.clip((u - g.current_start) / (g.current_full - g.current_start), 0.0, 1.0)
+
+    def predict(self, observation: Any, state: np.ndarray | None = None,
+                episode_start: Any = None, deterministic: bool = True
+                ) -> tuple[np.ndarray, np.ndarray]:
+        """The action(s) for observation(s) of :class:`tlp_env.TLPEnv`.
+
+        :param observation: one observation ``(12,)`` or a batch ``(n, 12)`` (scaled as in
+            ``tlp_env.env.OBSERVATION``).
+        :param state: the filtered surge velocity [m/s] returned by the previous call, shape
+            ``(n,)``; None starts the filter (as at an episode start).
+        :param episode_start: bool(s) of shape ``(n,)``: restart the filter of those
+            environments (SB3's convention; True after a reset).
+        :param deterministic: ignored (deterministic).
+        :return: ``(action, state)``: action of shape ``(1,)`` or ``(n, 1)`` (float32) and the
+            new filter state ``(n,)``, to pass back on the next call.
+        """
+        arr, single = _batch(observation)
+        v = arr[:, _SURGE_VELOCITY]
+        if state is None:
+            vf = v.copy()
+        else:
+            vf = np.array(state, dtype=np.float64).reshape(-1)
+            if vf.shape != v.shape:
+                raise ValueError(f"state must have shape ({v.size},), got {np.shape(state)}")
+            vf = vf + self._alpha * (v - vf)
+            if episode_start is not None:
+                start = np.asarray(episode_start, dtype=bool).reshape(-1)
+                vf = np.where(start, v, vf)
+        u = arr[:, _CURRENT] * CURRENT_SCALE
+        a = self.schedule(u) + self.gains.velocity_gain * np.sign(arr[:, _SURGE]) * vf
+        action = np.clip(a, -1.0, 1.0).astype(np.float32)[:, None]
+        return (action[0] if single else action), vf
+
+
+# ---------------------------------------------------------------------------- tuning
+def _episode_return(env: Any, policy: Any, sea: Any) -> float:
+    obs, _ = env.reset(options={"sea_state": sea})
+    state, start, total = None, True, 0.0
+    while True:
+        action, state = policy.predict(obs, state=state, episode_start=np.array([start]))
+        start = False
+        obs, reward, terminated, truncated, _ = env.step(action)
+        total += float(reward)
+        if terminated or truncated:
+            return total
+
+
+def tune_scheduled_controller(
+    seeds: Iterable[int] | None = None,
+    *,
+    current_start: Sequence[float] = (0.6, 0.8, 0.9, 1.0, 1.1, 1.2),
+    current_full: Sequence[float] = (1.3, 1.5, 1.6, 1.7, 1.9, 2.2),
+    velocity_gain: Sequence[float] = (0.0, 0.5, 2.0, 8.0, -2.0),
+    velocity_filter: float = 10.0,
+    env_kwargs: dict[str, Any] | None = None,
+) -> tuple[ScheduledGains, list[dict[str, float]]]:
+    """Tune :class:`ScheduledController` on training sea states: maximise the mean return.
+
+    Two stages, each a grid: the schedule ``(u_0, u_1)`` without feedback, then the
+    velocity gain ``k_v`` with the best schedule. Each candidate runs one episode per
+    seed, the same (pinned) sea states for all.
+
+    :param seeds: seeds of the sea states (default ``agents.sea_states.TUNING_SEEDS``,
+        training range).
+    :param current_start: grid of ``u_0`` [m/s].
+    :param current_full: grid of ``u_1`` [m/s] (pairs with ``u_1 <= u_0`` are skipped).
+    :param velocity_gain: grid of ``k_v`` [1/(m/s)].
+    :param velocity_filter: ``tau_v`` [s] (fixed).
+    :param env_kwargs: keyword arguments of ``gymnasium.make("tlp_env/StationKeeping-v0")``.
+    :return: the best gains and the table of every candidate (gains and mean return).
+    """
+    import gymnasium as gym
+
+    import tlp_env  # noqa: F401 - registers the ids
+
+    from .sea_states import TUNING_SEEDS, draw_sea_states
+
+    seeds = list(TUNING_SEEDS if seeds is None else seeds)
+    env = gym.make("tlp_env/StationKeeping-v0", **(env_kwargs or {}))
+    dist = env.unwrapped.sea_distribution
+    seas = [draw_sea_states(1, s, dist)[0] for s in seeds]
+    control_dt = env.unwrapped.control_dt
+    table: list[dict[str, float]] = []
+
+    def score(gains: ScheduledGains) -> float:
+        ctrl = ScheduledController(gains, control_dt=control_dt)
+        value = float(np.mean([_episode_return(env, ctrl, sea) for sea in seas]))
+        table.append({**asdict(gains), "mean_return": value})
+        return value
+
+    best: tuple[float, ScheduledGains] | None = None
+    for u0, u1 in itertools.product(current_start, current_full):
+        if u1 <= u0:
+            continue
+        g = ScheduledGains(current_start=u0, current_full=u1, velocity_gain=0.0,
+                           velocity_filter=velocity_filter)
+        s = score(g)
+        if best is None or s > best[0]:
+            best = (s, g)
+    assert best is not None, "empty grid"
+    for kv in velocity_gain:
+        if kv == 0.0:
+            continue
+        g = ScheduledGains(current_start=best[1].current_start,
+                           current_full=best[1].current_full, velocity_gain=kv,
+                           velocity_filter=velocity_filter)
+        s = score(g)
+        if s > best[0]:
+            best = (s, g)
+    env.close()
+    return best[1], table

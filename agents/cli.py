@@ -1,0 +1,182 @@
+"""``tlp train`` and ``tlp evaluate``: argument parsers (argparse only; stable-baselines3,
+torch and the environment load when the command runs)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+__all__ = ["build_evaluate", "build_train"]
+
+
+def _kv(items: list[str] | None) -> dict[str, Any]:
+    from tlp_env.cli import parse_overrides
+
+    return parse_overrides(items or [])
+
+
+# ---------------------------------------------------------------------------- train
+def _cmd_train(args: argparse.Namespace) -> int:
+    from .config import TrainConfig, read_config_file
+
+    data = read_config_file(args.config) if args.config else {}
+    flags = {"algo": args.algo, "timesteps": args.timesteps, "seed": args.seed,
+             "n_envs": args.n_envs, "vec_env": args.vec_env, "eval_freq": args.eval_freq,
+             "eval_episodes": args.eval_episodes, "checkpoint_freq": args.checkpoint_freq,
+             "tensorboard": args.tensorboard, "progress_bar": args.progress}
+    data.update({k: v for k, v in flags.items() if v is not None})
+    if args.algo_kwarg:
+        data["algo_kwargs"] = {**data.get("algo_kwargs", {}), **_kv(args.algo_kwarg)}
+    where = f"{args.config}: " if args.config else ""
+    try:
+        cfg = TrainConfig.from_dict(data)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where}{exc}") from None
+    from .sea_states import TRAIN_SEED_END
+
+    if cfg.seed + cfg.n_envs > TRAIN_SEED_END:
+        raise ValueError(f"--seed + --n-envs must stay in the training range [0, "
+                         f"{TRAIN_SEED_END:_}) (validation and test sea states lie above)")
+    from .train import train
+
+    command = "tlp " + " ".join(sys.argv[1:]) if args.command_line is None else args.command_line
+    print(f"tlp train: {cfg.algo}, {cfg.timesteps:,} steps, seed {cfg.seed}, {cfg.n_envs} "
+          f"env(s) ({cfg.vec_env}) -> {args.out}", flush=True)
+    res = train(cfg, args.out, command=command)
+    state = "interrupted" if res.interrupted else "done"
+    print(f"tlp train: {state} after {res.timesteps:,} steps in {res.wall_time:.0f} s "
+          f"({res.timesteps / max(res.wall_time, 1e-9):.0f} steps/s)")
+    print(f"  model          {res.model_path}")
+    if res.vecnormalize_path is not None:
+        print(f"  normalisation  {res.vecnormalize_path}")
+    if res.best_model_path is not None:
+        print(f"  best (validation sea states) {res.best_model_path}")
+    print(f"  evaluate with  tlp evaluate {res.out} --episodes 20")
+    return 130 if res.interrupted else 0
+
+
+def build_train(sub: Any) -> None:
+    """Add the ``train`` sub-command to ``sub`` (argparse sub-parsers)."""
+    from .config import ALGORITHMS
+
+    p = sub.add_parser(
+        "train", help="train a station-keeping agent (stable-baselines3)",
+        description="Train an SB3 agent on tlp_env/StationKeeping-v0 with VecNormalize, "
+                    "evaluation on validation sea states (seeds 9,000,000 + k), checkpoints "
+                    "and a progress bar; Ctrl-C saves the model and the normalisation. "
+                    "Flags override the --config file, which overrides the defaults "
+                    "(agents/config.py). Time in control steps (1 s each by default).",
+    )
+    p.add_argument("--algo", choices=ALGORITHMS, default=None, help="algorithm (default td3)")
+    p.add_argument("--timesteps", type=int, default=None,
+                   help="environment steps, all sub-envs together (default 100000)")
+    p.add_argument("--seed", type=int, default=None,
+                   help="seed of the algorithm and of the training sea states: sub-env i is "
+                        "reset with seed + i (training range [0, 9e6); default 0)")
+    p.add_argument("--n-envs", type=int, default=None, help="parallel sub-envs (default 1)")
+    p.add_argument("--vec-env", choices=("dummy", "subproc"), default=None,
+                   help="DummyVecEnv (default) or SubprocVecEnv")
+    p.add_argument("--out", required=True, help="run directory, e.g. runs/sac")
+    p.add_argument("--config", default=None, help="training config file (.toml or .json)")
+    p.add_argument("--algo-kwarg", action="append", metavar="KEY=VALUE",
+                   help="SB3 constructor keyword, e.g. --algo-kwarg learning_rate=1e-3 "
+                        "(repeatable)")
+    p.add_argument("--eval-freq", type=int, default=None,
+                   help="steps between evaluations on the validation sea states (0: none)")
+    p.add_argument("--eval-episodes", type=int, default=None,
+                   help="validation sea states per evaluation (default 32)")
+    p.add_argument("--checkpoint-freq", type=int, default=None,
+                   help="steps between checkpoints (0: none)")
+    p.add_argument("--tensorboard", action=argparse.BooleanOptionalAction, default=None,
+                   help="TensorBoard logs in OUT/tb")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="progress bar (needs tqdm and rich; default on)")
+    p.add_argument("--command-line", default=None, help=argparse.SUPPRESS)
+    p.set_defaults(func=_cmd_train)
+
+
+# ---------------------------------------------------------------------------- evaluate
+def _env_kwargs_of(model: str) -> dict[str, Any]:
+    """The env keyword arguments the model was trained with (its run.json), if known."""
+    p = Path(model)
+    if model in ("passive", "baseline"):
+        return {}
+    if model == "default":
+        from .evaluate import DEFAULT_MODEL
+
+        p = DEFAULT_MODEL
+    side = [p / "run.json"] if p.is_dir() else [p.with_suffix(".json"), p.parent / "run.json",
+                                                 p.parent.parent / "run.json"]
+    for s in side:
+        if s.is_file():
+            return dict(json.loads(s.read_text()).get("config", {}).get("env_kwargs", {}))
+    return {}
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from .baselines import PassiveController, ScheduledController
+    from .evaluate import compare, format_table, resolve_policy, results_to_json
+    from .sea_states import seed_set
+
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    env_kwargs = _env_kwargs_of(args.model)
+    if args.env_kwargs:
+        env_kwargs.update(json.loads(args.env_kwargs))
+    control_dt = float(env_kwargs.get("control_dt", 1.0))
+    policies: dict[str, Any] = {"passive": PassiveController(),
+                                "baseline": ScheduledController(control_dt=control_dt)}
+    if args.model not in ("passive", "baseline"):
+        policies["agent"] = resolve_policy(args.model, env_kwargs=env_kwargs)
+    sets = {seed_set(args.seed), seed_set(args.seed + args.episodes - 1)}
+    print(f"tlp evaluate: {', '.join(policies)} on {args.episodes} sea states, seeds "
+          f"{args.seed}..{args.seed + args.episodes - 1} ({'/'.join(sorted(sets))} set)")
+    if sets != {"test"}:
+        print("  note: not the held-out test set (seeds from 10,000,000; agents/sea_states.py)")
+    t0 = time.perf_counter()
+    results = compare(policies, episodes=args.episodes, seed=args.seed, env_kwargs=env_kwargs,
+                      record=args.record)
+    print()
+    print(format_table(results, seed=args.seed))
+    print()
+    print(f"({time.perf_counter() - t0:.1f} s; excursion = rms of (T_top - T0) / T0, "
+          f"T0 the still-water top tension; outside = beyond the watch circle"
+          + (f"; recordings in {args.record}" if args.record else "") + ")")
+    if args.json:
+        Path(args.json).write_text(json.dumps(results_to_json(results), indent=1) + "\n")
+        print(f"wrote {args.json}")
+    return 0
+
+
+def build_evaluate(sub: Any) -> None:
+    """Add the ``evaluate`` sub-command to ``sub`` (argparse sub-parsers)."""
+    from .sea_states import TEST_SEED_START
+
+    p = sub.add_parser(
+        "evaluate", help="compare passive, the baseline and an agent on held-out sea states",
+        description="Run passive (tensioner locked), the classical baseline (stroke "
+                    "scheduled on the measured current) and the agent on the same sea states "
+                    "drawn from the env's site distribution with seeds SEED..SEED+N-1 (the "
+                    "test set starts at 10,000,000) and print their metrics: offsets [m], "
+                    "time beyond the watch circle [%], top tension [MN] and its rms "
+                    "excursion from the pretension [%], actuator travel [m], cost, reward.",
+    )
+    p.add_argument("model", metavar="MODEL",
+                   help="a model .zip or run directory of tlp train, 'default' (the committed "
+                        "model), 'passive' or 'baseline' (then only passive and the baseline)")
+    p.add_argument("--episodes", type=int, default=20, help="sea states (default 20)")
+    p.add_argument("--seed", type=int, default=TEST_SEED_START,
+                   help=f"seed of the first sea state (default {TEST_SEED_START})")
+    p.add_argument("--record", default=None, metavar="DIR",
+                   help="write an MCAP recording of every episode to DIR "
+                        "(<policy>-epNNNNN.mcap; needs the telemetry extra)")
+    p.add_argument("--env-kwargs", default=None, metavar="JSON",
+                   help="keyword arguments of the env (default: those the model was trained "
+                        "with, from its run.json)")
+    p.add_argument("--json", default=None, metavar="FILE",
+                   help="also write the per-episode metrics to FILE")
+    p.set_defaults(func=_cmd_evaluate)

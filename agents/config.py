@@ -1,0 +1,261 @@
+"""Training configuration: a frozen dataclass, read from TOML or JSON, validated.
+
+A file holds any subset of the fields of :class:`TrainConfig` (unknown keys are errors that
+name them: a typo never fails silently)::
+
+    # runs/sac.toml
+    algo = "sac"
+    timesteps = 60_000
+    seed = 0
+
+    [algo_kwargs]           # overrides of ALGO_DEFAULTS["sac"] (SB3 constructor keywords)
+    learning_rate = 3e-4
+
+    [env_kwargs]            # keyword arguments of gymnasium.make(env_id)
+    control_dt = 1.0
+
+This module imports only the standard library.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+__all__ = ["ALGORITHMS", "ALGO_DEFAULTS", "TrainConfig", "load_config", "read_config_file"]
+
+ALGORITHMS = ("sac", "td3", "ppo")
+"""Supported stable-baselines3 algorithms."""
+
+ALGO_DEFAULTS: Mapping[str, Mapping[str, Any]] = {
+    # Off-policy: the action's effect on the offset builds up over the 117 s surge period
+    # (gamma 0.99 is a 100 s horizon); episodes are 600 steps, so 1000 random steps fill
+    # the buffer with a couple of sea states before learning starts.
+    "sac": {
+        "learning_rate": 3e-4, "buffer_size": 200_000, "learning_starts": 1_000,
+        "batch_size": 256, "tau": 0.005, "gamma": 0.99, "train_freq": 1,
+        "gradient_steps": 1, "ent_coef": "auto",
+    },
+    # Not SB3 keywords: the exploration noise, "normal" (white) or "ou" (Ornstein-Uhlenbeck,
+    # correlated over action_noise_steps steps: white noise is filtered out by the 2 s
+    # tensioner lag and the 117 s surge mode), of standard deviation action_noise_sigma.
+    "td3": {
+        "learning_rate": 1e-3, "buffer_size": 200_000, "learning_starts": 1_000,
+        "batch_size": 256, "tau": 0.005, "gamma": 0.99, "train_freq": 1,
+        "gradient_steps": 1, "action_noise": "ou", "action_noise_sigma": 0.3,
+        "action_noise_steps": 60,
+    },
+    # On-policy: rollouts of n_steps per env (PPO is fast per step but needs more of them).
+    "ppo": {
+        "learning_rate": 3e-4, "n_steps": 1024, "batch_size": 256, "n_epochs": 10,
+        "gamma": 0.99, "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0,
+    },
+}
+"""Default SB3 constructor keywords per algorithm (``TrainConfig.algo_kwargs`` overrides)."""
+
+_VEC_ENVS = ("dummy", "subproc")
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrainConfig:
+    """What ``tlp train`` trains (every field has a default).
+
+    Attributes
+    ----------
+    algo : {"sac", "td3", "ppo"}
+        The stable-baselines3 algorithm (default TD3 with correlated exploration noise, the
+        best of those tried here; ``docs/agents.md``).
+    timesteps : int
+        Environment steps to train for (all sub-envs together), >= 1.
+    seed : int
+        Seed of the algorithm and of the training sea states: sub-env ``i`` is reset with
+        ``seed + i`` (training range ``[0, 9_000_000)``, :mod:`agents.sea_states`).
+    n_envs : int
+        Parallel sub-environments, >= 1.
+    vec_env : {"dummy", "subproc"}
+        ``DummyVecEnv`` (one process; the default: a 1 s control step is ~0.1 ms of
+        physics, less than an inter-process round trip) or ``SubprocVecEnv``.
+    env_id : str
+        Gymnasium id (``"tlp_env/StationKeeping-v0"``).
+    env_kwargs : dict
+        Keyword arguments of ``gymnasium.make(env_id)`` (e.g. ``control_dt``,
+        ``reward_weights``); the evaluation uses the same.
+    net_arch : list of int
+        Hidden layer sizes of the actor and the critic(s).
+    policy_kwargs : dict
+        Further keywords of the SB3 policy (e.g. ``log_std_init``, ``activation_fn`` is not
+        supported from a file).
+    normalize_obs, normalize_reward : bool
+        ``VecNormalize`` of observations and rewards (saved with the model).
+    clip_obs : float
+        Bound of the normalised observations (> 0).
+    algo_kwargs : dict
+        Overrides of :data:`ALGO_DEFAULTS` ``[algo]`` (SB3 constructor keywords).
+    eval_freq : int
+        Environment steps between evaluations on the validation sea states (0: none).
+    eval_episodes : int
+        Validation sea states (seeds ``9_000_000 + k``), each one episode per evaluation.
+    checkpoint_freq : int
+        Environment steps between checkpoints (model + normalisation; 0: none).
+    tensorboard : bool
+        Write TensorBoard logs to ``OUT/tb``.
+    progress_bar : bool
+        Show a progress bar (needs tqdm and rich).
+    torch_threads : int
+        ``torch.set_num_threads`` of the training process (>= 1).
+    device : str
+        Torch device (``"cpu"``; ``"auto"`` picks a GPU if there is one).
+    verbose : int
+        SB3 verbosity (0, 1 or 2).
+    """
+
+    algo: str = "td3"
+    timesteps: int = 100_000
+    seed: int = 0
+    n_envs: int = 1
+    vec_env: str = "dummy"
+    env_id: str = "tlp_env/StationKeeping-v0"
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    net_arch: list[int] = field(default_factory=lambda: [64, 64])
+    policy_kwargs: dict[str, Any] = field(default_factory=dict)
+    normalize_obs: bool = True
+    normalize_reward: bool = True
+    clip_obs: float = 10.0
+    algo_kwargs: dict[str, Any] = field(default_factory=dict)
+    eval_freq: int = 10_000
+    eval_episodes: int = 32
+    checkpoint_freq: int = 20_000
+    tensorboard: bool = False
+    progress_bar: bool = True
+    torch_threads: int = 1
+    device: str = "cpu"
+    verbose: int = 0
+
+    def __post_init__(self) -> None:
+        if self.algo not in ALGORITHMS:
+            raise ValueError(f"TrainConfig.algo must be one of {ALGORITHMS}, got {self.algo!r}")
+        if self.vec_env not in _VEC_ENVS:
+            raise ValueError(f"TrainConfig.vec_env must be one of {_VEC_ENVS}, "
+                             f"got {self.vec_env!r}")
+        for name, lo in (("timesteps", 1), ("seed", 0), ("n_envs", 1), ("eval_freq", 0),
+                         ("eval_episodes", 1), ("checkpoint_freq", 0), ("torch_threads", 1),
+                         ("verbose", 0)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+                raise ValueError(f"TrainConfig.{name} must be an int >= {lo}, got {v!r}")
+        for name in ("normalize_obs", "normalize_reward", "tensorboard", "progress_bar"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"TrainConfig.{name} must be true or false, "
+                                 f"got {getattr(self, name)!r}")
+        if not (isinstance(self.clip_obs, (int, float)) and math.isfinite(self.clip_obs)
+                and self.clip_obs > 0):
+            raise ValueError(f"TrainConfig.clip_obs must be > 0, got {self.clip_obs!r}")
+        for name in ("env_kwargs", "algo_kwargs", "policy_kwargs"):
+            v = getattr(self, name)
+            if not isinstance(v, Mapping):
+                raise ValueError(f"TrainConfig.{name} must be a table/dict, got {v!r}")
+            object.__setattr__(self, name, dict(v))
+        known = set(ALGO_DEFAULTS[self.algo]) | _OTHER_ALGO_KEYS[self.algo]
+        unknown = sorted(set(self.algo_kwargs) - known)
+        if unknown:
+            raise ValueError(f"TrainConfig.algo_kwargs has key(s) {unknown} that {self.algo} "
+                             f"does not take here; known: {sorted(known)}")
+        bad = sorted(set(self.policy_kwargs) - _POLICY_KEYS)
+        if bad:
+            raise ValueError(f"TrainConfig.policy_kwargs has key(s) {bad}; known: "
+                             f"{sorted(_POLICY_KEYS)}")
+        arch = self.net_arch
+        if not (isinstance(arch, (list, tuple)) and arch and
+                all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in arch)):
+            raise ValueError(f"TrainConfig.net_arch must be a list of layer sizes > 0, "
+                             f"got {arch!r}")
+        object.__setattr__(self, "net_arch", [int(n) for n in arch])
+
+    # ------------------------------------------------------------------ helpers
+    def algorithm_kwargs(self) -> dict[str, Any]:
+        """``ALGO_DEFAULTS[algo]`` updated with ``algo_kwargs``."""
+        return {**ALGO_DEFAULTS[self.algo], **self.algo_kwargs}
+
+    def replace(self, **changes: Any) -> TrainConfig:
+        """A copy with ``changes`` (validated); ``None`` values are ignored (unset flags)."""
+        changes = {k: v for k, v in changes.items() if v is not None}
+        unknown = sorted(set(changes) - _FIELDS)
+        if unknown:
+            raise ValueError(f"TrainConfig has no field(s) {unknown}; fields are "
+                             f"{sorted(_FIELDS)}")
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-safe dict of the fields."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> TrainConfig:
+        """Inverse of :meth:`to_dict`; unknown keys are errors naming them."""
+        if not isinstance(d, Mapping):
+            raise ValueError(f"a training config must be a table/dict, got {type(d).__name__}")
+        unknown = sorted(set(d) - _FIELDS)
+        if unknown:
+            raise ValueError(f"unknown training config key(s) {unknown}; keys are "
+                             f"{sorted(_FIELDS)}")
+        return cls(**d)
+
+
+_FIELDS = frozenset(f.name for f in dataclasses.fields(TrainConfig))
+#: SB3 keywords accepted in ``algo_kwargs`` beyond the defaults' keys.
+_OTHER_ALGO_KEYS: Mapping[str, frozenset[str]] = {
+    "sac": frozenset({"use_sde", "sde_sample_freq", "target_update_interval",
+                      "target_entropy", "learning_starts", "optimize_memory_usage"}),
+    "td3": frozenset({"policy_delay", "target_policy_noise", "target_noise_clip"}),
+    "ppo": frozenset({"use_sde", "sde_sample_freq", "vf_coef", "max_grad_norm",
+                      "clip_range_vf", "normalize_advantage", "target_kl"}),
+}
+
+
+_POLICY_KEYS = frozenset({"log_std_init", "ortho_init", "squash_output", "use_expln",
+                          "full_std", "n_critics", "share_features_extractor"})
+
+
+def load_config(path: str | Path, **overrides: Any) -> TrainConfig:
+    """Read a :class:`TrainConfig` from a ``.toml`` or ``.json`` file.
+
+    :param path: the file.
+    :param overrides: fields replacing the file's (``None`` values are ignored), applied
+        before validation (so ``algo="ppo"`` with the file's PPO ``algo_kwargs`` is fine).
+    """
+    p = Path(path)
+    data = read_config_file(p)
+    data.update({k: v for k, v in overrides.items() if v is not None})
+    try:
+        return TrainConfig.from_dict(data)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{p}: {exc}") from None
+
+
+def read_config_file(path: str | Path) -> dict[str, Any]:
+    """The raw table of a ``.toml`` or ``.json`` training config file (not validated)."""
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"config file {str(p)!r} does not exist")
+    text = p.read_text()
+    if p.suffix.lower() == ".toml":
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"{p}: invalid TOML: {exc}") from None
+    elif p.suffix.lower() == ".json":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{p}: invalid JSON: {exc}") from None
+    else:
+        raise ValueError(f"config file must end in .toml or .json, got {str(p)!r}")
+    if not isinstance(data, dict):
+        raise ValueError(f"{p}: a training config must be a table/object")
+    return data

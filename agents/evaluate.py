@@ -1,0 +1,399 @@
+"""Evaluation of station-keeping policies on the same held-out sea states.
+
+:func:`compare` runs each policy (passive, the classical baseline, a trained agent) through
+the same pinned sea states (``reset(options={"sea_state": ...})``) and returns the
+per-episode :class:`EpisodeMetrics`; :func:`format_table` prints them side by side.
+``tlp evaluate MODEL --episodes N --seed S [--record DIR]`` is the command line.
+
+Metrics (per policy, over all episodes):
+
+=====================  ==========================================================================
+``mean abs offset``    mean of ``|surge|`` over all control steps [m]
+``max offset``         largest ``|surge|`` [m]
+``outside``            share of the control steps with ``|surge|`` > watch circle [%]
+``T_top min / max``    extremes of the top tension sampled at the control steps [MN]
+``excursion``          RMS of ``(T_top - T0) / T0`` over the steps [%] (the reward's fatigue term)
+``travel``             actuator travel ``sum |d stroke|`` per episode [m]
+``cost``               ``sum info["cost"]`` per episode (tension outside the allowable band)
+``reward``             return per episode (the env's reward)
+``fail``               terminated episodes
+=====================  ==========================================================================
+
+:func:`load_agent` loads an SB3 model with its ``VecNormalize`` statistics
+(``training=False, norm_reward=False``); stable-baselines3 is imported only then.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import zipfile
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from .baselines import PassiveController, ScheduledController
+from .sea_states import draw_sea_states
+
+__all__ = [
+    "DEFAULT_MODEL",
+    "EpisodeMetrics",
+    "SB3Agent",
+    "compare",
+    "format_table",
+    "load_agent",
+    "resolve_policy",
+    "run_episode",
+    "summarise",
+]
+
+DEFAULT_MODEL = Path(__file__).resolve().parent / "models" / "station_keeping_td3.zip"
+"""The committed trained model (``tlp evaluate default`` uses it)."""
+
+EDDY_CURRENT = 0.5
+"""Episodes whose power-law current speed is at least this [m/s] (the Loop-Current eddy
+draws of the default site) get their own table: control matters there."""
+
+_ENV_ACTIVE = "tlp_env/StationKeeping-v0"
+_ENV_PASSIVE = "tlp_env/Passive-v0"
+
+
+# ---------------------------------------------------------------------------- agents
+class SB3Agent:
+    """A stable-baselines3 model with its observation normalisation, as a policy.
+
+    Parameters
+    ----------
+    model : stable_baselines3.common.base_class.BaseAlgorithm
+        The trained model.
+    vecnormalize : stable_baselines3.common.vec_env.VecNormalize, optional
+        Its normalisation statistics (used frozen: ``training=False``).
+    name : str
+        Name in tables and recordings.
+    """
+
+    def __init__(self, model: Any, vecnormalize: Any = None, name: str = "agent") -> None:
+        self.model = model
+        self.vecnormalize = vecnormalize
+        self.name = name
+        if vecnormalize is not None:
+            vecnormalize.training = False
+            vecnormalize.norm_reward = False
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """The model's action for raw (env) observation(s): normalise, then predict.
+
+        :param observation: one observation ``(12,)`` or a batch ``(n, 12)``.
+        :param state: recurrent state (None for MLP policies).
+        :param episode_start: episode starts (SB3 convention).
+        :param deterministic: the mean action (True) or a sample.
+        :return: ``(action, state)`` as ``BaseAlgorithm.predict``.
+        """
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.vecnormalize is not None and self.vecnormalize.norm_obs:
+            obs = self.vecnormalize.normalize_obs(obs).astype(np.float32)
+        return self.model.predict(obs, state=state, episode_start=episode_start,
+                                  deterministic=deterministic)
+
+
+def _algo_of(zip_path: Path) -> str:
+    """``"sac"``, ``"td3"`` or ``"ppo"`` from the sidecar JSON or the zip's policy class."""
+    for side in (zip_path.with_suffix(".json"), zip_path.parent / "run.json",
+                 zip_path.parent.parent / "run.json"):
+        if side.is_file():
+            try:
+                algo = json.loads(side.read_text()).get("algo")
+            except (json.JSONDecodeError, AttributeError):
+                algo = None
+            if algo in ("sac", "td3", "ppo"):
+                return algo
+    try:
+        with zipfile.ZipFile(zip_path) as z:
+            module = json.loads(z.read("data"))["policy_class"]["__module__"]
+    except (KeyError, ValueError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{zip_path} is not a stable-baselines3 model ({exc})") from None
+    for algo in ("sac", "td3"):
+        if f".{algo}." in module:
+            return algo
+    if module.endswith("common.policies"):
+        return "ppo"
+    raise ValueError(f"{zip_path}: cannot tell the algorithm from policy module {module!r}")
+
+
+def _vecnormalize_of(zip_path: Path) -> Path | None:
+    """The normalisation file that belongs to ``zip_path`` (None if there is none)."""
+    stem = zip_path.stem
+    candidates = [zip_path.with_name(f"{stem}_vecnormalize.pkl"),
+                  zip_path.with_name("vecnormalize.pkl")]
+    m = re.fullmatch(r"(.*)_(\d+)_steps", stem)  # CheckpointCallback naming
+    if m:
+        candidates.insert(0, zip_path.with_name(f"{m[1]}_vecnormalize_{m[2]}_steps.pkl"))
+    return next((c for c in candidates if c.is_file()), None)
+
+
+def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
+               name: str = "agent") -> SB3Agent:
+    """Load a trained model and its ``VecNormalize`` statistics.
+
+    :param path: a model ``.zip``, or a run directory of ``tlp train`` (its ``model.zip``).
+        The normalisation is ``<stem>_vecnormalize.pkl`` or ``vecnormalize.pkl`` beside it
+        (or the checkpoint's); without one the observations are passed raw.
+    :param env_kwargs: keyword arguments of the env the statistics are attached to.
+    :param name: name in tables and recordings.
+    """
+    from stable_baselines3 import PPO, SAC, TD3
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from .train import make_env
+
+    p = Path(path)
+    if p.is_dir():
+        p = p / "model.zip"
+    if not p.is_file():
+        raise ValueError(f"no model at {str(path)!r} (a .zip of stable-baselines3, a run "
+                         "directory of tlp train, 'passive', 'baseline' or 'default')")
+    algo = _algo_of(p)
+    cls = {"sac": SAC, "td3": TD3, "ppo": PPO}[algo]
+    # schedules are pickled functions: replace them, inference does not need them
+    custom = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0}
+    if algo == "ppo":
+        custom["clip_range"] = lambda _: 0.0
+    model = cls.load(str(p), device="cpu", custom_objects=custom)
+    vn = None
+    vn_path = _vecnormalize_of(p)
+    if vn_path is not None:
+        venv = DummyVecEnv([make_env(_ENV_ACTIVE, dict(env_kwargs or {}))])
+        vn = VecNormalize.load(str(vn_path), venv)
+    return SB3Agent(model, vn, name=name)
+
+
+def resolve_policy(spec: str, *, env_kwargs: Mapping[str, Any] | None = None) -> Any:
+    """``"passive"``, ``"baseline"``, ``"default"`` (the committed model) or a model path."""
+    if spec == "passive":
+        return PassiveController()
+    if spec == "baseline":
+        control_dt = float((env_kwargs or {}).get("control_dt", 1.0))
+        return ScheduledController(control_dt=control_dt)
+    if spec == "default":
+        return load_agent(DEFAULT_MODEL, env_kwargs=env_kwargs)
+    return load_agent(spec, env_kwargs=env_kwargs)
+
+
+# ---------------------------------------------------------------------------- metrics
+@dataclass(frozen=True)
+class EpisodeMetrics:
+    """One episode of one policy (SI units unless stated).
+
+    Attributes
+    ----------
+    seed : int
+        Seed of the sea state (``agents.sea_states``).
+    hs, current : float
+        Significant wave height [m] and power-law surface current [m/s] of the sea state.
+    steps : int
+        Control steps run.
+    offset_abs_sum, offset_max : float
+        Sum over the steps of ``|surge|`` [m s / control_dt] and its largest value [m].
+    outside_steps : int
+        Steps with ``|surge|`` beyond the watch circle.
+    tension_min, tension_max : float
+        Extremes of the sampled top tension [N].
+    excursion_sq_sum : float
+        Sum over the steps of ``((T_top - T0) / T0)^2`` [-].
+    travel : float
+        Actuator travel ``sum |d stroke|`` [m].
+    cost, reward : float
+        Sums of ``info["cost"]`` and of the reward.
+    failure : str
+        ``info["failure"]`` of the last step (``""``: none).
+    """
+
+    seed: int
+    hs: float
+    current: float
+    steps: int
+    offset_abs_sum: float
+    offset_max: float
+    outside_steps: int
+    tension_min: float
+    tension_max: float
+    excursion_sq_sum: float
+    travel: float
+    cost: float
+    reward: float
+    failure: str
+
+
+def run_episode(env: gym.Env, policy: Any, sea_state: Any, seed: int) -> EpisodeMetrics:
+    """Run one episode of ``policy`` in ``env`` with the pinned ``sea_state``.
+
+    :param env: the (time-limited) environment, possibly wrapped (e.g. a recorder).
+    :param policy: anything with SB3's ``predict(obs, state, episode_start, deterministic)``.
+    :param sea_state: the :class:`~tlp_env.waves.SeaState` to pin.
+    :param seed: its seed (passed to ``reset`` for the episode's metadata).
+    """
+    base = env.unwrapped
+    t0 = base.config.tension_top_still
+    circle = base.watch_circle
+    obs, info = env.reset(seed=int(seed), options={"sea_state": sea_state})
+    state, start = None, np.ones(1, dtype=bool)
+    steps = outside = 0
+    off_sum = off_max = exc_sq = travel = cost = total = 0.0
+    t_min, t_max = math.inf, -math.inf
+    stroke = float(info["stroke"])
+    failure = ""
+    while True:
+        action, state = policy.predict(obs, state=state, episode_start=start,
+                                       deterministic=True)
+        start = np.zeros(1, dtype=bool)
+        obs, reward, terminated, truncated, info = env.step(action)
+        steps += 1
+        off = abs(float(info["surge"]))
+        off_sum += off
+        off_max = max(off_max, off)
+        outside += off > circle
+        t = float(info["tension_top"])
+        t_min, t_max = min(t_min, t), max(t_max, t)
+        exc_sq += ((t - t0) / t0) ** 2
+        travel += abs(float(info["stroke"]) - stroke)
+        stroke = float(info["stroke"])
+        cost += float(info["cost"])
+        total += float(reward)
+        if terminated or truncated:
+            failure = str(info["failure"])
+            break
+    return EpisodeMetrics(seed=int(seed), hs=float(sea_state.hs),
+                          current=float(sea_state.current_tidal), steps=steps,
+                          offset_abs_sum=off_sum, offset_max=off_max, outside_steps=int(outside),
+                          tension_min=t_min, tension_max=t_max, excursion_sq_sum=exc_sq,
+                          travel=travel, cost=cost, reward=total, failure=failure)
+
+
+def summarise(episodes: Sequence[EpisodeMetrics]) -> dict[str, float]:
+    """The table's metrics over ``episodes`` (see the module docstring)."""
+    if not episodes:
+        raise ValueError("no episodes to summarise")
+    steps = sum(e.steps for e in episodes)
+    n = len(episodes)
+    return {
+        "episodes": n,
+        "mean_abs_offset": sum(e.offset_abs_sum for e in episodes) / steps,
+        "max_offset": max(e.offset_max for e in episodes),
+        "outside_pct": 100.0 * sum(e.outside_steps for e in episodes) / steps,
+        "tension_min_MN": min(e.tension_min for e in episodes) / 1e6,
+        "tension_max_MN": max(e.tension_max for e in episodes) / 1e6,
+        "excursion_rms_pct": 100.0 * math.sqrt(sum(e.excursion_sq_sum for e in episodes) / steps),
+        "travel_m": sum(e.travel for e in episodes) / n,
+        "cost": sum(e.cost for e in episodes) / n,
+        "reward": sum(e.reward for e in episodes) / n,
+        "failures": sum(1 for e in episodes if e.failure),
+    }
+
+
+def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
+            env_kwargs: Mapping[str, Any] | None = None, record: str | Path | None = None,
+            sea_states: Sequence[Any] | None = None) -> dict[str, list[EpisodeMetrics]]:
+    """Run every policy on the same sea states (seeds ``seed .. seed + episodes - 1``).
+
+    :param policies: name -> policy; the name ``"passive"`` runs in ``"tlp_env/Passive-v0"``
+        (tensioner locked), the others in ``"tlp_env/StationKeeping-v0"``.
+    :param episodes: number of sea states, >= 1.
+    :param seed: seed of the first (test range from 10_000_000, ``agents.sea_states``).
+    :param env_kwargs: keyword arguments of ``gymnasium.make`` (both ids).
+    :param record: a directory: MCAP recordings ``DIR/<name>-epNNNNN.mcap`` of every episode
+        (``logging_tools.McapRecorder``; needs the telemetry extra).
+    :param sea_states: explicit sea states instead of drawing them (then ``episodes`` must
+        match their number).
+    :return: name -> per-episode metrics, in the order of the sea states.
+    """
+    import tlp_env  # noqa: F401 - registers the ids
+
+    kwargs = dict(env_kwargs or {})
+    probe = gym.make(_ENV_ACTIVE, **kwargs)
+    dist = probe.unwrapped.sea_distribution
+    probe.close()
+    seas = list(sea_states) if sea_states is not None else draw_sea_states(episodes, seed, dist)
+    if len(seas) != episodes:
+        raise ValueError(f"{len(seas)} sea states for {episodes} episodes")
+    if record is not None:
+        try:
+            from logging_tools import McapRecorder
+        except ImportError as exc:  # pragma: no cover - depends on the extras
+            raise ValueError(f"--record needs the telemetry extra (pip install "
+                             f"'tlp-env[telemetry]'): {exc}") from None
+        Path(record).mkdir(parents=True, exist_ok=True)
+    results: dict[str, list[EpisodeMetrics]] = {}
+    for name, policy in policies.items():
+        env = gym.make(_ENV_PASSIVE if name == "passive" else _ENV_ACTIVE, **kwargs)
+        if record is not None:
+            env = McapRecorder(env, record, name=name)
+        try:
+            results[name] = [run_episode(env, policy, sea, seed + k)
+                             for k, sea in enumerate(seas)]
+        finally:
+            env.close()
+    return results
+
+
+_COLUMNS = (
+    ("mean abs offset", "mean_abs_offset", "m", "{:.3f}"),
+    ("max offset", "max_offset", "m", "{:.2f}"),
+    ("outside", "outside_pct", "%", "{:.2f}"),
+    ("T_top min", "tension_min_MN", "MN", "{:.2f}"),
+    ("T_top max", "tension_max_MN", "MN", "{:.2f}"),
+    ("excursion", "excursion_rms_pct", "% rms", "{:.2f}"),
+    ("travel", "travel_m", "m/ep", "{:.2f}"),
+    ("cost", "cost", "/ep", "{:.3f}"),
+    ("reward", "reward", "/ep", "{:.2f}"),
+    ("fail", "failures", "", "{:d}"),
+)
+
+
+def _table(summaries: Mapping[str, Mapping[str, float]]) -> list[str]:
+    head = ["policy", *(c[0] for c in _COLUMNS)]
+    units = ["", *(c[2] for c in _COLUMNS)]
+    rows = [[name, *(fmt.format(s[key]) for _, key, _, fmt in _COLUMNS)]
+            for name, s in summaries.items()]
+    widths = [max(len(r[i]) for r in [head, units, *rows]) for i in range(len(head))]
+
+    def line(cells: Sequence[str]) -> str:
+        return "| " + " | ".join(c.ljust(w) if i == 0 else c.rjust(w)
+                                 for i, (c, w) in enumerate(zip(cells, widths, strict=True))
+                                 ) + " |"
+
+    sep = "|" + "|".join("-" * (w + 1) + ("-" if i == 0 else ":")
+                         for i, w in enumerate(widths)) + "|"
+    return [line(head), line(units), sep, *(line(r) for r in rows)]
+
+
+def format_table(results: Mapping[str, Sequence[EpisodeMetrics]], *, seed: int | None = None,
+                 eddy_current: float = EDDY_CURRENT) -> str:
+    """Markdown tables of :func:`compare`'s results: all episodes, then the eddy ones
+    (``|current| >= eddy_current`` m/s), where the tensioner has something to do."""
+    first = next(iter(results.values()))
+    n = len(first)
+    title = f"{n} held-out sea states" + (f" (seeds {seed}..{seed + n - 1})"
+                                          if seed is not None else "")
+    lines = [f"All {title}:", ""]
+    lines += _table({name: summarise(eps) for name, eps in results.items()})
+    idx = [i for i, e in enumerate(first) if abs(e.current) >= eddy_current]
+    if idx:
+        lines += ["", f"The {len(idx)} of them with a current of {eddy_current:g} m/s or more "
+                      f"(seeds {', '.join(str(first[i].seed) for i in idx)}):", ""]
+        lines += _table({name: summarise([eps[i] for i in idx])
+                         for name, eps in results.items()})
+    else:
+        lines += ["", f"(none of them has a current of {eddy_current:g} m/s or more)"]
+    return "\n".join(lines)
+
+
+def results_to_json(results: Mapping[str, Sequence[EpisodeMetrics]]) -> dict[str, Any]:
+    """JSON-safe per-episode metrics and summaries."""
+    return {name: {"summary": summarise(eps), "episodes": [asdict(e) for e in eps]}
+            for name, eps in results.items()}

@@ -1,0 +1,85 @@
+"""Which sea states train, tune, validate and test the agents: disjoint seed ranges.
+
+Every episode of :class:`tlp_env.TLPEnv` is a sea state drawn from the env's
+:class:`~tlp_env.sea_distribution.SeaStateDistribution` with ``self.np_random``. A reset
+with ``seed=s`` draws ``distribution.sample(numpy.random.default_rng(s))`` (Gymnasium seeds
+``np_random`` with ``SeedSequence(s)``, as ``default_rng`` does), so a seed names a sea
+state. The ranges below keep the sets apart:
+
+=============  =========================  ==================================================
+set            seeds                      used by
+=============  =========================  ==================================================
+training       ``[0, 9_000_000)``         ``tlp train --seed S``: sub-env ``i`` is reset with
+                                          ``S + i`` once, then continues its own stream;
+                                          the baseline is tuned on seeds ``0 .. 63``
+validation     ``[9_000_000, 10_000_000)`` the ``EvalCallback`` of training (best model)
+test           ``[10_000_000, ...)``      ``tlp evaluate`` (default ``--seed 10_000_000``)
+=============  =========================  ==================================================
+
+This module imports only numpy and :mod:`tlp_env` (no gymnasium, no torch).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from tlp_env.sea_distribution import SeaStateDistribution
+from tlp_env.waves import SeaState
+
+__all__ = [
+    "TEST_SEED_START",
+    "TRAIN_SEED_END",
+    "TUNING_SEEDS",
+    "VALIDATION_SEED_START",
+    "draw_sea_states",
+    "seed_set",
+]
+
+TRAIN_SEED_END = 9_000_000
+"""Training seeds are ``[0, TRAIN_SEED_END)``."""
+VALIDATION_SEED_START = 9_000_000
+"""Validation seeds (evaluation during training) are ``[9_000_000, 10_000_000)``."""
+TEST_SEED_START = 10_000_000
+"""Held-out test seeds (``tlp evaluate``) start here."""
+TUNING_SEEDS = range(0, 64)
+"""Seeds of the sea states on which the classical baseline was tuned (training range)."""
+
+
+def seed_set(seed: int) -> str:
+    """Name of the set (``"training"``, ``"validation"`` or ``"test"``) holding ``seed``."""
+    if seed < 0:
+        raise ValueError(f"seeds are >= 0, got {seed}")
+    if seed < TRAIN_SEED_END:
+        return "training"
+    if seed < TEST_SEED_START:
+        return "validation"
+    return "test"
+
+
+def draw_sea_states(n: int, seed: int,
+                    distribution: SeaStateDistribution | dict[str, Any] | None = None
+                    ) -> list[SeaState]:
+    """The sea states of seeds ``seed, seed + 1, ..., seed + n - 1``.
+
+    Sea state ``k`` is what ``env.reset(seed=seed + k)`` draws from ``distribution``.
+
+    Parameters
+    ----------
+    n : int
+        Number of sea states, >= 1.
+    seed : int
+        First seed, >= 0 (see the module's table of ranges).
+    distribution : SeaStateDistribution or dict, optional
+        The site distribution (default: the env's default ``SeaStateDistribution()``).
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n must be an int >= 1, got {n!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be an int >= 0, got {seed!r}")
+    if distribution is None:
+        distribution = SeaStateDistribution()
+    elif isinstance(distribution, dict):
+        distribution = SeaStateDistribution.from_dict(distribution)
+    return [distribution.sample(np.random.default_rng(int(seed) + k)) for k in range(int(n))]

@@ -1,0 +1,334 @@
+"""Training station-keeping agents with stable-baselines3: :func:`train`.
+
+``tlp train --algo sac --timesteps 60000 --seed 0 --out runs/sac`` writes to ``OUT``:
+
+=============================  ===============================================================
+``model.zip``                  the final model (SB3 ``save``)
+``vecnormalize.pkl``           its ``VecNormalize`` statistics (observation mean/variance)
+``best/best_model.zip``        the model of the best evaluation on the validation sea states
+``best/vecnormalize.pkl``      the normalisation at that evaluation
+``checkpoints/``               ``model_<N>_steps.zip`` + ``model_vecnormalize_<N>_steps.pkl``
+``eval/evaluations.npz``       the ``EvalCallback`` history (timesteps, returns, lengths)
+``run.json``                   config, command, wall time, timesteps, versions, interrupted
+``tb/``                        TensorBoard logs (``--tensorboard``)
+=============================  ===============================================================
+
+Ctrl-C (``KeyboardInterrupt``) stops the training cleanly: the model and the normalisation
+are saved as above and ``run.json`` says ``"interrupted": true``.
+
+stable-baselines3 and torch are imported when :func:`train` runs (``pip install
+'tlp-env[rl]'``, torch first).
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import os
+import platform
+import signal
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from .config import TrainConfig
+from .sea_states import VALIDATION_SEED_START, draw_sea_states
+
+__all__ = ["SeaStateCycle", "TrainResult", "make_env", "train"]
+
+MODEL_FILE = "model.zip"
+VECNORMALIZE_FILE = "vecnormalize.pkl"
+RUN_FILE = "run.json"
+
+
+class SeaStateCycle(gym.Wrapper):
+    """Pin the sea state of every reset to the next of a fixed list (cycling).
+
+    Used for evaluation on held-out sea states inside SB3's vector envs, which reset without
+    options. :meth:`rewind` starts the list again (before each evaluation).
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        A :class:`tlp_env.TLPEnv` (possibly wrapped).
+    sea_states : sequence of SeaState
+        The sea states, in order (at least one).
+    """
+
+    def __init__(self, env: gym.Env, sea_states: Sequence[Any]) -> None:
+        super().__init__(env)
+        if not sea_states:
+            raise ValueError("SeaStateCycle needs at least one sea state")
+        self.sea_states = list(sea_states)
+        self._next = 0
+
+    def rewind(self) -> None:
+        """The next reset uses the first sea state again."""
+        self._next = 0
+
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+        options = dict(options or {})
+        if options.get("sea_state") is None:
+            options["sea_state"] = self.sea_states[self._next % len(self.sea_states)]
+            self._next += 1
+        return self.env.reset(seed=seed, options=options)
+
+
+def _make_env(env_id: str, env_kwargs: dict[str, Any], sea_states: Sequence[Any] | None,
+              subprocess: bool) -> gym.Env:
+    if subprocess:  # a worker: Ctrl-C is the parent's business, and one torch thread
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            import torch
+
+            torch.set_num_threads(1)
+        except ImportError:  # pragma: no cover - SB3 always brings torch
+            pass
+    import tlp_env  # noqa: F401 - registers the ids (also in spawned workers)
+
+    env = gym.make(env_id, **env_kwargs)
+    if sea_states is not None:
+        env = SeaStateCycle(env, sea_states)
+    return env
+
+
+def make_env(env_id: str = "tlp_env/StationKeeping-v0", env_kwargs: dict[str, Any] | None = None,
+             sea_states: Sequence[Any] | None = None, subprocess: bool = False) -> Any:
+    """A picklable factory of the environment (for ``make_vec_env``).
+
+    :param env_id: Gymnasium id.
+    :param env_kwargs: keyword arguments of ``gymnasium.make``.
+    :param sea_states: if given, every reset pins the next of these (:class:`SeaStateCycle`).
+    :param subprocess: the factory runs in a ``SubprocVecEnv`` worker (ignore SIGINT, one
+        torch thread).
+    """
+    return functools.partial(_make_env, env_id, dict(env_kwargs or {}),
+                             None if sea_states is None else list(sea_states), subprocess)
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """What :func:`train` produced.
+
+    Attributes
+    ----------
+    out : Path
+        The run directory.
+    model_path, vecnormalize_path : Path
+        The final model and its normalisation (``vecnormalize_path`` is None without
+        normalisation).
+    best_model_path : Path or None
+        The best model on the validation sea states (None without evaluation).
+    timesteps : int
+        Environment steps trained.
+    wall_time : float
+        Wall time of the training [s] (model construction to saving).
+    interrupted : bool
+        Training stopped by Ctrl-C (KeyboardInterrupt).
+    """
+
+    out: Path
+    model_path: Path
+    vecnormalize_path: Path | None
+    best_model_path: Path | None
+    timesteps: int
+    wall_time: float
+    interrupted: bool
+
+
+def _versions() -> dict[str, str]:
+    from importlib import metadata
+
+    out = {"python": platform.python_version(), "platform": platform.platform(),
+           "cpu_count": str(os.cpu_count())}
+    for name in ("tlp-env", "stable-baselines3", "torch", "gymnasium", "numpy", "numba"):
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def _action_noise(kind: str, sigma: float, steps: float, n_act: int) -> Any:
+    """Exploration noise of TD3: white (``"normal"``) or Ornstein-Uhlenbeck (``"ou"``) of
+    standard deviation ``sigma`` and correlation time ``steps`` control steps."""
+    from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+
+    if sigma <= 0.0:
+        return None
+    mean, ones = np.zeros(n_act), np.ones(n_act)
+    if kind == "normal":
+        return NormalActionNoise(mean, sigma * ones)
+    if kind == "ou":
+        if steps < 1.0:
+            raise ValueError(f"action_noise_steps must be >= 1, got {steps}")
+        theta = 1.0 / steps  # x' = x - theta x + s e: stationary std s / sqrt(1 - (1-theta)^2)
+        return OrnsteinUhlenbeckActionNoise(mean, sigma * math.sqrt(1.0 - (1.0 - theta) ** 2)
+                                            * ones, theta=theta, dt=1.0)
+    raise ValueError(f"action_noise must be 'normal' or 'ou', got {kind!r}")
+
+
+def _build_model(config: TrainConfig, venv: Any, tensorboard_log: str | None) -> Any:
+    from stable_baselines3 import PPO, SAC, TD3
+
+    kwargs = config.algorithm_kwargs()
+    policy_kwargs: dict[str, Any] = {**config.policy_kwargs, "net_arch": list(config.net_arch)}
+    if config.algo == "td3":
+        kwargs["action_noise"] = _action_noise(kwargs.pop("action_noise", "normal"),
+                                               float(kwargs.pop("action_noise_sigma", 0.2)),
+                                               float(kwargs.pop("action_noise_steps", 1.0)),
+                                               venv.action_space.shape[0])
+    if config.algo == "ppo":
+        policy_kwargs["net_arch"] = {"pi": list(config.net_arch), "vf": list(config.net_arch)}
+    cls = {"sac": SAC, "td3": TD3, "ppo": PPO}[config.algo]
+    return cls("MlpPolicy", venv, seed=config.seed, device=config.device,
+               tensorboard_log=tensorboard_log, policy_kwargs=policy_kwargs,
+               verbose=config.verbose, **kwargs)
+
+
+def train(config: TrainConfig, out: str | os.PathLike[str], *,
+          callbacks: Sequence[Any] = (), command: str | None = None) -> TrainResult:
+    """Train an agent on the station-keeping environment and save it with its normalisation.
+
+    :param config: what to train (:class:`~agents.config.TrainConfig`).
+    :param out: run directory (created; existing files of the same names are replaced).
+    :param callbacks: extra SB3 callbacks (appended after evaluation and checkpoints).
+    :param command: the command line to record in ``run.json`` (default ``sys.argv``).
+    :return: the paths and statistics of the run (:class:`TrainResult`).
+    """
+    import torch
+    from stable_baselines3.common.callbacks import (
+        BaseCallback,
+        CallbackList,
+        CheckpointCallback,
+        EvalCallback,
+        ProgressBarCallback,
+    )
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(config.torch_threads)
+    subproc = config.vec_env == "subproc" and config.n_envs > 1
+    t_start = time.perf_counter()
+
+    venv = make_vec_env(make_env(config.env_id, config.env_kwargs, subprocess=subproc),
+                        n_envs=config.n_envs, seed=config.seed,
+                        vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv)
+    if config.normalize_obs or config.normalize_reward:
+        venv = VecNormalize(venv, norm_obs=config.normalize_obs,
+                            norm_reward=config.normalize_reward, clip_obs=config.clip_obs,
+                            gamma=float(config.algorithm_kwargs().get("gamma", 0.99)))
+    model = _build_model(config, venv, str(out / "tb") if config.tensorboard else None)
+
+    class _SaveNormalization(BaseCallback):
+        """On a new best evaluation: save the normalisation beside ``best_model.zip``."""
+
+        def _on_step(self) -> bool:
+            vn = self.model.get_vec_normalize_env()
+            if vn is not None:
+                vn.save(str(out / "best" / VECNORMALIZE_FILE))
+            return True
+
+    class _HeldOutEval(EvalCallback):
+        """EvalCallback that starts the validation sea states afresh at each evaluation."""
+
+        def _on_step(self) -> bool:
+            if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+                self.eval_env.env_method("rewind")
+            return super()._on_step()
+
+    cbs: list[Any] = []
+    eval_env = None
+    if config.eval_freq > 0:
+        probe = gym.make(config.env_id, **config.env_kwargs)
+        dist = probe.unwrapped.sea_distribution
+        probe.close()
+        seas = draw_sea_states(config.eval_episodes, VALIDATION_SEED_START, dist)
+        factory = make_env(config.env_id, config.env_kwargs, sea_states=seas)
+        eval_env = DummyVecEnv([lambda: Monitor(factory())])
+        if isinstance(venv, VecNormalize):
+            eval_env = VecNormalize(eval_env, training=False, norm_obs=config.normalize_obs,
+                                    norm_reward=False, clip_obs=config.clip_obs)
+        (out / "best").mkdir(exist_ok=True)
+        eval_cb = _HeldOutEval(
+            eval_env, n_eval_episodes=config.eval_episodes,
+            eval_freq=max(config.eval_freq // config.n_envs, 1),
+            best_model_save_path=str(out / "best"), log_path=str(out / "eval"),
+            deterministic=True, verbose=config.verbose,
+            callback_on_new_best=_SaveNormalization() if isinstance(venv, VecNormalize)
+            else None)
+        cbs.append(eval_cb)
+    if config.checkpoint_freq > 0:
+        cbs.append(CheckpointCallback(
+            save_freq=max(config.checkpoint_freq // config.n_envs, 1),
+            save_path=str(out / "checkpoints"), name_prefix="model",
+            save_vecnormalize=True))
+    if config.progress_bar:
+        try:
+            import rich  # noqa: F401
+            import tqdm  # noqa: F401
+        except ImportError:
+            print("tlp train: no progress bar (pip install tqdm rich)", file=sys.stderr)
+        else:
+            cbs.append(ProgressBarCallback())
+    cbs.extend(callbacks)
+
+    interrupted = False
+    try:
+        model.learn(total_timesteps=config.timesteps, callback=CallbackList(cbs),
+                    tb_log_name=config.algo)
+    except KeyboardInterrupt:
+        interrupted = True
+        print(f"\ntlp train: interrupted at {model.num_timesteps} steps; saving",
+              file=sys.stderr)
+    finally:
+        # Save even when interrupted; a second Ctrl-C while saving is not caught.
+        model_path = out / MODEL_FILE
+        model.save(str(model_path))
+        vn = model.get_vec_normalize_env()
+        vn_path = None
+        if vn is not None:
+            vn_path = out / VECNORMALIZE_FILE
+            vn.save(str(vn_path))
+        wall = time.perf_counter() - t_start
+        best = out / "best" / "best_model.zip"
+        best_path = best if best.exists() else None
+        best_reward = None
+        if eval_env is not None:
+            best_reward = float(eval_cb.best_mean_reward)
+            if not np.isfinite(best_reward):
+                best_reward = None
+        record = {
+            "algo": config.algo,
+            "config": config.to_dict(),
+            "command": command if command is not None else " ".join(sys.argv),
+            "timesteps": int(model.num_timesteps),
+            "wall_time_s": round(wall, 1),
+            "interrupted": interrupted,
+            "best_validation_return": best_reward,
+            "validation_seeds": [VALIDATION_SEED_START,
+                                 VALIDATION_SEED_START + config.eval_episodes - 1],
+            "training_seeds": [config.seed, config.seed + config.n_envs - 1],
+            "versions": _versions(),
+        }
+        (out / RUN_FILE).write_text(json.dumps(record, indent=2) + "\n")
+        for env in (venv, eval_env):
+            if env is not None:
+                try:
+                    env.close()
+                except (EOFError, BrokenPipeError, ConnectionResetError):  # dead workers
+                    pass
+    return TrainResult(out=out, model_path=model_path, vecnormalize_path=vn_path,
+                       best_model_path=best_path, timesteps=int(model.num_timesteps),
+                       wall_time=wall, interrupted=interrupted)
