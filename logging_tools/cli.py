@@ -115,6 +115,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .recorder import McapRecorder
 
     sea = _sea_state(args)
+    if args.env is None:  # the baseline controller needs the tensioner
+        args.env = "tlp_env/StationKeeping-v0" if args.agent == "baseline" else DEFAULT_ENV
     out_dir = Path(args.out_dir)
     name = args.name or (f"{args.env.split('/')[-1].split('-')[0].lower()}-hs{sea.hs:g}"
                          f"-u{sea.current_tidal:g}-seed{sea.seed}")
@@ -132,17 +134,24 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(f"tlp run: {args.env}, Hs {sea.hs:g} m, current {sea.current_tidal:g} m/s, "
           f"seed {sea.seed}, {args.duration:g} s, agent {args.agent}")
     t0 = time.perf_counter()
-    rec_env.reset(seed=sea.seed, options={"sea_state": sea.to_dict()})
+    obs, _ = rec_env.reset(seed=sea.seed, options={"sea_state": sea.to_dict()})
     rng = np.random.default_rng(sea.seed)
     space = rec_env.action_space
+    controller, ctrl_state = None, None
+    if args.agent == "baseline":
+        from agents.baselines import ScheduledController
+
+        controller = ScheduledController(control_dt=float(rec_env.unwrapped.control_dt))
     k = 0
     try:
         while True:
             if args.agent == "random":
                 action = rng.uniform(-1.0, 1.0, size=space.shape).astype(space.dtype)
+            elif controller is not None:
+                action, ctrl_state = controller.predict(obs, ctrl_state)
             else:
                 action = np.zeros(space.shape, dtype=space.dtype)
-            _, _, terminated, truncated, _ = rec_env.step(action)
+            obs, _, terminated, truncated, _ = rec_env.step(action)
             k += 1
             t = float(rec_env.unwrapped.telemetry()["time"])
             if terminated or truncated:
@@ -184,9 +193,12 @@ def build_run(sub: Any) -> None:
                     "recordings/NAME.rrd (rerun). Prints the response statistics after the "
                     "wave ramp. SI units.",
     )
-    p.add_argument("--env", default=DEFAULT_ENV, help=f"environment id (default {DEFAULT_ENV})")
-    p.add_argument("--agent", choices=("zero", "random"), default="zero",
-                   help="actions: zero (the passive platform; default) or uniform random")
+    p.add_argument("--env", default=None,
+                   help=f"environment id (default {DEFAULT_ENV}; tlp_env/StationKeeping-v0 "
+                        "with --agent baseline)")
+    p.add_argument("--agent", choices=("zero", "random", "baseline"), default="zero",
+                   help="actions: zero (the passive platform; default), uniform random, or "
+                        "baseline (the current-scheduled tensioner controller of agents/)")
     add_sea_state_arguments(p)
     p.set_defaults(hs=DEFAULT_HS, current=DEFAULT_CURRENT, seed=DEFAULT_SEED)
     p.add_argument("--duration", type=float, default=DEFAULT_DURATION,

@@ -236,3 +236,18 @@ def test_docs_table_is_reproduced_by_its_command(capsys):
     for policy in ("passive", "baseline", "agent"):
         np.testing.assert_allclose(_doc_table(out, policy), _doc_table(table, policy),
                                    rtol=2e-3, atol=2e-3, err_msg=policy)
+
+
+def test_tlp_run_with_the_baseline_controller(tmp_path, capsys):
+    """`tlp run --agent baseline` records an episode of the actuated platform driven by the
+    current-scheduled controller: in a strong current it pulls the tendon in."""
+    pytest.importorskip("mcap")
+    from logging_tools import read_recording
+    from tlp_env import cli
+
+    code = cli.main(["run", "--agent", "baseline", "--current", "1.6", "--duration", "120",
+                     "--no-rrd", "--out-dir", str(tmp_path), "--name", "base"])
+    assert code == 0
+    assert "tlp_env/StationKeeping-v0" in capsys.readouterr().out
+    rec = read_recording(tmp_path / "base.mcap")
+    assert rec.telemetry["stroke"][-1] > 1.0
