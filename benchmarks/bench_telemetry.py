@@ -3,13 +3,17 @@
 Prints
 
 1. environment steps per second, unlogged and logged (``McapRecorder``, default settings and
-   variants), for the passive platform in the ``tlp run`` sea state;
-2. where the recorder's time goes (``telemetry()``, encoding, writing and flushing);
+   variants), for the passive platform in the ``tlp run`` sea state, with the bytes per
+   step of each variant's file;
+2. where a logged step's extra time goes (each part timed right after a physics step, as
+   in the stepping loop: the caches are then cold, which is what recording costs);
 3. bytes per simulated hour of a default recording;
 4. the time to read a one-hour recording and to convert it to rerun (``.rrd``).
 
-Run: ``python benchmarks/bench_telemetry.py [--steps 2000] [--hours 1]``. Timings are the
-best of several interleaved rounds (the machine may be shared).
+Run: ``python benchmarks/bench_telemetry.py [--steps 2000] [--rounds 9] [--hours 1]``.
+The machine may be shared: unlogged and logged environments step in interleaved rounds in
+one process, and the table gives medians over the rounds (the cost is the median of the
+per-round ratios logged / unlogged).
 """
 
 from __future__ import annotations
@@ -31,11 +35,12 @@ ENV_ID = "tlp_env/Passive-v0"  # timing: the physics cost does not depend on the
 HOUR_ENV_ID = "tlp_env/StationKeeping-v0"  # the one-hour recording: a moving tensioner
 SEA = SeaState(hs=9.0, current_tidal=1.0, seed=1)
 VARIANTS = {
-    "default (lz4, flush every 1 s, scene every step)": {},
+    "default (flush every 1 s, scene every 10 s)": {},
+    "lz4": {"compression": "lz4"},
     "zstd": {"compression": "zstd"},
-    "scene every 10 steps": {"scene_every": 10},
+    "scene every step": {"scene_interval": 0.0},
     "flush every 10 s": {"flush_interval": 10.0},
-    "flush every 10 s, scene every 10 steps": {"flush_interval": 10.0, "scene_every": 10},
+    "generic path (fast_path=False)": {"fast_path": False},
 }
 
 
@@ -45,65 +50,100 @@ def _make(control_dt: float) -> gym.Env:
 
 def steps_per_second(control_dt: float, steps: int, rounds: int, directory: Path) -> None:
     print(f"\n## steps per second ({ENV_ID}, control_dt {control_dt:g} s, Hs {SEA.hs:g} m, "
-          f"current {SEA.current_tidal:g} m/s)")
+          f"current {SEA.current_tidal:g} m/s; medians of {rounds} interleaved rounds of "
+          f"{steps} steps)")
     options = {"sea_state": SEA.to_dict()}
     plain = _make(control_dt)
     plain.reset(seed=1, options=options)
     logged = {}
     for name, kwargs in VARIANTS.items():
-        env = McapRecorder(_make(control_dt), directory / f"v{len(logged)}.mcap", **kwargs)
+        path = directory / f"dt{control_dt:g}-v{len(logged)}.mcap"
+        env = McapRecorder(_make(control_dt), path, **kwargs)
         env.reset(seed=1, options=options)
-        logged[name] = env
+        logged[name] = (env, path)
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, size=(steps, 1)).astype(np.float32)
-    best = dict.fromkeys(["unlogged", *logged], np.inf)
+    times: dict[str, list[float]] = {name: [] for name in ["unlogged", *logged]}
     for _ in range(rounds):
-        for name, env in [("unlogged", plain), *logged.items()]:
+        for name, env in [("unlogged", plain), *((k, v[0]) for k, v in logged.items())]:
             t0 = time.perf_counter()
             for a in actions:
                 _, _, term, trunc, _ = env.step(a)
                 if term or trunc:  # (not expected in this sea state) a new episode
                     env.reset(seed=1, options=options)
-            best[name] = min(best[name], (time.perf_counter() - t0) / steps)
-    base = best["unlogged"]
-    print(f"{'':48} {'steps/s':>9} {'us/step':>8} {'cost':>7}")
-    for name, dt in best.items():
-        cost = "" if name == "unlogged" else f"{100 * (dt / base - 1):6.0f} %"
-        print(f"{name:48} {1 / dt:9.0f} {1e6 * dt:8.1f} {cost:>7}")
-    for env in logged.values():
+            times[name].append((time.perf_counter() - t0) / steps)
+    for env, _ in logged.values():
         env.close()
     plain.close()
+    base = np.array(times["unlogged"])
+    print(f"{'':46} {'steps/s':>8} {'us/step':>8} {'cost':>6} {'(min-max)':>12} "
+          f"{'bytes/step':>10}")
+    for name, values in times.items():
+        dt = float(np.median(values))
+        if name == "unlogged":
+            print(f"{name:46} {1 / dt:8.0f} {1e6 * dt:8.1f}")
+            continue
+        ratios = 100 * (np.array(values) / base - 1)
+        size = logged[name][1].stat().st_size / (rounds * steps + 1)
+        print(f"{name:46} {1 / dt:8.0f} {1e6 * dt:8.1f} {np.median(ratios):5.0f} % "
+              f"{f'({ratios.min():.0f}-{ratios.max():.0f} %)':>12} {size:10.0f}")
 
 
-def breakdown(directory: Path, n: int = 3000) -> None:
-    print("\n## where a logged step's extra time goes (us per step, best of 5)")
-    env = McapRecorder(_make(1.0), directory / "breakdown.mcap")
-    obs, info = env.reset(seed=1, options={"sea_state": SEA.to_dict()})
-    base = env.unwrapped
+def breakdown(directory: Path, n: int = 2000) -> None:
+    print("\n## where a logged step's extra time goes (us, each part right after a physics "
+          "step; median of 5)")
+    options = {"sea_state": SEA.to_dict()}
+    fast = McapRecorder(_make(1.0), directory / "breakdown-fast.mcap")
+    generic = McapRecorder(_make(1.0), directory / "breakdown-generic.mcap", fast_path=False)
+    obs, info = fast.reset(seed=1, options=options)
+    generic.reset(seed=1, options=options)
+    base = fast.unwrapped
     a = np.zeros(1, np.float32)
 
-    def timed(fn) -> float:
-        fn()
-        out = np.inf
+    def in_the_loop(fn) -> float:
+        """The cost of ``fn`` called after every physics step (cold caches)."""
+        out = []
+        for _ in range(5):
+            total = 0.0
+            for _ in range(n):
+                base.step(a)
+                t0 = time.perf_counter()
+                fn()
+                total += time.perf_counter() - t0
+            out.append(total / n)
+        return 1e6 * float(np.median(out))
+
+    def physics() -> float:
+        out = []
         for _ in range(5):
             t0 = time.perf_counter()
             for _ in range(n):
-                fn()
-            out = min(out, (time.perf_counter() - t0) / n)
-        return 1e6 * out
+                base.step(a)
+            out.append((time.perf_counter() - t0) / n)
+        return 1e6 * float(np.median(out))
 
-    tel = base.telemetry()
+    def fast_record() -> None:
+        fast._step += 1
+        fast._write_step(a, obs, 1.0, False, False, info)
+
+    def generic_record() -> None:
+        generic._step += 1
+        generic._write_step(a, obs, 1.0, False, False, info)
+
     rows = {
-        "env.unwrapped.telemetry() (the env's snapshot)": timed(base.telemetry),
-        "step_fields (telemetry -> Step fields)": timed(lambda: step_fields(
-            tel, step=1, episode=0, action=a, observation=obs, reward=1.0, info=info)),
-        "_record (encode + write the 4 messages, flush)": timed(lambda: env._record(
-            action=a, obs=obs, reward=1.0, terminated=False, truncated=False, info=info)),
-        "env.step (physics, 1 s)": timed(lambda: base.step(a)),
+        "env.step (the physics of 1 s, unlogged)": physics(),
+        "fast path: McapRecorder._write_step (all of it)": in_the_loop(fast_record),
+        "  TLPEnv.telemetry_controls()": in_the_loop(base.telemetry_controls),
+        "generic path: McapRecorder._write_step (all of it)": in_the_loop(generic_record),
+        "  TLPEnv.telemetry() (the dict)": in_the_loop(base.telemetry),
+        "  step_fields (dict -> Step fields)": in_the_loop(lambda: step_fields(
+            base.telemetry(), step=1, episode=0, action=a, observation=obs, reward=1.0,
+            info=info)),
     }
     for name, us in rows.items():
         print(f"{name:52} {us:8.1f}")
-    env.close()
+    fast.close()
+    generic.close()
 
 
 def size_and_replay(hours: float, directory: Path) -> None:
@@ -143,7 +183,7 @@ def size_and_replay(hours: float, directory: Path) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000, help="steps per timing round")
-    parser.add_argument("--rounds", type=int, default=5, help="interleaved timing rounds")
+    parser.add_argument("--rounds", type=int, default=9, help="interleaved timing rounds")
     parser.add_argument("--hours", type=float, default=1.0, help="simulated hours to record")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:

@@ -17,8 +17,10 @@ Modules: :mod:`~logging_tools.topics` (topic names, schema versions, frames),
 :mod:`~logging_tools.schemas` (protobuf messages), :mod:`~logging_tools.recorder`,
 :mod:`~logging_tools.reader`, :mod:`~logging_tools.recover`,
 :mod:`~logging_tools.resimulate`, :mod:`~logging_tools.replay` (the only one importing
-rerun) and :mod:`~logging_tools.geometry` (frames of the viewers). Needs the ``telemetry``
-extra: ``pip install 'tlp-env[telemetry]'``.
+rerun), :mod:`~logging_tools.geometry` (frames of the viewers), and the writer's parts:
+:mod:`~logging_tools.mcap_writer` (MCAP records), :mod:`~logging_tools.wire` (protobuf
+wire format) and :mod:`~logging_tools.fastpath` (the compiled per-step writer). Needs the
+``telemetry`` extra: ``pip install 'tlp-env[telemetry]'``.
 """
 
 from __future__ import annotations

@@ -31,8 +31,11 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from numba.core.errors import NumbaError
 
-from . import geometry, schemas
+from . import geometry, schemas, wire
+from .fastpath import CRC_AT, HEAD, STATE_KEYS, FastFrames
+from .mcap_writer import ChunkWriter
 from .topics import (
     ANCHOR_FRAME,
     FILE_FORMAT_VERSION,
@@ -129,52 +132,20 @@ def _ns(t: float) -> int:
     return max(0, round(t * 1e9))
 
 
-# ---------------------------------------------------------------- protobuf wire format
-# (the hot parts of the tendon and scene messages are assembled from raw fields; the
-# tests check that protobuf decodes them into the same messages)
-def _varint(value: int) -> bytes:
-    out = bytearray()
-    while True:
-        byte = value & 0x7F
-        value >>= 7
-        if value:
-            out.append(byte | 0x80)
-        else:
-            out.append(byte)
-            return bytes(out)
+# the protobuf wire format of the hot messages (names kept for the tests and old imports)
+_len_field = wire.len_field
+_timestamp = wire.timestamp
+_points3 = wire.points3
 
 
-def _len_field(number: int, payload: bytes) -> bytes:
-    """A length-delimited field (sub-message, string, packed repeated)."""
-    return _varint((number << 3) | 2) + _varint(len(payload)) + payload
-
-
-def _timestamp(ns: int) -> bytes:
-    """A ``google.protobuf.Timestamp`` (seconds = 1, nanos = 2)."""
-    sec, nanos = divmod(ns, 1_000_000_000)
-    out = b""
-    if sec:
-        out += b"\x08" + _varint(sec)
-    if nanos:
-        out += b"\x10" + _varint(nanos)
-    return out
-
-
-#: ``LinePrimitive.points`` (field 5) entries: a ``foxglove.Point3`` of x (field 1) and z (field 3).
-_POINT3 = np.dtype([("tag", "u1"), ("len", "u1"), ("tx", "u1"), ("x", "<f8"),
-                    ("tz", "u1"), ("z", "<f8")])
-
-
-def _points3(x: np.ndarray, z: np.ndarray) -> bytes:
-    """Repeated ``points`` field of ``Point3(x, 0, z)`` values."""
-    arr = np.empty(len(x), dtype=_POINT3)
-    arr["tag"] = (5 << 3) | 2
-    arr["len"] = 18
-    arr["tx"] = (1 << 3) | 1
-    arr["x"] = x
-    arr["tz"] = (3 << 3) | 1
-    arr["z"] = z
-    return arr.tobytes()
+def _doubles(value: Any, space: gym.Space | None = None) -> bytes:
+    """An action or observation as raw little-endian doubles (``_flat``, packed)."""
+    if value is None:
+        return b""
+    try:
+        return np.asarray(value, dtype="<f8").tobytes()  # C order: as ravel()
+    except (TypeError, ValueError):
+        return np.asarray(_flat(value, space), dtype="<f8").tobytes()
 
 
 def step_fields(telemetry: Mapping[str, Any], *, step: int, episode: int,
@@ -285,17 +256,27 @@ def _install_signal_handler() -> None:
     signal.signal(signal.SIGTERM, _on_signal)
 
 
-@contextmanager
-def _critical() -> Iterator[None]:
-    """Defer SIGTERM while a file is being written."""
+def _enter_critical() -> None:
     global _critical_depth
     _critical_depth += 1
+
+
+def _leave_critical() -> None:
+    global _critical_depth
+    _critical_depth -= 1
+    if _critical_depth == 0 and _pending_signals:
+        _terminate(_pending_signals.pop(0), None)
+
+
+@contextmanager
+def _critical() -> Iterator[None]:
+    """Defer SIGTERM while a file is being written (``McapRecorder.step`` does the same
+    inline: cheaper)."""
+    _enter_critical()
     try:
         yield
     finally:
-        _critical_depth -= 1
-        if _critical_depth == 0 and _pending_signals:
-            _terminate(_pending_signals.pop(0), None)
+        _leave_critical()
 
 
 atexit.register(_finish_all, "atexit")
@@ -306,24 +287,22 @@ class _EpisodeFile:
     """One open MCAP file: channels, the flush clock and the Foxglove geometry."""
 
     def __init__(self, path: Path, *, compression: str, chunk_size: int,
-                 flush_interval: float, fsync: bool, scene_every: int,
+                 flush_interval: float, fsync: bool, scene_interval: float,
                  config: Mapping[str, Any] | None, sea_state: Mapping[str, Any] | None,
                  water_points: int, water_half_width: float) -> None:
-        from mcap.writer import CompressionType, Writer
-        from mcap.writer import __version__ as mcap_version
-
         from tlp_env import __version__ as tlp_version
 
         self.path = path
         self.flush_interval = flush_interval
         self.fsync = fsync
-        self.scene_every = scene_every
-        self._fh = open(path, "wb")  # closed in finish()
-        ctype = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
-                 "none": CompressionType.NONE}[compression]
-        self.writer = Writer(self._fh, chunk_size=chunk_size, compression=ctype)
-        self.writer.start(profile=PROFILE,
-                          library=f"tlp-env/{tlp_version} mcap-python/{mcap_version}")
+        self.scene_interval = scene_interval
+        self.next_scene = -math.inf  # simulated time of the next scene (a little before)
+        self.last_scene_step = -1
+        self.last_shape: tuple[Any, ...] | None = None  # (t, x, y) of the last step
+        # unbuffered: each flush (one chunk) is one write() to the operating system
+        self._fh = open(path, "wb", buffering=0)  # closed in finish()
+        self.writer = ChunkWriter(self._fh, compression=compression, chunk_size=chunk_size,
+                                  profile=PROFILE, library=f"tlp-env/{tlp_version}")
         self.channels: dict[str, int] = {}
         for topic, spec in TOPICS.items():
             cls = schemas.message_class(topic)
@@ -335,8 +314,13 @@ class _EpisodeFile:
                 meta["units"] = json.dumps(unit, sort_keys=True)
             self.channels[topic] = self.writer.register_channel(
                 topic=topic, message_encoding="protobuf", schema_id=schema_id, metadata=meta)
+        self.frames = wire.frame_ids(ANCHOR_FRAME, HULL_FRAME)
+        self.cid_telemetry = self.channels[TOPIC_TELEMETRY]
+        self.cid_tendon = self.channels[TOPIC_TENDON]
+        self.cid_transform = self.channels[TOPIC_TRANSFORM]
+        self.cid_scene = self.channels[TOPIC_SCENE]
         self.sequence = 0
-        self.last_flush_time = -math.inf
+        self.next_flush = -math.inf  # simulated time of the next flush (a little before)
         self.steps = 0
         self.finished = False
         # geometry of the platform, for the transform and the scene
@@ -402,6 +386,19 @@ class _EpisodeFile:
             cyl.color.r, cyl.color.g, cyl.color.b, cyl.color.a = 0.8, 0.8, 0.85, 1.0
         self._hull_entity = hull.SerializeToString()
 
+    def scene_parts(self) -> dict[str, Any]:
+        """The constant parts of the SceneUpdate and the water line's tables (for the
+        compiled fast path, which writes the same message)."""
+        if not hasattr(self, "_hull_entity"):
+            self._static_scene()
+        water = None
+        if self._water is not None:
+            comps, ys, tables, ramp = self._water
+            water = (ys, self.depth, tables, comps, ramp)
+        return {"tendon_entity": self._tendon_entity, "tendon_line": self._tendon_line,
+                "hull_entity": self._hull_entity, "water_entity": self._water_entity,
+                "water_line": self._water_line, "water": water}
+
     def scene(self, t: float, x: np.ndarray, y: np.ndarray) -> bytes:
         """A serialized ``foxglove.SceneUpdate``: tendon and water lines in the anchor frame,
         the hull column locked to the hull frame (assembled from protobuf fields: the points
@@ -419,17 +416,40 @@ class _EpisodeFile:
             parts.append(_len_field(2, stamp + self._water_entity + water))
         return b"".join(parts)
 
-    def write(self, topic: str, t: float, data: bytes) -> None:
-        ns = _ns(t)
-        self.writer.add_message(channel_id=self.channels[topic], log_time=ns, data=data,
-                                publish_time=ns, sequence=self.sequence)
+    def write(self, topic: str, t: float, data: bytes, sequence: int | None = None) -> None:
+        self.writer.add_message(self.channels[topic], _ns(t), data,
+                                self.sequence if sequence is None else sequence)
 
-    def maybe_flush(self, t: float, force: bool = False) -> None:
-        if force or t - self.last_flush_time >= self.flush_interval - 1e-9:
-            self.writer.flush()
-            if self.fsync:
-                os.fsync(self._fh.fileno())
-            self.last_flush_time = t
+    def scene_written(self, step: int, t: float) -> None:
+        self.next_scene = t + self.scene_interval - 1e-9
+        self.last_scene_step = step
+
+    def write_scene(self, step: int, t: float, x: np.ndarray, y: np.ndarray,
+                    sequence: int) -> None:
+        self.write(TOPIC_SCENE, t, self.scene(t, x, y), sequence)
+        self.scene_written(step, t)
+
+    def end_scene(self, last_time: float | None,
+                  current: Callable[[], tuple[Any, ...] | None]) -> None:
+        """The scene of the last step recorded (at ``last_time``), if it has none yet (the
+        episode end); ``current()`` gives ``(t, x, y)`` of the environment now, used when
+        the step did not keep its shape (the fast path) and the environment is still at
+        that step."""
+        if self.last_scene_step == self.steps or self.sequence == 0 or last_time is None:
+            return
+        shape = self.last_shape
+        if shape is None:
+            shape = current()
+            if shape is None or shape[0] != last_time:
+                return  # the environment has moved on (an exception inside step())
+        t, x, y = shape
+        self.write_scene(self.steps, t, x, y, self.sequence - 1)
+
+    def flushed(self, t: float) -> None:
+        """After the writer ended a chunk (its bytes are the operating system's)."""
+        if self.fsync:
+            os.fsync(self._fh.fileno())
+        self.next_flush = t + self.flush_interval - 1e-9
 
     def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
         self.writer.add_metadata(name, dict(data))
@@ -452,9 +472,11 @@ class McapRecorder(gym.Wrapper):
     scalars of ``env.unwrapped.telemetry()`` with the action, observation, reward, reward
     terms, cost and termination (topic ``/tlp/telemetry``), the tendon shape
     (``/tlp/tendon``), the hull pose as a ``foxglove.FrameTransform``
-    (``/tlp/hull/transform``) and a ``foxglove.SceneUpdate`` of tendon, hull and water
-    surface (``/tlp/scene``); and metadata enough to re-simulate the episode
-    (``TLPConfig.to_dict()``, sea state, seed, env id and kwargs, package versions).
+    (``/tlp/hull/transform``), and every ``scene_interval`` simulated seconds a
+    ``foxglove.SceneUpdate`` of tendon, hull and water surface (``/tlp/scene``); and
+    metadata enough to re-simulate the episode (``TLPConfig.to_dict()``, sea state, seed,
+    env id and kwargs, package versions). A ``TLPEnv`` is written by a compiled fast path
+    (:mod:`logging_tools.fastpath`), any other environment through ``telemetry()``.
 
     Wrap the environment directly (inside any wrapper that changes actions), so that the
     recorded actions are the ones the environment receives.
@@ -472,14 +494,18 @@ class McapRecorder(gym.Wrapper):
         Simulated time [s] between flushes (each ends an MCAP chunk and hands the bytes
         to the operating system): a SIGKILL loses at most this much; ``0`` flushes every
         step.
-    compression : {"lz4", "zstd", "none"}
-        Chunk compression. ``lz4`` (default) costs little per flush; ``zstd`` makes files
-        about 10 % smaller but doubles the cost of a flush (it matters when the physics is
-        fast and flushes are frequent).
+    compression : {"none", "lz4", "zstd"}
+        Chunk compression. ``none`` (default): the fast path writes a chunk per step in one
+        call (the doubles of a step barely compress: ``lz4`` makes files about 12 %
+        smaller at about 5 us per flush, ``zstd`` about 15 % at about 20 us).
     chunk_size : int
         Largest uncompressed chunk [bytes] between flushes.
-    scene_every : int
-        Write the ``SceneUpdate`` every this many steps (``0``: only after reset).
+    scene_interval : float
+        Simulated time [s] between ``SceneUpdate`` messages (geometry for Foxglove's 3D
+        panel; the transform and the tendon topics have every step): one after reset,
+        then every ``scene_interval`` seconds and one of the last step when the file is
+        finished (default 10 s). ``0`` writes one every step (a SceneUpdate is about as
+        big as the other three messages together).
     water_points : int
         Points of the water-surface line in the scene (``0``: no water line).
     water_half_width : float
@@ -493,14 +519,19 @@ class McapRecorder(gym.Wrapper):
         Index of this environment in a vector environment (metadata and file names).
     handle_sigterm : bool
         Finish open files on SIGTERM, then die of it as before (main thread only).
+    fast_path : bool
+        Write the steps of a ``TLPEnv`` with the compiled fast path
+        (:mod:`logging_tools.fastpath`; the same messages); ``False``: through
+        ``telemetry()`` and the protobuf classes, as for any other environment.
     """
 
     def __init__(self, env: gym.Env, path: str | os.PathLike[str], *,
-                 flush_interval: float = 1.0, compression: str = "lz4",
-                 chunk_size: int = 256 * 1024, scene_every: int = 1, water_points: int = 41,
+                 flush_interval: float = 1.0, compression: str = "none",
+                 chunk_size: int = 256 * 1024, scene_interval: float = 10.0,
+                 water_points: int = 41,
                  water_half_width: float = 200.0, fsync: bool = False,
                  name: str | None = None, sub_env: int | None = None,
-                 handle_sigterm: bool = True) -> None:
+                 handle_sigterm: bool = True, fast_path: bool = True) -> None:
         super().__init__(env)
         if compression not in _COMPRESSION:
             raise ValueError(f"compression must be one of {_COMPRESSION}, got {compression!r}")
@@ -508,13 +539,13 @@ class McapRecorder(gym.Wrapper):
             raise ValueError(f"flush_interval must be >= 0 s, got {flush_interval!r}")
         if not (isinstance(chunk_size, int) and chunk_size > 0):
             raise ValueError(f"chunk_size must be a positive number of bytes, got {chunk_size!r}")
-        if not (isinstance(scene_every, int) and scene_every >= 0):
-            raise ValueError(f"scene_every must be an int >= 0, got {scene_every!r}")
+        if not (isinstance(scene_interval, (int, float)) and scene_interval >= 0.0):
+            raise ValueError(f"scene_interval must be >= 0 s, got {scene_interval!r}")
         self._options = {
             "flush_interval": float(flush_interval), "compression": compression,
-            "chunk_size": chunk_size, "scene_every": scene_every,
+            "chunk_size": chunk_size, "scene_interval": float(scene_interval),
             "water_points": int(water_points), "water_half_width": float(water_half_width),
-            "fsync": bool(fsync),
+            "fsync": bool(fsync), "fast_path": bool(fast_path),
         }
         self._target = Path(path)
         self._single_file = self._target.suffix == ".mcap"
@@ -533,7 +564,12 @@ class McapRecorder(gym.Wrapper):
         self._step = 0
         self._episode_reward = 0.0
         self._episode_cost = 0.0
-        self._last: dict[str, Any] = {}
+        self._last: tuple[Any, ...] = (None, False, False, "")  # time, end flags, failure
+        self._base: Any = env.unwrapped
+        self._fast: FastFrames | None = None
+        self._fast_state: Any = None
+        self._action_space = env.action_space
+        self._observation_space = env.observation_space
         self._wall_start = 0.0
         self._warned_no_file = False
         #: Paths of every file this recorder has opened, in order.
@@ -562,8 +598,7 @@ class McapRecorder(gym.Wrapper):
         self._wall_start = time.perf_counter()
         with _critical():
             self._open(seed, options)
-            self._record(action=None, obs=obs, reward=0.0, terminated=False, truncated=False,
-                         info=info, force_flush=True)
+            self._write_step(None, obs, 0.0, False, False, info, force_flush=True)
         return obs, info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
@@ -581,11 +616,20 @@ class McapRecorder(gym.Wrapper):
             raise
         self._step += 1
         self._episode_reward += float(reward)
-        with _critical():
-            self._record(action=action, obs=obs, reward=reward, terminated=terminated,
-                         truncated=truncated, info=info)
+        global _critical_depth
+        _critical_depth += 1  # _enter_critical() and _leave_critical(), inline (every step)
+        try:
+            fast = self._fast  # the compiled fast path, else the generic one
+            if fast is None or self._base.sim_state is not self._fast_state or \
+                    not self._record_fast(self._file, fast, action, obs, reward, terminated,
+                                          truncated, info, False):
+                self._record(action, obs, reward, terminated, truncated, info)
             if terminated or truncated:
                 self._finish(closed_by="terminated" if terminated else "truncated")
+        finally:
+            _critical_depth -= 1
+            if not _critical_depth and _pending_signals:
+                _terminate(_pending_signals.pop(0), None)
         return obs, reward, terminated, truncated, info
 
     def close(self) -> None:
@@ -639,59 +683,166 @@ class McapRecorder(gym.Wrapper):
         self._file = _EpisodeFile(
             path, compression=o["compression"], chunk_size=o["chunk_size"],
             flush_interval=o["flush_interval"], fsync=o["fsync"],
-            scene_every=o["scene_every"], config=meta.get("config"),
+            scene_interval=o["scene_interval"], config=meta.get("config"),
             sea_state=meta.get("sea_state"), water_points=o["water_points"],
             water_half_width=o["water_half_width"])
         self._file.add_metadata(METADATA_EPISODE, {k: _dumps(v) for k, v in meta.items()})
         weakref.finalize(self, self._file.finish)  # a recorder dropped without close()
         self.paths.append(path)
-        self._last = {}
+        self._last = (None, False, False, "")
+        self._setup_fast_path()
         if self._handle_sigterm:
             _install_signal_handler()
         _ACTIVE.add(self)
 
-    def _record(self, *, action: Any, obs: Any, reward: float, terminated: bool,
-                truncated: bool, info: dict[str, Any], force_flush: bool = False) -> None:
+    def _setup_fast_path(self) -> None:
+        """Use the compiled fast path (:mod:`logging_tools.fastpath`) for a ``TLPEnv``
+        (its physics state, ``TELEMETRY_SCALARS``, ``telemetry_scalars()``,
+        ``telemetry_controls()``, ``tendon_sources()``), once a frame of the reset state
+        matches the environment's own telemetry bit for bit; otherwise every step goes
+        through ``telemetry()`` (any environment)."""
+        base = self._base = self.env.unwrapped
+        self._action_space = self.env.action_space
+        self._observation_space = self.env.observation_space
+        self._fast = None
+        f = self._file
+        if not self._options["fast_path"]:
+            return
+        keys = getattr(base, "TELEMETRY_SCALARS", None)
+        state = getattr(base, "sim_state", None)
+        if f is None or keys is None or state is None or not all(
+                callable(getattr(base, name, None)) for name in (
+                    "telemetry_scalars", "telemetry_controls", "tendon_sources",
+                    "tendon_arrays")):
+            return
+        try:
+            keys = tuple(keys)
+            values = base.telemetry_scalars()
+            layout = wire.StepLayout(keys, values, self._episode)
+            arrays = (state.z, state.zv, state.dg, state.st, base.tendon_sources()[0])
+            if any(not isinstance(a, np.ndarray) or a.dtype != np.float64 or a.ndim != 1
+                   for a in arrays):
+                return
+            fast = FastFrames(layout, (f.cid_telemetry, f.cid_tendon, f.cid_transform,
+                                       f.cid_scene), f.frames, f.tendon_length,
+                              float(values[keys.index("current_hull")]), arrays,
+                              f.scene_parts())
+            controls = base.telemetry_controls()
+            k = len(keys) - len(controls)
+            if k != len(STATE_KEYS) or tuple(values[k:]) != tuple(controls) or \
+                    not fast.check(values, base.tendon_arrays()):
+                return
+        except (TypeError, ValueError, AttributeError, KeyError):
+            return
+        self._fast = fast
+        self._fast_state = state
+
+    def _write_step(self, action: Any, obs: Any, reward: Any, terminated: Any,
+                    truncated: Any, info: dict[str, Any], force_flush: bool = False) -> None:
+        """Record one step (and flush when due): the fast path if it can, else the generic
+        one (``step()`` does the same inline)."""
+        fast = self._fast
+        if fast is None or self._base.sim_state is not self._fast_state or \
+                not self._record_fast(self._file, fast, action, obs, reward, terminated,
+                                      truncated, info, force_flush):
+            self._record(action, obs, reward, terminated, truncated, info, force_flush)
+
+    def _record(self, action: Any, obs: Any, reward: Any, terminated: Any, truncated: Any,
+                info: dict[str, Any], force_flush: bool = False) -> None:
+        """Write the messages of one step (and flush when due) the generic way: any
+        environment, from its telemetry dict, ``step_fields`` and the protobuf classes."""
         f = self._file
         assert f is not None
-        tel = self.env.unwrapped.telemetry()
+        step = self._step
+        t, failure, cost, surge, setdown, pitch, x, y, arrays, data = self._generic(
+            action, obs, reward, terminated, truncated, info)
+        ns = _ns(t)
+        add, seq = f.writer.add_message, f.sequence
+        add(f.cid_telemetry, ns, data, seq)
+        add(f.cid_tendon, ns, wire.tendon_state(t, step, arrays), seq)
+        add(f.cid_transform, ns, wire.frame_transform(
+            ns, f.frames, surge, f.tendon_length - setdown, pitch), seq)
+        if step == 0 or t >= f.next_scene:
+            f.write_scene(step, t, x, y, seq)
+        flush = force_flush or t >= f.next_flush
+        if flush:
+            f.writer.flush()
+        self._episode_cost += cost
+        f.last_shape = (t, x, y)
+        f.sequence += 1
+        f.steps = step
+        self._last = (t, terminated, truncated, failure)
+        if flush:
+            f.flushed(t)
+
+    def _record_fast(self, f: _EpisodeFile, fast: FastFrames, action: Any, obs: Any,
+                     reward: Any, terminated: Any, truncated: Any, info: dict[str, Any],
+                     force_flush: bool) -> bool:
+        """``_record`` by the compiled fast path (the kernel reads the physics state,
+        Python the controls and ``info``); False if this step cannot take it."""
+        controls = self._base.telemetry_controls()
+        cost, failure = fast.pick(controls)
+        t = float(fast.st[0])
+        step = self._step
+        ns = round(t * 1e9) if t > 0.0 else 0
+        scene = t >= f.next_scene or step == 0
+        flush = force_flush or t >= f.next_flush
+        writer = f.writer
+        chunk = flush and writer.takes_chunk and not writer.pending
+        try:
+            ends = fast.write(controls, step, ns, f.sequence, action, obs, reward, terminated,
+                              truncated, info, t, failure, scene, chunk)
+        except (TypeError, ValueError, NumbaError):  # (types the kernel cannot take)
+            return False
+        if ends is None:
+            return False
+        offsets = fast.index_offsets_scene if scene else fast.index_offsets
+        if chunk:  # one chunk per step, made by the kernel: one write()
+            writer.add_chunk(fast.view, ends[0], ends[1], ns, offsets, CRC_AT)
+        else:
+            writer.add_frame(fast.view, HEAD, ends[0], ends[1], lambda: fast.entries(scene),
+                             offsets, ns, flush)
+        if scene:
+            f.scene_written(step, t)
+        if flush:
+            f.next_flush = t + f.flush_interval - 1e-9
+            if f.fsync:
+                os.fsync(writer.fileno())
+        self._episode_cost += cost
+        f.last_shape = None  # (the scene at the end asks the environment)
+        f.sequence += 1
+        f.steps = step
+        self._last = (t, terminated, truncated, failure)
+        return True
+
+    def _generic(self, action: Any, obs: Any, reward: Any, terminated: Any, truncated: Any,
+                 info: dict[str, Any]) -> tuple[Any, ...]:
+        """One step from ``telemetry()`` (any environment): the values ``_record`` uses."""
+        tel = self._base.telemetry()
         fields = step_fields(tel, step=self._step, episode=self._episode, action=action,
                              observation=obs, reward=reward, terminated=terminated,
-                             truncated=truncated, info=info,
-                             action_space=self.env.action_space,
-                             observation_space=self.env.observation_space)
-        t = fields["time"]
-        self._episode_cost += fields.get("cost", 0.0)
-        f.write(TOPIC_TELEMETRY, t, schemas.Step(**fields).SerializeToString())
+                             truncated=truncated, info=info, action_space=self._action_space,
+                             observation_space=self._observation_space)
         x = np.asarray(tel.get("tendon_x", ()), dtype="<f8")
         y = np.asarray(tel.get("tendon_y", ()), dtype="<f8")
-        tendon = [schemas.TendonState(time=t, step=self._step).SerializeToString(),
-                  _len_field(3, x.tobytes()), _len_field(4, y.tobytes())]
-        for number, key in ((5, "tendon_velocity"), (6, "tendon_tension")):
-            if key in tel:
-                tendon.append(_len_field(number, np.asarray(tel[key], dtype="<f8").tobytes()))
-        f.write(TOPIC_TENDON, t, b"".join(tendon))
-        f.write(TOPIC_TRANSFORM, t, self._transform(f, t, tel).SerializeToString())
-        if self._step == 0 or (f.scene_every and self._step % f.scene_every == 0):
-            f.write(TOPIC_SCENE, t, f.scene(t, x, y))
-        f.sequence += 1
-        f.steps = self._step
-        self._last = {"time": t, "terminated": bool(terminated), "truncated": bool(truncated),
-                      "failure": fields["failure"]}
-        f.maybe_flush(t, force=force_flush)
+        arrays = (_doubles(x), _doubles(y), _doubles(tel.get("tendon_velocity")),
+                  _doubles(tel.get("tendon_tension")))
+        return (fields["time"], fields["failure"], fields.get("cost", 0.0),
+                float(tel.get("surge", 0.0)), float(tel.get("setdown", 0.0)),
+                float(tel.get("pitch", 0.0)), x, y, arrays,
+                schemas.Step(**fields).SerializeToString())
 
-    @staticmethod
-    def _transform(f: _EpisodeFile, t: float, tel: Mapping[str, Any]) -> Any:
-        from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
-
-        msg = FrameTransform(parent_frame_id=ANCHOR_FRAME, child_frame_id=HULL_FRAME)
-        msg.timestamp.FromNanoseconds(_ns(t))
-        msg.translation.x = float(tel.get("surge", 0.0))
-        msg.translation.z = f.tendon_length - float(tel.get("setdown", 0.0))
-        half = 0.5 * float(tel.get("pitch", 0.0))
-        msg.rotation.y = math.sin(half)
-        msg.rotation.w = math.cos(half)
-        return msg
+    def _current_shape(self) -> tuple[Any, ...] | None:
+        """``(t, tendon x, tendon y)`` of the environment now (for the scene at the end)."""
+        try:
+            if self._fast is not None:
+                x, y, _ = self._base.tendon_arrays()
+                return float(self._fast.st[0]), x, y
+            tel = self._base.telemetry()
+            return (float(tel["time"]), np.asarray(tel.get("tendon_x", ()), dtype="<f8"),
+                    np.asarray(tel.get("tendon_y", ()), dtype="<f8"))
+        except Exception:  # no scene rather than no file
+            return None
 
     def _finish(self, *, closed_by: str) -> None:
         f = self._file
@@ -700,14 +851,14 @@ class McapRecorder(gym.Wrapper):
         self._file = None
         _ACTIVE.discard(self)
         try:
+            time_end, terminated, truncated, failure = self._last
             end = {
-                "steps": f.steps, "time_end": self._last.get("time"),
-                "terminated": self._last.get("terminated", False),
-                "truncated": self._last.get("truncated", False),
-                "failure": self._last.get("failure", ""),
+                "steps": f.steps, "time_end": time_end, "terminated": bool(terminated),
+                "truncated": bool(truncated), "failure": failure,
                 "reward_total": self._episode_reward, "cost_total": self._episode_cost,
                 "closed_by": closed_by, "wall_time": time.perf_counter() - self._wall_start,
             }
+            f.end_scene(time_end, self._current_shape)
             f.add_metadata(METADATA_EPISODE_END, {k: _dumps(v) for k, v in end.items()})
         finally:
             f.finish()

@@ -390,6 +390,9 @@ class TLPEnv(gym.Env[np.ndarray, np.ndarray]):
         self._sea: SeaState | None = None
         self._n_sub = 0
         self._current_hull = 0.0
+        self._sea_dict: dict[str, Any] = {}
+        self._n = 0
+        self._tendon_length = self._length
         self._obs = np.zeros(len(OBSERVATION), dtype=np.float32)
         self._last_surge = 0.0
         self._last_t_top = 0.0
@@ -464,7 +467,10 @@ class TLPEnv(gym.Env[np.ndarray, np.ndarray]):
         state = model.new_state("static")
         self._sea, self._model, self._state = sea, model, state
         self._n_sub = max(1, round(self.control_dt / model.dt))
-        self._current_hull = model.current_hull
+        self._current_hull = model.current_hull  # per-episode constants (for telemetry)
+        self._sea_dict = sea.to_dict()
+        self._n = model.n
+        self._tendon_length = model.cfg.tendon.length
         self._failure = ""
         self._terms = (0.0, 0.0, 0.0, 0.0, 0.0)
         self._cost = 0.0
@@ -604,6 +610,18 @@ class TLPEnv(gym.Env[np.ndarray, np.ndarray]):
             self._renderer = None
 
     # ------------------------------------------------------------------ loggers
+    #: Keys of :meth:`telemetry_scalars`, in order: the non-array entries of
+    #: :meth:`telemetry` except ``sea_state``.
+    TELEMETRY_SCALARS: ClassVar[tuple[str, ...]] = (
+        "time", "surge", "surge_velocity", "pitch", "pitch_rate", "setdown", "tension_top",
+        "tension_bottom", "tension_min", "wave_elevation", "current_hull", "flow_hull",
+        "hull_force", "stroke", "stroke_command", "stroke_rate", "keel_dry", "deck_wet",
+        "action", "reward", "reward_alive", "reward_offset", "reward_tension",
+        "reward_effort", "reward_failure", "cost", "failure", "episode_min_tension",
+        "episode_max_tension",
+    )
+    _N_PHYSICAL = 18  # telemetry(): the physical scalars, then the tendon arrays, the rest
+
     def telemetry(self) -> dict[str, Any]:
         """The current state for loggers (one flat dict per step).
 
@@ -613,22 +631,78 @@ class TLPEnv(gym.Env[np.ndarray, np.ndarray]):
         terms of the last step, ``cost``, ``failure`` (str, ``""`` if none), ``sea_state``
         (dict of SeaState fields), ``episode_min_tension`` and ``episode_max_tension`` [N]
         (extremes since reset over every time step).
+
+        Loggers that run every step can use the cheaper :meth:`telemetry_scalars` (the same
+        values as a tuple, keys :attr:`TELEMETRY_SCALARS`) and :meth:`tendon_arrays`.
         """
-        if self._state is None:
-            raise gym.error.ResetNeeded("call reset() before telemetry()")
-        snap = self._state.snapshot()
-        terms = self._terms
-        snap.update(
-            action=float(self._action),
-            reward=float(sum(terms)),
-            reward_alive=terms[0], reward_offset=terms[1], reward_tension=terms[2],
-            reward_effort=terms[3], reward_failure=terms[4],
-            cost=self._cost, failure=self._failure,
-            sea_state=self._sea.to_dict() if self._sea is not None else {},
-            episode_min_tension=self._ep_min_tension,
-            episode_max_tension=self._ep_max_tension,
-        )
+        values = self.telemetry_scalars()
+        keys = self.TELEMETRY_SCALARS
+        k = self._N_PHYSICAL
+        snap = dict(zip(keys[:k], values[:k], strict=True))
+        snap["tendon_x"], snap["tendon_y"], snap["tendon_velocity"] = self.tendon_arrays()
+        snap.update(zip(keys[k:], values[k:], strict=True))
+        snap["sea_state"] = dict(self._sea_dict)  # a copy (its values are scalars)
         return snap
+
+    def telemetry_scalars(self) -> tuple[Any, ...]:
+        """The scalar entries of :meth:`telemetry` (all but the tendon arrays and
+        ``sea_state``) as a tuple in the order of :attr:`TELEMETRY_SCALARS`: ``float``
+        values, except ``keel_dry`` and ``deck_wet`` (``bool``) and ``failure`` (``str``).
+        The same values as :meth:`telemetry`, without building a dict (for loggers that
+        record every step). The first ``len(TELEMETRY_SCALARS) - 11`` are read from the
+        physics state (:attr:`sim_state`), the rest are :meth:`telemetry_controls`."""
+        state = self._state
+        if state is None:
+            raise gym.error.ResetNeeded("call reset() before telemetry()")
+        z, zv, dg, st = state.z, state.zv, state.dg, state.st
+        n = self._n
+        return (
+            float(st[lay.ST_TIME]), float(z[n - 1]), float(zv[n - 1]), float(z[n]),
+            float(zv[n]), float(self._tendon_length - dg[lay.DG_L]),
+            float(dg[lay.DG_T_TOP]), float(dg[lay.DG_T_BOTTOM]), float(dg[lay.DG_V_MIN]),
+            float(dg[lay.DG_ETA]), self._current_hull, float(dg[lay.DG_U_HULL]),
+            float(dg[lay.DG_F_HULL]), float(st[lay.ST_STROKE]), float(st[lay.ST_STROKE_CMD]),
+            float(st[lay.ST_STROKE_RATE]), bool(dg[lay.DG_KEEL_DRY] > 0.5),
+            bool(dg[lay.DG_DECK_WET] > 0.5), *self.telemetry_controls(),
+        )
+
+    def telemetry_controls(self) -> tuple[Any, ...]:
+        """The last 11 entries of :meth:`telemetry_scalars`, those not read from the physics
+        state: ``action``, ``reward``, the five ``reward_*`` terms, ``cost``, ``failure``,
+        ``episode_min_tension``, ``episode_max_tension``."""
+        terms = self._terms
+        return (float(self._action), float(sum(terms)), terms[0], terms[1], terms[2],
+                terms[3], terms[4], self._cost, self._failure, self._ep_min_tension,
+                self._ep_max_tension)
+
+    def tendon_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """New arrays ``(tendon_x, tendon_y, tendon_velocity)`` of :meth:`telemetry`: node
+        heights above the anchor and lateral displacements [m], lateral velocities [m/s],
+        anchor first."""
+        state = self._state
+        if state is None:
+            raise gym.error.ResetNeeded("call reset() before telemetry()")
+        n = self._n
+        x, y, v = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+        x[0] = y[0] = v[0] = 0.0  # the anchor
+        # as SimState.snapshot(): the node heights are the sums of the segments' heights
+        # (np.cumsum is np.add.accumulate, with more call overhead)
+        np.add.accumulate(state._seg[1, 1:], out=x[1:])
+        y[1:] = state.z[:n]
+        v[1:] = state.zv[:n]
+        return x, y, v
+
+    def tendon_sources(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The physics arrays behind :meth:`tendon_arrays`, for compiled loggers: segment
+        heights ``h``, coordinates ``z`` and their rates ``w`` (the state's own arrays:
+        read them, do not write; updated in place by every step, new ones after
+        :meth:`reset`). With ``n = len(h) - 1``:
+        ``tendon_x = [0, cumsum(h[1:])]``, ``tendon_y = [0, z[:n]]``, ``tendon_velocity =
+        [0, w[:n]]``."""
+        state = self._state
+        if state is None:
+            raise gym.error.ResetNeeded("call reset() before telemetry()")
+        return state._seg[1], state.z, state.zv
 
     def env_kwargs(self) -> dict[str, Any]:
         """JSON-safe keyword arguments that rebuild this env with ``config`` (see
