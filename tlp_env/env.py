@@ -687,7 +687,7 @@ class TLPEnv(gym.Env[np.ndarray, np.ndarray]):
         x[0] = y[0] = v[0] = 0.0  # the anchor
         # as SimState.snapshot(): the node heights are the sums of the segments' heights
         # (np.cumsum is np.add.accumulate, with more call overhead)
-        np.add.accumulate(state._seg[1, 1:], out=x[1:])
+        np.add.accumulate(state.segment_heights[1:], out=x[1:])
         y[1:] = state.z[:n]
         v[1:] = state.zv[:n]
         return x, y, v
@@ -702,7 +702,7 @@ class TLPEnv(gym.Env[np.ndarray, np.ndarray]):
         state = self._state
         if state is None:
             raise gym.error.ResetNeeded("call reset() before telemetry()")
-        return state._seg[1], state.z, state.zv
+        return state.segment_heights, state.z, state.zv
 
     def env_kwargs(self) -> dict[str, Any]:
         """JSON-safe keyword arguments that rebuild this env with ``config`` (see

@@ -325,6 +325,12 @@ class SimState:
         return float(self.st[0])
 
     @property
+    def segment_heights(self) -> np.ndarray:
+        """Vertical extent ``dx_k`` [m] of each tendon segment at the current state (index 0
+        unused; a view, updated in place by every step)."""
+        return self._seg[1]
+
+    @property
     def stroke(self) -> float:
         """Tensioner stroke [m]."""
         return float(self.st[ST_STROKE])
