@@ -3,9 +3,9 @@
 The stiffness is the finite-difference Jacobian of the very force function the time
 integration uses (tension, hydrostatics, bending), at rest and without waves; the mass is
 the integrator's mass matrix (structure + added mass). The drag at zero velocity does not
-enter (it damps, it does not stiffen), and neither does the current's drag change with the
-tendon's slope (a small, non-symmetric "follower" term, dropped to keep the problem
-symmetric).
+enter (it damps, it does not stiffen). The current's drag changes with the tendon's slope (a
+small, non-symmetric "follower" term); the stiffness is symmetrised, ``(K + K^T) / 2``, so
+that the problem stays a symmetric generalised eigenproblem.
 """
 
 from __future__ import annotations
@@ -82,7 +82,6 @@ def linear_modes(cfg: TLPConfig, sea: SeaState | None = None, *, fixed_hull: boo
     model = build_model(cfg, still, tendon_loads=tendon_loads)
     z0 = model.z_static
     m = model.n + 1
-    r0 = static_residual(model, z0)[0]
     k = np.empty((m, m))
     for j in range(m):
         step = 1e-5 if j < m - 1 else 1e-8
@@ -91,7 +90,6 @@ def linear_modes(cfg: TLPConfig, sea: SeaState | None = None, *, fixed_hull: boo
         zp[j] += step
         zm[j] -= step
         k[:, j] = -(static_residual(model, zp)[0] - static_residual(model, zm)[0]) / (2 * step)
-    del r0
     k = 0.5 * (k + k.T)
     mass = np.diag(model.mdiag)
     mass[m - 2, m - 1] = mass[m - 1, m - 2] = model.moff
