@@ -125,12 +125,14 @@ def test_observation_table_is_stated_once():
     """The class docstring and docs/env.md show the table made from OBSERVATION."""
     pytest.importorskip("gymnasium")
     from tlp_env.env import TLPEnv
-    from tlp_env.env.observation import OBSERVATION, markdown_table
+    from tlp_env.env.observation import OBSERVATION, OBSERVATION_V1, markdown_table
 
     table = markdown_table()
     assert all(line in (TLPEnv.__doc__ or "") for line in table.splitlines())
     docs = (ROOT / "docs" / "env.md").read_text()
     assert table in docs, "docs/env.md: paste tlp_env.env.observation.markdown_table()"
+    assert markdown_table(OBSERVATION_V1) in docs, \
+        "docs/env.md (v1): paste markdown_table(OBSERVATION_V1)"
     rows = re.findall(r"^\| (\d+) \|", table, flags=re.M)
     assert [int(r) for r in rows] == list(range(len(OBSERVATION)))
 

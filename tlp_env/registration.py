@@ -3,6 +3,8 @@ when gymnasium is installed).
 
 * ``"tlp_env/StationKeeping-v0"``: the tensioner acts.
 * ``"tlp_env/Passive-v0"``: the passive platform (``actuation=False``).
+* ``"tlp_env/StationKeeping-v1"``, ``"tlp_env/Passive-v1"``: the v1 benchmark
+  (:mod:`tlp_env.env.v1`: site climate with storms and eddies, gusts, drift, 1 h episodes).
 
 Both are wrapped in ``TimeLimit(round(episode_seconds / control_dt))`` by their entry
 point, so the time limit follows the keyword arguments given to ``gymnasium.make``
@@ -14,19 +16,28 @@ from __future__ import annotations
 
 from gymnasium.envs.registration import register, registry
 
-from .env import ENV_ID_PASSIVE, ENV_ID_STATION_KEEPING
+from .env import (
+    ENV_ID_PASSIVE,
+    ENV_ID_PASSIVE_V1,
+    ENV_ID_STATION_KEEPING,
+    ENV_ID_STATION_KEEPING_V1,
+)
 
 __all__ = ["register_envs"]
 
 _ENTRY_POINT = "tlp_env.env:make_time_limited"
+_ENTRY_POINT_V1 = "tlp_env.env:make_v1"
 
 
 def register_envs() -> None:
-    """Register both ids (idempotent)."""
-    for env_id, kwargs in ((ENV_ID_STATION_KEEPING, {"actuation": True}),
-                           (ENV_ID_PASSIVE, {"actuation": False})):
+    """Register the four ids (idempotent)."""
+    for env_id, entry, kwargs in (
+            (ENV_ID_STATION_KEEPING, _ENTRY_POINT, {"actuation": True}),
+            (ENV_ID_PASSIVE, _ENTRY_POINT, {"actuation": False}),
+            (ENV_ID_STATION_KEEPING_V1, _ENTRY_POINT_V1, {"actuation": True}),
+            (ENV_ID_PASSIVE_V1, _ENTRY_POINT_V1, {"actuation": False})):
         if env_id not in registry:
-            register(id=env_id, entry_point=_ENTRY_POINT, kwargs=kwargs)
+            register(id=env_id, entry_point=entry, kwargs=kwargs)
 
 
 register_envs()

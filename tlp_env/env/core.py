@@ -30,11 +30,19 @@ from ..sea_distribution import SeaStateDistribution
 from ..waves import SeaState
 from .action import parse_action
 from .loggers import LoggerInterface
-from .observation import OBSERVATION, Observer, markdown_table
-from .reward import REWARD_TERMS, constraint_cost, failure_of, reward_terms
+from .observation import Observer, markdown_table, observation_table
+from .reward import (
+    REWARD_TERMS,
+    constraint_cost,
+    constraint_cost_v1,
+    failure_of,
+    reward_terms,
+    reward_terms_v1,
+)
 from .settings import OBS_CLIP, RENDER_MODES, EnvSettings
+from .v1 import v1_kwargs
 
-__all__ = ["TLPEnv", "make_time_limited"]
+__all__ = ["TLPEnv", "make_time_limited", "make_v1"]
 
 _MODEL_CACHE_SIZE = 16
 #: Most physics steps in one control step (a tiny ``numerics.dt`` would stall ``step()``
@@ -195,6 +203,9 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         wave_ramp: float | None = 30.0,
         tendon_loads: str | int = "all",
         render_mode: str | None = None,
+        task: str = "v0",
+        sensor_noise: float = 0.0,
+        sensor_delay: float = 0.0,
     ) -> None:
         """
         :param config: the platform; default ``presets.quarter_issc()``.
@@ -212,6 +223,11 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         :param wave_ramp: wave ramp duration [s], >= 0; None keeps the config's.
         :param tendon_loads: load case ``"all"``, ``"hull"`` or int ``k``.
         :param render_mode: None, ``"rgb_array"`` or ``"human"``.
+        :param task: ``"v0"`` or ``"v1"``: the observation table, reward and cost (docs/env.md).
+        :param sensor_noise: multiplier [-] (>= 0, <= 100) of each instrument's noise
+            (``ObservationEntry.noise``); 0 (default): exact readings.
+        :param sensor_delay: delay of every reading [s], a whole number of control steps
+            (>= 0, <= 600); 0 (default): none.
         """
         super().__init__()
         settings = EnvSettings.from_kwargs(
@@ -219,7 +235,8 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
             actuation=actuation, tensioner=tensioner, sea_distribution=sea_distribution,
             reward_weights=reward_weights, watch_circle=watch_circle,
             tension_limits=tension_limits, wave_ramp=wave_ramp, tendon_loads=tendon_loads,
-            render_mode=render_mode)
+            render_mode=render_mode, task=task, sensor_noise=sensor_noise,
+            sensor_delay=sensor_delay)
         self.settings = settings
         self.config = settings.config
         self.control_dt = settings.control_dt
@@ -233,9 +250,10 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self.wave_ramp = settings.wave_ramp
         self.tendon_loads = settings.tendon_loads
         self.render_mode = settings.render_mode
+        self.task = settings.task
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / settings.control_dt}
 
-        self._observer = Observer(settings, OBSERVATION)
+        self._observer = Observer(settings, observation_table(settings.task))
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self.observation_space = spaces.Box(-OBS_CLIP, OBS_CLIP, shape=(self._observer.size,),
                                             dtype=np.float32)
@@ -247,7 +265,11 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self._down = -settings.tensioner.stroke_min
         self._effort_scale = settings.effort_scale
         w = settings.reward_weights
-        self._w = (w["alive"], w["offset"], w["tension"], w["effort"], w["failure"])
+        self._v1 = settings.task == "v1"
+        self._w = ((w["alive"], w["offset"], w["circle"], w["tension"], w["effort"],
+                    w["failure"]) if self._v1 else
+                   (w["alive"], w["offset"], w["tension"], w["effort"], w["failure"]))
+        self._regime: dict[str, Any] = {}
         self._models: OrderedDict[SeaState, Model] = OrderedDict()
         self._values = np.zeros(len(quantities.QUANTITIES))
         self._tel_values = np.zeros(len(quantities.TELEMETRY))
@@ -325,8 +347,13 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
             elif pinned is not None:
                 raise ValueError("options['sea_state'] must be a SeaState or a dict of its "
                                  f"fields, got {type(pinned).__name__}")
+        self._regime = {}
         if sea is None:
-            sea = self.sea_distribution.sample(self.np_random)
+            draw = getattr(self.sea_distribution, "draw", None)
+            if draw is not None:  # a SiteClimate: the regime too
+                sea, self._regime = draw(self.np_random)
+            else:
+                sea = self.sea_distribution.sample(self.np_random)
         model = self._model_for(sea)
         state = model.new_state("static")
         self._sea, self._model, self._state = sea, model, state
@@ -343,10 +370,12 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self._action = 0.0
         self._ep_min_tension = self._step_min = float(state.dg[lay.DG_V_MIN])
         self._ep_max_tension = self._step_max = float(state.dg[lay.DG_T_TOP])
-        obs, _, self._last_surge, self._last_t_top = self._observe(state)
+        obs, _, self._last_surge, self._last_t_top = self._observe(state, first=True)
         self._obs = obs
         info = self._info(state, False, False)
         info["sea_state"] = sea.to_dict()
+        if self._regime:
+            info["regime"] = dict(self._regime)
         if self.render_mode == "human":
             self.render()
         return obs.copy(), info
@@ -394,14 +423,18 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self._obs, self._last_surge, self._last_t_top = obs, surge, t_top
 
         # ---- reward and cost (finite by construction: every term is capped)
-        self._terms = reward_terms(self._w, surge, self.watch_circle, t_top, self._t0,
-                                   float(st[lay.ST_STROKE] - stroke_prev), self._effort_scale,
-                                   bool(failure))
+        self._terms = (reward_terms_v1 if self._v1 else reward_terms)(
+            self._w, surge, self.watch_circle, t_top, self._t0,
+            float(st[lay.ST_STROKE] - stroke_prev), self._effort_scale, bool(failure))
         w_alive, r_offset, r_tension, r_effort, r_failure = self._terms
         reward = w_alive + r_offset + r_tension + r_effort + r_failure
         if failure == "non_finite":  # extremes of a broken step mean nothing
             t_min, t_max = self._step_min, self._step_max
-        self._cost = constraint_cost(t_min, t_max, self._t_lo, self._t_hi, self._t0)
+        if self._v1:
+            self._cost = constraint_cost_v1(surge, self.watch_circle, t_min, t_max, self._t_lo,
+                                            self._t_hi, self._t0)
+        else:
+            self._cost = constraint_cost(t_min, t_max, self._t_lo, self._t_hi, self._t0)
         if math.isfinite(t_min) and math.isfinite(t_max):
             self._step_min, self._step_max = float(t_min), float(t_max)
             self._ep_min_tension = min(self._ep_min_tension, self._step_min)
@@ -449,11 +482,15 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
             self._models.popitem(last=False)
         return model
 
-    def _observe(self, state: SimState) -> tuple[np.ndarray, bool, float, float]:
+    def _observe(self, state: SimState,
+                 first: bool = False) -> tuple[np.ndarray, bool, float, float]:
         """The scaled observation, whether the readings were finite, surge [m] and top
-        tension [N]."""
+        tension [N] (``first``: the episode's first, which resets the observer)."""
         values = state.quantities(self._values)
-        obs, finite = self._observer.observe(values)
+        if first:
+            obs, finite = self._observer.reset(values, self.np_random)
+        else:
+            obs, finite = self._observer.observe(values)
         return (obs, finite, float(values[quantities.INDEX["surge"]]),
                 float(values[quantities.INDEX["tension_top"]]))
 
@@ -498,3 +535,13 @@ def make_time_limited(**kwargs: Any) -> gym.Env:
 
 
 make_time_limited.metadata = TLPEnv.metadata  # type: ignore[attr-defined]
+
+
+def make_v1(**kwargs: Any) -> gym.Env:
+    """Entry point of ``tlp_env/StationKeeping-v1`` and ``tlp_env/Passive-v1``: the v1
+    defaults (:func:`tlp_env.env.v1.v1_kwargs`) overridden by ``kwargs``, in a ``TimeLimit``
+    (:func:`make_time_limited`)."""
+    return make_time_limited(**v1_kwargs(**kwargs))
+
+
+make_v1.metadata = TLPEnv.metadata  # type: ignore[attr-defined]

@@ -10,7 +10,8 @@ import math
 
 from ..physics import layout as lay
 
-__all__ = ["OFFSET_CAP", "REWARD_TERMS", "constraint_cost", "failure_of", "reward_terms"]
+__all__ = ["OFFSET_CAP", "OFFSET_FREE", "REWARD_TERMS", "constraint_cost", "constraint_cost_v1",
+           "failure_of", "reward_terms", "reward_terms_v1"]
 
 #: Names of the reward terms, in the order of :func:`reward_terms` (``info`` keys).
 REWARD_TERMS = ("reward_alive", "reward_offset", "reward_tension", "reward_effort",
@@ -18,6 +19,8 @@ REWARD_TERMS = ("reward_alive", "reward_offset", "reward_tension", "reward_effor
 #: Cap of the normalised offset and tension excursion in the reward [-].
 OFFSET_CAP = 10.0
 _COST_CAP = 10.0
+#: v1: the offset below this fraction of the watch circle costs nothing [-].
+OFFSET_FREE = 0.5
 
 
 def failure_of(status: int, finite: bool, t_min: float, t_max: float, t_high: float,
@@ -66,6 +69,38 @@ def reward_terms(weights: tuple[float, float, float, float, float], surge: float
             eff = 1.0
     return (w_alive, -w_offset * off * off, -w_tension * ten * ten, -w_effort * eff * eff,
             -w_failure if failed else 0.0)
+
+
+def reward_terms_v1(weights: tuple[float, float, float, float, float, float], surge: float,
+                    watch_circle: float, t_top: float, t0: float, stroke_change: float,
+                    effort_scale: float, failed: bool) -> tuple[float, float, float, float, float]:
+    """The five reward terms of ``task="v1"`` (:data:`REWARD_TERMS`, same names as v0).
+
+    With ``e = |surge| / watch_circle``, ``reward_offset = -w_offset (max(0, e - 0.5) /
+    0.5)^2 - w_circle [e > 1]``: nothing inside half the watch circle, ``-w_offset`` at its
+    edge, and every control step outside it costs ``w_circle`` more (the time outside the
+    watch circle); ``e`` capped at 10. The other terms are those of :func:`reward_terms`.
+
+    :param weights: ``(alive, offset, circle, tension, effort, failure)`` weights.
+    """
+    w_alive, w_offset, w_circle, w_tension, w_effort, w_failure = weights
+    e = abs(surge) / watch_circle
+    e = min(e, OFFSET_CAP) if e == e else OFFSET_CAP
+    x = max(0.0, e - OFFSET_FREE) / (1.0 - OFFSET_FREE)
+    r_offset = -w_offset * x * x - (w_circle if e > 1.0 else 0.0)
+    alive, _, r_tension, r_effort, r_failure = reward_terms(
+        (w_alive, 0.0, w_tension, w_effort, w_failure), surge, watch_circle, t_top, t0,
+        stroke_change, effort_scale, failed)
+    return alive, r_offset, r_tension, r_effort, r_failure
+
+
+def constraint_cost_v1(surge: float, watch_circle: float, t_min: float, t_max: float,
+                       t_low: float, t_high: float, t0: float) -> float:
+    """``info["cost"]`` of ``task="v1"``: 1 if the hull is outside the watch circle at the
+    end of the step (``|surge| > watch_circle`` [m]; summed over an episode at 1 s steps:
+    the seconds outside), plus :func:`constraint_cost` of the tension band; capped at 11."""
+    outside = 1.0 if not abs(surge) <= watch_circle else 0.0  # NaN counts as outside
+    return outside + constraint_cost(t_min, t_max, t_low, t_high, t0)
 
 
 def constraint_cost(t_min: float, t_max: float, t_low: float, t_high: float, t0: float) -> float:

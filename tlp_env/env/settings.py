@@ -17,16 +17,22 @@ from .. import presets
 from ..config import TLPConfig
 from ..physics.model import Actuator, parse_tendon_loads
 from ..sea_distribution import SeaStateDistribution
+from ..site_climate import KIND as _CLIMATE_KIND
+from ..site_climate import SiteClimate
 from ..validation import check_bool, check_choice, check_real
 
 __all__ = [
     "DEFAULT_TENSIONER",
     "ENV_ID_PASSIVE",
+    "ENV_ID_PASSIVE_V1",
     "ENV_ID_STATION_KEEPING",
+    "ENV_ID_STATION_KEEPING_V1",
     "FAILURE_REASONS",
     "OBS_CLIP",
     "RENDER_MODES",
     "REWARD_WEIGHTS",
+    "REWARD_WEIGHTS_V1",
+    "TASKS",
     "EnvSettings",
 ]
 
@@ -34,6 +40,13 @@ ENV_ID_STATION_KEEPING = "tlp_env/StationKeeping-v0"
 """Gymnasium id of the actuated environment."""
 ENV_ID_PASSIVE = "tlp_env/Passive-v0"
 """Gymnasium id of the passive platform (locked tensioner; the action has no effect)."""
+ENV_ID_STATION_KEEPING_V1 = "tlp_env/StationKeeping-v1"
+"""Gymnasium id of the v1 benchmark (site climate with storms and eddies, gusts, drift)."""
+ENV_ID_PASSIVE_V1 = "tlp_env/Passive-v1"
+"""Gymnasium id of the v1 benchmark's passive platform."""
+
+TASKS = ("v0", "v1")
+"""Values of ``task``: the observation table, reward and cost of each benchmark version."""
 
 DEFAULT_TENSIONER = Actuator(stroke_min=-3.0, stroke_max=3.0, rate_max=0.2, time_constant=2.0)
 """Default tensioner: +/-3 m stroke, 0.2 m/s, 2 s first-order lag."""
@@ -41,7 +54,14 @@ DEFAULT_TENSIONER = Actuator(stroke_min=-3.0, stroke_max=3.0, rate_max=0.2, time
 REWARD_WEIGHTS: Mapping[str, float] = {
     "alive": 1.0, "offset": 1.0, "tension": 1.0, "effort": 0.1, "failure": 50.0,
 }
-"""Default reward weights (see :class:`~tlp_env.env.TLPEnv`, Rewards)."""
+"""Default reward weights of ``task="v0"`` (see :class:`~tlp_env.env.TLPEnv`, Rewards)."""
+
+REWARD_WEIGHTS_V1: Mapping[str, float] = {
+    "alive": 1.0, "offset": 1.0, "circle": 1.0, "tension": 1.0, "effort": 0.1,
+    "failure": 50.0,
+}
+"""Default reward weights of ``task="v1"`` (docs/env.md, v1): ``circle`` weighs each second
+outside the watch circle."""
 
 OBS_CLIP = 100.0
 """Bound of every scaled observation entry."""
@@ -71,27 +91,30 @@ def _tensioner(actuation: bool, tensioner: Any) -> Actuator:
     return tensioner
 
 
-def _distribution(value: Any) -> SeaStateDistribution:
+def _distribution(value: Any, task: str) -> SeaStateDistribution | SiteClimate:
     if value is None:
-        return SeaStateDistribution()
+        return SiteClimate() if task == "v1" else SeaStateDistribution()
     if isinstance(value, Mapping):
+        if value.get("kind") == _CLIMATE_KIND:
+            return SiteClimate.from_dict(value)
         return SeaStateDistribution.from_dict(value)
-    if not isinstance(value, SeaStateDistribution):
-        raise ValueError("sea_distribution must be a SeaStateDistribution or a dict of "
-                         f"its fields, got {type(value).__name__}")
+    if not isinstance(value, (SeaStateDistribution, SiteClimate)):
+        raise ValueError("sea_distribution must be a SeaStateDistribution, a SiteClimate or "
+                         f"a dict of its fields, got {type(value).__name__}")
     return value
 
 
-def _weights(reward_weights: Any) -> dict[str, float]:
-    weights = dict(REWARD_WEIGHTS)
+def _weights(reward_weights: Any, task: str) -> dict[str, float]:
+    defaults = REWARD_WEIGHTS_V1 if task == "v1" else REWARD_WEIGHTS
+    weights = dict(defaults)
     if reward_weights is None:
         return weights
     if not isinstance(reward_weights, Mapping):
         raise ValueError(f"reward_weights must be a dict, got {reward_weights!r}")
-    unknown = sorted(set(reward_weights) - set(REWARD_WEIGHTS))
+    unknown = sorted(set(reward_weights) - set(defaults))
     if unknown:
-        raise ValueError(f"reward_weights has unknown key(s) {unknown}; keys are "
-                         f"{sorted(REWARD_WEIGHTS)}")
+        raise ValueError(f"reward_weights has unknown key(s) {unknown}; keys of task "
+                         f"{task!r} are {sorted(defaults)}")
     for k, v in reward_weights.items():
         weights[k] = check_real(f"reward_weights[{k!r}]", v, ge=0.0)
     return weights
@@ -122,13 +145,16 @@ class EnvSettings:
     episode_seconds: float
     actuation: bool
     tensioner: Actuator
-    sea_distribution: SeaStateDistribution
+    sea_distribution: SeaStateDistribution | SiteClimate
     reward_weights: dict[str, float]
     watch_circle: float
     tension_limits: tuple[float, float]
     wave_ramp: float | None
     tendon_loads: str | int
     render_mode: str | None
+    task: str = "v0"
+    sensor_noise: float = 0.0
+    sensor_delay: float = 0.0
 
     @classmethod
     def from_kwargs(cls, *, config: TLPConfig | None = None, control_dt: Any = 1.0,
@@ -136,7 +162,8 @@ class EnvSettings:
                     tensioner: Any = None, sea_distribution: Any = None,
                     reward_weights: Any = None, watch_circle: Any = None,
                     tension_limits: Any = (0.1, 2.0), wave_ramp: Any = 30.0,
-                    tendon_loads: Any = "all", render_mode: Any = None) -> EnvSettings:
+                    tendon_loads: Any = "all", render_mode: Any = None, task: Any = "v0",
+                    sensor_noise: Any = 0.0, sensor_delay: Any = 0.0) -> EnvSettings:
         """Validate the environment's keyword arguments (see :class:`~tlp_env.env.TLPEnv`,
         Arguments); ``ValueError`` names the argument and its allowed range."""
         if config is None:
@@ -148,8 +175,17 @@ class EnvSettings:
                                      unit="s", rule=f">= control_dt ({control_dt:g} s)")
         actuation = check_bool("actuation", actuation)
         tensioner = _tensioner(actuation, tensioner)
-        distribution = _distribution(sea_distribution)
-        weights = _weights(reward_weights)
+        task = check_choice("task", task, TASKS)
+        distribution = _distribution(sea_distribution, task)
+        weights = _weights(reward_weights, task)
+        sensor_noise = check_real("sensor_noise", sensor_noise, ge=0.0, le=100.0, unit="-",
+                                  rule="a multiple >= 0 (and <= 100) of the instruments' "
+                                       "noise")
+        sensor_delay = check_real("sensor_delay", sensor_delay, ge=0.0, le=600.0, unit="s")
+        steps = sensor_delay / control_dt
+        if abs(steps - round(steps)) > 1e-9 * max(1.0, steps):
+            raise ValueError(f"sensor_delay must be a whole number of control steps "
+                             f"(control_dt = {control_dt:g} s), got {sensor_delay:g} s")
         if watch_circle is None:
             watch_circle = 0.05 * config.site.depth
         watch_circle = check_real("watch_circle", watch_circle, gt=0.0, unit="m")
@@ -166,7 +202,8 @@ class EnvSettings:
         return cls(config=config, control_dt=control_dt, episode_seconds=episode_seconds,
                    actuation=actuation, tensioner=tensioner, sea_distribution=distribution,
                    reward_weights=weights, watch_circle=watch_circle, tension_limits=limits,
-                   wave_ramp=wave_ramp, tendon_loads=tendon_loads, render_mode=render_mode)
+                   wave_ramp=wave_ramp, tendon_loads=tendon_loads, render_mode=render_mode,
+                   task=task, sensor_noise=sensor_noise, sensor_delay=sensor_delay)
 
     # ------------------------------------------------------------ derived constants
     @property
@@ -196,6 +233,11 @@ class EnvSettings:
         return self.tensioner.rate_max * self.control_dt
 
     @property
+    def delay_steps(self) -> int:
+        """The sensor delay in control steps."""
+        return round(self.sensor_delay / self.control_dt)
+
+    @property
     def max_episode_steps(self) -> int:
         """Steps of an episode, ``round(episode_seconds / control_dt)`` (the time limit)."""
         return max(1, round(self.episode_seconds / self.control_dt))
@@ -214,4 +256,7 @@ class EnvSettings:
             "wave_ramp": self.wave_ramp,
             "tendon_loads": self.tendon_loads,
             "render_mode": self.render_mode,
+            **({"task": self.task, "sensor_noise": self.sensor_noise,
+                "sensor_delay": self.sensor_delay} if self.task != "v0" or self.sensor_noise
+               or self.sensor_delay else {}),
         }
