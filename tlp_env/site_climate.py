@@ -62,6 +62,11 @@ EDDY_STATES = ("none", "inside", "onset", "decay")
 """Eddy regimes of an episode, in the order of ``eddy_probabilities``."""
 
 
+def _error(message: str) -> ValidationError:
+    """A ValidationError whose field is the message's first word (``SiteClimate.<field>``)."""
+    return ValidationError(message.split()[0].rstrip(":"), message)
+
+
 def _operational() -> SeaStateDistribution:
     """The operational (non-storm, out-of-eddy) sea states: the v0 climate without its
     eddies (the eddies are a regime of :class:`SiteClimate`)."""
@@ -72,10 +77,10 @@ def _range(name: str, value: Any, lo: float, hi: float, unit: str) -> tuple[floa
     try:
         a, b = (float(v) for v in value)
     except (TypeError, ValueError):
-        raise ValidationError(f"SiteClimate.{name} must be a pair (low, high) [{unit}], "
+        raise _error(f"SiteClimate.{name} must be a pair (low, high) [{unit}], "
                               f"got {value!r}") from None
     if not (math.isfinite(a) and math.isfinite(b) and lo <= a <= b <= hi):
-        raise ValidationError(f"SiteClimate.{name} must satisfy {lo:g} <= low <= high <= "
+        raise _error(f"SiteClimate.{name} must satisfy {lo:g} <= low <= high <= "
                               f"{hi:g} [{unit}], got {value!r}")
     return a, b
 
@@ -141,7 +146,7 @@ class SiteClimate:
             object.__setattr__(self, "operational",
                                SeaStateDistribution.from_dict(self.operational))
         if not isinstance(self.operational, SeaStateDistribution):
-            raise ValidationError("SiteClimate.operational must be a SeaStateDistribution or "
+            raise _error("SiteClimate.operational must be a SeaStateDistribution or "
                                   f"a dict of its fields, got {type(self.operational).__name__}")
         for name in ("storm_probability", "opposing_probability"):
             object.__setattr__(self, name, check_real(f"SiteClimate.{name}",
@@ -164,7 +169,7 @@ class SiteClimate:
             probs = ()
         if (len(probs) != len(EDDY_STATES) or not all(0.0 <= p <= 1.0 for p in probs)
                 or abs(sum(probs) - 1.0) > 1e-9):
-            raise ValidationError(f"SiteClimate.eddy_probabilities must be {len(EDDY_STATES)} "
+            raise _error(f"SiteClimate.eddy_probabilities must be {len(EDDY_STATES)} "
                                   f"probabilities of {list(EDDY_STATES)} summing to 1, got "
                                   f"{self.eddy_probabilities!r}")
         object.__setattr__(self, "eddy_probabilities", probs)
@@ -228,16 +233,16 @@ class SiteClimate:
     def from_dict(cls, d: Mapping[str, Any]) -> SiteClimate:
         """Inverse of :meth:`to_dict`; unknown keys are errors naming them."""
         if not isinstance(d, Mapping):
-            raise ValidationError(f"SiteClimate.from_dict expects a mapping, got "
+            raise _error(f"SiteClimate.from_dict expects a mapping, got "
                                   f"{type(d).__name__}")
         d = dict(d)
         kind = d.pop("kind", KIND)
         if kind != KIND:
-            raise ValidationError(f"SiteClimate.from_dict: kind must be {KIND!r}, got {kind!r}")
+            raise _error(f"SiteClimate.from_dict: kind must be {KIND!r}, got {kind!r}")
         known = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(d) - known)
         if unknown:
-            raise ValidationError(f"SiteClimate has no field(s) {unknown}; fields are "
+            raise _error(f"SiteClimate has no field(s) {unknown}; fields are "
                                   f"{sorted(known)}")
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
 

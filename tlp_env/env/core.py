@@ -270,6 +270,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
                     w["failure"]) if self._v1 else
                    (w["alive"], w["offset"], w["tension"], w["effort"], w["failure"]))
         self._regime: dict[str, Any] = {}
+        self._noise_seed: int | None = None
         self._models: OrderedDict[SeaState, Model] = OrderedDict()
         self._values = np.zeros(len(quantities.QUANTITIES))
         self._tel_values = np.zeros(len(quantities.TELEMETRY))
@@ -348,12 +349,15 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
                 raise ValueError("options['sea_state'] must be a SeaState or a dict of its "
                                  f"fields, got {type(pinned).__name__}")
         self._regime = {}
-        if sea is None:
+        if sea is None or self._observer.noisy:
+            # with sensor noise, a pinned sea state is drawn too (and discarded), so that
+            # the noise that follows from np_random is that of the drawn episode
             draw = getattr(self.sea_distribution, "draw", None)
-            if draw is not None:  # a SiteClimate: the regime too
-                sea, self._regime = draw(self.np_random)
-            else:
-                sea = self.sea_distribution.sample(self.np_random)
+            drawn, regime = (draw(self.np_random) if draw is not None  # a SiteClimate
+                             else (self.sea_distribution.sample(self.np_random), {}))
+            if sea is None:
+                sea, self._regime = drawn, regime
+        self._noise_seed = self._observer.noise_seed(self.np_random)
         model = self._model_for(sea)
         state = model.new_state("static")
         self._sea, self._model, self._state = sea, model, state
@@ -488,7 +492,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         tension [N] (``first``: the episode's first, which resets the observer)."""
         values = state.quantities(self._values)
         if first:
-            obs, finite = self._observer.reset(values, self.np_random)
+            obs, finite = self._observer.reset(values, self._noise_seed)
         else:
             obs, finite = self._observer.observe(values)
         return (obs, finite, float(values[quantities.INDEX["surge"]]),

@@ -171,6 +171,8 @@ class Observer:
         self.clip = OBS_CLIP
         self.noise = settings.sensor_noise * np.array([e.noise for e in entries])
         self._noisy = bool(self.noise.any())
+        #: Whether the readings carry noise.
+        self.noisy = self._noisy
         self._averaged = [(k, max(1, round(e.average / settings.control_dt)))
                           for k, e in enumerate(entries) if e.average > 0.0]
         self._delay = settings.delay_steps
@@ -179,15 +181,18 @@ class Observer:
         self._past: deque[tuple[np.ndarray, bool]] = deque()
         self._rng: np.random.Generator | None = None
 
-    def reset(self, values: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, bool]:
-        """Start an episode: clear the running means and the delay line, draw the noise from
-        a generator seeded by ``rng`` (the environment's ``np_random``, only when there is
-        noise), and return the first observation."""
+    def noise_seed(self, rng: np.random.Generator) -> int | None:
+        """The seed of an episode's noise, drawn from ``rng`` (the environment's
+        ``np_random``, after the sea state); None (nothing drawn) without noise."""
+        return int(rng.integers(0, 2**63 - 1)) if self._noisy else None
+
+    def reset(self, values: np.ndarray, seed: int | None) -> tuple[np.ndarray, bool]:
+        """Start an episode: clear the running means and the delay line, seed the noise
+        (:meth:`noise_seed`), and return the first observation."""
         self._rings = [deque(maxlen=n) for _, n in self._averaged]
         self._sums = [0.0 for _ in self._averaged]
         self._past = deque(maxlen=self._delay + 1)
-        if self._noisy:
-            self._rng = np.random.default_rng(int(rng.integers(0, 2**63 - 1)))
+        self._rng = None if seed is None else np.random.default_rng(seed)
         out = self.observe(values)
         for _ in range(self._delay):
             self._past.append(self._past[-1])
