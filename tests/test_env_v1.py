@@ -239,7 +239,7 @@ def test_v1_passes_gymnasium_and_sb3_checkers(env_id):
 
 def test_v1_vector_env_steps():
     venv = gym.vector.SyncVectorEnv([lambda: _short(seconds=5.0) for _ in range(2)])
-    obs, info = venv.reset(seed=[1, 2])
+    obs, _ = venv.reset(seed=[1, 2])
     assert obs.shape == (2, len(OBSERVATION_V1))
     for _ in range(6):
         obs, reward, _term, _trunc, _info = venv.step(np.zeros((2, 1), np.float32))
