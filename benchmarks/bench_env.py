@@ -5,7 +5,9 @@ a pinned sea state of Hs 15 m (one-parameter PM, 100 components) with a 1 m/s ti
 current, uniformly random actions; an episode that terminates (the tendon goes slack in
 such a sea now and then) is reset on the same sea state. Also: resets that draw a new sea
 state from the site distribution every 600 steps (each builds a model, about 5 ms), the
-physics alone (``SimState.step``, the floor), and vector envs.
+physics alone (``SimState.step``, the floor), and vector envs. The v1 benchmark
+(``tlp_env/StationKeeping-v1``: topsides, NPD gusts, wave drift, 14 observations) beside
+v0: a pinned storm with an eddy onset, and episodes drawn from its site climate.
 
 Usage::
 
@@ -22,14 +24,20 @@ import numpy as np
 
 import tlp_env  # noqa: F401  (registers the ids)
 from tlp_env import SeaState, TLPEnv
-from tlp_env.env import ENV_ID_STATION_KEEPING
+from tlp_env.env import ENV_ID_STATION_KEEPING, ENV_ID_STATION_KEEPING_V1
 
 SEA = SeaState(hs=15.0, current_tidal=1.0, seed=1)
+#: A v1 storm with an eddy onset (NPD gusts about 20 m/s).
+SEA_V1 = SeaState(hs=5.0, tp=9.0, spectrum="jonswap", gamma=2.0, current_tidal=0.3,
+                  current_ramp_to=1.5, current_ramp_start=600.0, current_ramp_duration=1200.0,
+                  current_wind=0.4, wind_speed=20.0, wind_spectrum="npd", seed=3)
 
 
-def _single(steps: int, pinned: bool) -> float:
-    env = TLPEnv()
-    options = {"sea_state": SEA} if pinned else None
+def _single(steps: int, pinned: bool, v1: bool = False) -> float:
+    import gymnasium as gym
+
+    env = gym.make(ENV_ID_STATION_KEEPING_V1).unwrapped if v1 else TLPEnv()
+    options = {"sea_state": SEA_V1 if v1 else SEA} if pinned else None
     env.reset(seed=0, options=options)
     actions = np.random.default_rng(0).uniform(-1, 1, (steps, 1)).astype(np.float32)
     t0 = time.perf_counter()
@@ -37,7 +45,7 @@ def _single(steps: int, pinned: bool) -> float:
     for a in actions:
         _, _, terminated, _, _ = env.step(a)
         k += 1
-        if terminated or k == 600:
+        if terminated or k == (3600 if v1 else 600):
             env.reset(options=options)
             k = 0
     return steps / (time.perf_counter() - t0)
@@ -84,10 +92,14 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
 
     _single(200, True)  # compile/load kernels, fill the model cache
+    _single(200, True, v1=True)
     cases = {
         "physics only (SimState.step, 23 substeps)": lambda: _physics_only(args.steps),
         "TLPEnv, pinned Hs 15 m + 1 m/s current": lambda: _single(args.steps, True),
         "TLPEnv, new drawn sea state every 600 steps": lambda: _single(args.steps, False),
+        "v1, pinned storm + eddy onset (gusts, drift)": lambda: _single(args.steps, True, True),
+        "v1, new site-climate episode every 3600 steps":
+            lambda: _single(args.steps, False, True),
         f"SyncVectorEnv x{args.envs} (gym.make, pinned)":
             lambda: _vector("sync", args.envs, args.steps),
         f"AsyncVectorEnv x{args.envs} (gym.make, pinned)":
