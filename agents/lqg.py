@@ -1,0 +1,188 @@
+"""LQG station keeping for v1: a Kalman filter, a steady-state target and a rescheduled LQR
+on the reduced surge model :class:`agents.surge_model.SurgeModel` (python-control).
+
+Model (derivation in :mod:`agents.surge_model`)
+-----------------------------------------------
+State ``x = (y, v, s, F)``: surge [m], surge velocity [m/s], stroke [m] and the
+environmental force [N]; input the stroke command ``s_c`` [m]::
+
+    y' = v
+    m v' = F - c v - (T0 + k s) y / L
+    s' = (s_c - s) / tau
+    F' = w_F                    (random walk: gusts, eddy ramps, slow drift)
+
+Estimation (output-disturbance / offset-free design, Pannocchia & Rawlings, *AIChE J.* 49
+(2003) 426): the measurements are ``(y, v, s)`` (observation entries ``surge``,
+``surge_velocity``, ``stroke``), whose wave-frequency part (7-12 s, not in the model) is
+treated as measurement noise. The gain is the steady-state Kalman gain
+(:func:`control.dlqe`) of the model linearised about the neutral point; the prediction
+integrates the bilinear model itself.
+
+Target (the reward's steady trade-off): for the estimated force ``F`` the steady offset at
+stroke ``s`` is ``y_ss(s) = F L / (T0 + k s)``; the target stroke ``s*`` minimises, on a
+grid of the stroke range, ``(max(0, |y_ss| / R - e_0) / 0.5)^2 + (k s / T0)^2``: the
+offset term of the v1 reward with a margin (``e_0`` < 0.5, for the motion about the mean)
+and its tension-excursion term (``tlp_env.env.reward.reward_terms_v1``).
+
+Regulation: the LQR (:func:`control.dlqr`) of the model linearised about ``(y_ss(s*), s*)``
+(input gain ``-k y_ss / (m L)``: the authority grows with the offset, so the gain is
+rescheduled each step, cached per 0.5 m of offset, 0.1 m of stroke and 0.25 m/s of
+current) on the deviations
+``(y - y_ss, v, s - s*)`` with ``Q = diag(q_y / (R / 2)^2, q_v, (k / T0)^2)`` and
+``R_u = r_u``; ``s_c = clip(s* - K dx, -s_max, s_max)``.
+
+This module imports numpy, scipy and python-control.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from tlp_env.env.observation import INDEX_V1
+
+from .obs_v1 import WATCH_CIRCLE, batch_v1
+from .surge_model import SurgeModel, identify_surge_model
+
+__all__ = ["LQGController"]
+
+_Y, _V, _S, _U = (INDEX_V1[k] for k in ("surge", "surge_velocity", "stroke", "current_hull"))
+_STROKE_SCALE = 3.0
+_CURRENT_SCALE = 2.0
+
+
+class LQGController:
+    """Kalman filter + steady-state target + rescheduled LQR (module docstring).
+
+    Parameters
+    ----------
+    model : SurgeModel, optional
+        Default :func:`agents.surge_model.identify_surge_model` (of the env given to
+        :meth:`reset`, or of the v1 defaults).
+    control_dt : float
+        Control step [s].
+    offset_margin : float
+        ``e_0`` [-]: the target's offset term starts at this fraction of the watch circle.
+    q_y, q_v, r_u : float
+        LQR weights on ``((y - y_ss) / (R / 2))^2`` [-], ``v^2`` [s^2/m^2] and ``s_c^2``
+        [1/m^2].
+    force_noise : float
+        Standard deviation of the force's random walk per step [N].
+    """
+
+    name = "lqg"
+    deployable = True
+
+    def __init__(self, model: SurgeModel | None = None, *, control_dt: float = 1.0,
+                 offset_margin: float = 0.45, q_y: float = 1.0, q_v: float = 0.0,
+                 r_u: float = 0.01, force_noise: float = 2e4) -> None:
+        self.control_dt = float(control_dt)
+        self.offset_margin = float(offset_margin)
+        self.q_y, self.q_v, self.r_u = float(q_y), float(q_v), float(r_u)
+        self.force_noise = float(force_noise)
+        self.model: SurgeModel | None = None
+        self._gains: dict[tuple[int, int, int], np.ndarray] = {}
+        if model is not None:
+            self._set_model(model)
+
+    # ------------------------------------------------------------------ design
+    def _set_model(self, model: SurgeModel) -> None:
+        import control
+
+        self.model = model
+        self._gains = {}
+        dt = self.control_dt
+        c_nom = model.damping(5.0, 1.0)
+        a, _ = model.discrete(0.0, 0.0, c_nom, dt)
+        g = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
+        qn = np.diag([0.002 ** 2, self.force_noise ** 2])
+        c = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, 0]])
+        rn = np.diag([0.5 ** 2, 0.3 ** 2, 0.01 ** 2])
+        _, p, _ = control.dlqe(a, g, c, qn, rn)
+        # filtered-estimate gain (measurement update) from the predicted covariance
+        self._m = p @ c.T @ np.linalg.inv(c @ p @ c.T + rn)
+        self._c = c
+        self._grid = np.linspace(-model.stroke_max, model.stroke_max, 61)
+
+    def reset(self, env: Any = None) -> None:
+        """Identify the model of ``env``'s platform (once per platform)."""
+        if self.model is None:
+            self._set_model(identify_surge_model(env))
+
+    def _gain(self, y0: float, s0: float, current: float) -> np.ndarray:
+        import control
+
+        key = (round(y0 / 0.5), round(s0 / 0.1), round(abs(current) / 0.25))
+        k = self._gains.get(key)
+        if k is None:
+            m = self.model
+            c = m.damping(key[0] * 0.5, key[2] * 0.25)
+            a, b = m.discrete(key[0] * 0.5, key[1] * 0.1, c, self.control_dt)
+            a, b = a[:3, :3], b[:3]
+            half = 0.5 * WATCH_CIRCLE
+            q = np.diag([self.q_y / half ** 2, self.q_v, (m.stroke_gain / m.tension) ** 2])
+            k, _, _ = control.dlqr(a, b, q, np.array([[self.r_u]]))
+            k = np.asarray(k)
+            self._gains[key] = k
+        return k
+
+    def target(self, force: float) -> tuple[float, float]:
+        """``(y_ss, s*)`` [m, m] for an estimated force ``force`` [N]."""
+        m = self.model
+        s = self._grid
+        y = force * m.length / (m.tension + m.stroke_gain * s)
+        e = np.abs(y) / WATCH_CIRCLE
+        j = (np.maximum(0.0, e - self.offset_margin) / 0.5) ** 2 \
+            + (m.stroke_gain * s / m.tension) ** 2 + (e > 1.0)
+        i = int(np.argmin(j))
+        return float(y[i]), float(s[i])
+
+    def _advance(self, x: np.ndarray, cmd: float, c: float) -> np.ndarray:
+        """The bilinear model over one control step (semi-implicit Euler, 5 substeps)."""
+        m = self.model
+        y, v, s, f = x
+        h = self.control_dt / 5.0
+        for _ in range(5):
+            ds = (cmd - s) / m.lag
+            s += max(-m.rate, min(m.rate, ds)) * h
+            v += (f - c * v - (m.tension + m.stroke_gain * s) * y / m.length) / m.mass * h
+            y += v * h
+        return np.array([y, v, s, f])
+
+    # ------------------------------------------------------------------ policy
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """The action(s); ``state`` ``(n, 5)``: the predicted ``(y, v, s, F)`` and the
+        previous command [m] (None: start)."""
+        if self.model is None:
+            self.reset(None)
+        arr, single = batch_v1(observation)
+        n = arr.shape[0]
+        z = np.stack([arr[:, _Y] * WATCH_CIRCLE, arr[:, _V], arr[:, _S] * _STROKE_SCALE], 1)
+        m = self.model
+        fresh = np.zeros((n, 5))
+        fresh[:, :3] = z
+        fresh[:, 3] = m.stiffness * z[:, 0]  # static balance at the measured offset
+        fresh[:, 4] = z[:, 2]
+        if state is None:
+            st = fresh
+        else:
+            st = np.array(state, dtype=np.float64).reshape(n, 5)
+            if episode_start is not None:
+                start = np.asarray(episode_start, dtype=bool).reshape(-1)
+                st = np.where(start[:, None], fresh, st)
+        out = np.empty((n, 5))
+        action = np.empty((n, 1), dtype=np.float32)
+        for i in range(n):
+            x = st[i, :4] + self._m @ (z[i] - self._c @ st[i, :4])
+            y_ss, s_t = self.target(x[3])
+            u = arr[i, _U] * _CURRENT_SCALE
+            c = m.damping(y_ss, u)
+            k = self._gain(y_ss, s_t, u)
+            dx = np.array([x[0] - y_ss, x[1], x[2] - s_t])
+            cmd = float(np.clip(s_t - (k @ dx)[0], -m.stroke_max, m.stroke_max))
+            out[i, :4] = self._advance(x, cmd, c)
+            out[i, 4] = cmd
+            action[i, 0] = cmd / m.stroke_max
+        return (action[0] if single else action), out

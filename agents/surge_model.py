@@ -1,0 +1,169 @@
+"""Reduced surge model of the single-tendon TLP, identified from the simulator (SI units).
+
+Used by the model-based controllers of :mod:`agents.controllers` (LQG) and
+:mod:`agents.oracle` (preview MPC).
+
+Derivation
+----------
+The hull on its tendon is an inverted pendulum of length ``L`` (the tendon,
+``cfg.tendon.length`` = 415 m) under the top tension ``T``. For the slow surge ``y``
+(the 113-117 s mode, far below the tendon's own modes at 4-9 s) the tendon is nearly
+straight, so the lateral restoring force is ``T y / L`` and (Faltinsen, *Sea Loads on
+Ships and Offshore Structures*, 1990, ch. 8; Demirbilek, *Tension Leg Platform*, ASCE 1989)
+
+    ``m y'' + c y' + (T0 + k s) y / L = F(t)``
+
+with
+
+* ``m`` the effective surge mass (hull, added mass, the part of the tendon that moves),
+  identified as ``m = (T0 / L) (T_surge / 2 pi)^2`` from the surge period ``T_surge`` of the
+  linearised simulator (:func:`tlp_env.physics.linear.linear_modes`), so that the model has
+  the simulator's period by construction;
+* ``c`` the linearised damping. The current and wind drag ``0.5 rho C_d A |U - y'|(U - y')``
+  linearised about ``y' = 0`` gives ``c = rho C_d A |U| = 2 F_mean / |U|``: with the mean
+  force read from the mean offset (``F_mean = T0 |y_mean| / L``) and the measured current,
+  :meth:`SurgeModel.damping` is ``c_0 + 2 T0 |y_mean| / (L max(|U|, u_floor))``; ``c_0`` (a
+  0.5 % critical radiation / tendon damping) keeps it positive in still water;
+* ``s`` the tensioner stroke (> 0 pulls the tendon in) and ``k = rho g A_wp`` [N/m] the
+  tension per metre of stroke: pulling in by ``s`` sinks the hull by about ``s`` (the
+  tendon is far stiffer axially, EA/L = 200 MN/m, than the waterplane, 2.25 MN/m), which
+  adds the buoyancy ``rho g A_wp s`` (``A_wp = pi D^2 / 4``, D = 16.88 m: 2.25 MN/m);
+* the tensioner ``s' = (s_cmd - s) / tau`` (``tau`` = 2 s) with a rate limit of 0.2 m/s
+  and stroke limits of +/-3 m (``DEFAULT_TENSIONER``);
+* ``F(t)`` the environmental force: current and wind drag, mean and slow wave drift.
+
+The control enters bilinearly, ``-k s y / L``: the stroke changes the stiffness, not the
+force. About an operating point ``(y_0, s_0)`` the linearisation is
+``-(T0 + k s_0) dy / L - (k y_0 / L) ds``: the authority is proportional to the offset.
+
+This module imports numpy and (for :func:`identify_surge_model`) :mod:`tlp_env`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+__all__ = ["SurgeModel", "identify_surge_model"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class SurgeModel:
+    """Parameters of the reduced surge model (see the module docstring), SI units.
+
+    Attributes
+    ----------
+    mass : float
+        Effective surge mass ``m`` [kg].
+    length : float
+        Tendon length ``L`` [m].
+    tension : float
+        Still-water top tension ``T0`` [N].
+    stroke_gain : float
+        Tension per metre of stroke ``k`` [N/m].
+    damping0 : float
+        Damping in still water ``c_0`` [N s/m].
+    lag : float
+        Tensioner time constant ``tau`` [s].
+    rate : float
+        Tensioner rate limit [m/s].
+    stroke_max : float
+        Stroke limit [m] (symmetric).
+    current_floor : float
+        ``u_floor`` [m/s] of :meth:`damping`.
+    """
+
+    mass: float
+    length: float
+    tension: float
+    stroke_gain: float
+    damping0: float
+    lag: float = 2.0
+    rate: float = 0.2
+    stroke_max: float = 3.0
+    current_floor: float = 0.3
+
+    @property
+    def stiffness(self) -> float:
+        """``T0 / L`` [N/m]: the pendulum stiffness at the neutral stroke."""
+        return self.tension / self.length
+
+    @property
+    def period(self) -> float:
+        """Undamped surge period at the neutral stroke [s]."""
+        return 2.0 * math.pi * math.sqrt(self.mass / self.stiffness)
+
+    def damping(self, mean_offset: float = 0.0, current: float = 0.0) -> float:
+        """Linearised damping ``c`` [N s/m] at a mean offset [m] and current speed [m/s]."""
+        u = max(abs(current), self.current_floor)
+        return self.damping0 + 2.0 * self.tension * abs(mean_offset) / (self.length * u)
+
+    def continuous(self, y0: float, s0: float, c: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(A, B)`` of the linearisation about ``(y0, s0)``: state ``(y, v, s, F)``, input
+        the stroke command (``F`` a constant disturbance, ``F' = 0``)."""
+        m, L, k = self.mass, self.length, self.stroke_gain
+        a = np.array([[0.0, 1.0, 0.0, 0.0],
+                      [-(self.tension + k * s0) / (L * m), -c / m, -k * y0 / (L * m), 1.0 / m],
+                      [0.0, 0.0, -1.0 / self.lag, 0.0],
+                      [0.0, 0.0, 0.0, 0.0]])
+        b = np.array([[0.0], [0.0], [1.0 / self.lag], [0.0]])
+        return a, b
+
+    def discrete(self, y0: float, s0: float, c: float, dt: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """Zero-order-hold discretisation of :meth:`continuous` over ``dt`` [s]."""
+        from scipy.linalg import expm
+
+        a, b = self.continuous(y0, s0, c)
+        n = a.shape[0]
+        big = np.zeros((n + 1, n + 1))
+        big[:n, :n] = a * dt
+        big[:n, n:] = b * dt
+        e = expm(big)
+        return e[:n, :n], e[:n, n:]
+
+    def with_period(self, period: float) -> SurgeModel:
+        """The same model with the mass set for the surge period ``period`` [s]."""
+        return replace(self, mass=self.stiffness * (period / (2.0 * math.pi)) ** 2)
+
+
+def identify_surge_model(env: Any = None, *, damping_ratio: float = 0.005) -> SurgeModel:
+    """Identify :class:`SurgeModel` from the simulator's platform.
+
+    :param env: a :class:`tlp_env.TLPEnv` (or a wrapper of one); default a
+        ``tlp_env/StationKeeping-v1`` with its defaults.
+    :param damping_ratio: still-water damping ratio of ``c_0`` [-].
+    :return: the model: ``L`` and ``D`` from the config, ``T0`` the still-water top tension
+        of the static solution, ``m`` from the linearised surge period in still water,
+        ``k = rho g pi D^2 / 4``.
+    """
+    from tlp_env.physics.linear import linear_modes
+
+    if env is None:
+        import gymnasium as gym
+
+        import tlp_env  # noqa: F401 - registers the ids
+
+        made = gym.make("tlp_env/StationKeeping-v1")
+        u = made.unwrapped
+        made.close()
+    else:
+        u = getattr(env, "unwrapped", env)
+    cfg, t0, act = u.config, float(u.settings.tension_top_still), u.settings.tensioner
+    length = float(cfg.tendon.length)
+    period = linear_modes(cfg).surge_period()
+    stiffness = t0 / length
+    mass = stiffness * (period / (2.0 * math.pi)) ** 2
+    site = cfg.site
+    k = site.water_density * site.gravity * math.pi * cfg.hull.outer_diameter ** 2 / 4.0
+    c0 = 2.0 * damping_ratio * math.sqrt(stiffness * mass)
+    if act is None:
+        lag, rate, smax = 2.0, 0.2, 3.0
+    else:
+        lag, rate = float(act.time_constant), float(act.rate_max)
+        smax = float(min(abs(act.stroke_min), abs(act.stroke_max)))
+    return SurgeModel(mass=mass, length=length, tension=t0, stroke_gain=k, damping0=c0,
+                      lag=lag, rate=rate, stroke_max=smax)
