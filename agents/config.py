@@ -34,6 +34,8 @@ from tlp_env.validation import ValidationError, check_bool, check_choice, check_
 __all__ = [
     "ALGORITHMS",
     "ALGO_DEFAULTS",
+    "ALL_ALGORITHMS",
+    "CONTRIB_ALGORITHMS",
     "NOISE_KWARGS",
     "TrainConfig",
     "algo_kwarg_keys",
@@ -44,6 +46,10 @@ __all__ = [
 
 ALGORITHMS = ("sac", "td3", "ppo")
 """Supported stable-baselines3 algorithms."""
+CONTRIB_ALGORITHMS = ("tqc", "recurrent_ppo")
+"""Supported sb3-contrib algorithms: TQC and RecurrentPPO (an LSTM policy)."""
+ALL_ALGORITHMS = ALGORITHMS + CONTRIB_ALGORITHMS
+"""Every ``--algo`` choice."""
 
 ALGO_DEFAULTS: Mapping[str, Mapping[str, Any]] = {
     # Off-policy: the action's effect on the offset builds up over the 117 s surge period
@@ -68,6 +74,17 @@ ALGO_DEFAULTS: Mapping[str, Mapping[str, Any]] = {
         "learning_rate": 3e-4, "n_steps": 1024, "batch_size": 256, "n_epochs": 10,
         "gamma": 0.99, "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0,
     },
+    # sb3-contrib: TQC (SAC with quantile critics, dropping the top quantiles) and
+    # RecurrentPPO (PPO with an LSTM: memory of the surge cycle and of the current's trend).
+    "tqc": {
+        "learning_rate": 3e-4, "buffer_size": 200_000, "learning_starts": 1_000,
+        "batch_size": 256, "tau": 0.005, "gamma": 0.99, "train_freq": 1,
+        "gradient_steps": 1, "ent_coef": "auto", "top_quantiles_to_drop_per_net": 2,
+    },
+    "recurrent_ppo": {
+        "learning_rate": 3e-4, "n_steps": 1024, "batch_size": 256, "n_epochs": 10,
+        "gamma": 0.99, "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0,
+    },
 }
 """Default SB3 constructor keywords per algorithm (``TrainConfig.algo_kwargs`` overrides)."""
 
@@ -80,9 +97,10 @@ class TrainConfig:
 
     Attributes
     ----------
-    algo : {"sac", "td3", "ppo"}
+    algo : {"sac", "td3", "ppo", "tqc", "recurrent_ppo"}
         The stable-baselines3 algorithm (default TD3 with correlated exploration noise, the
-        best of those tried here; ``docs/agents.md``).
+        best of those tried on v0; ``docs/agents.md``), or TQC / RecurrentPPO of
+        sb3-contrib.
     timesteps : int
         Environment steps to train for (all sub-envs together), >= 1.
     seed : int
@@ -94,7 +112,7 @@ class TrainConfig:
         ``DummyVecEnv`` (one process; the default: a 1 s control step is ~0.1 ms of
         physics, less than an inter-process round trip) or ``SubprocVecEnv``.
     env_id : str
-        Gymnasium id (``"tlp_env/StationKeeping-v0"``).
+        Gymnasium id (``"tlp_env/StationKeeping-v0"`` or ``"tlp_env/StationKeeping-v1"``).
     env_kwargs : dict
         Keyword arguments of ``gymnasium.make(env_id)`` (e.g. ``control_dt``,
         ``reward_weights``); the evaluation uses the same.
@@ -125,6 +143,13 @@ class TrainConfig:
         Torch device (``"cpu"``; ``"auto"`` picks a GPU if there is one).
     verbose : int
         SB3 verbosity (0, 1 or 2).
+    residual : str or None
+        Train a residual on top of this controller (``agents.policy_sets.controller``:
+        ``"baseline"`` or a v1 controller): the env's action is
+        ``clip(a_ctrl + residual_scale a_agent, -1, 1)`` (:mod:`agents.residual`). None: the
+        agent acts alone.
+    residual_scale : float
+        Weight of the agent's residual, in (0, 2].
     """
 
     algo: str = "td3"
@@ -148,10 +173,21 @@ class TrainConfig:
     torch_threads: int = 1
     device: str = "cpu"
     verbose: int = 0
+    residual: str | None = None
+    residual_scale: float = 0.5
 
     def __post_init__(self) -> None:
-        if self.algo not in ALGORITHMS:
-            raise ValueError(f"TrainConfig.algo must be one of {ALGORITHMS}, got {self.algo!r}")
+        if self.algo not in ALL_ALGORITHMS:
+            raise ValueError(f"TrainConfig.algo must be one of {ALL_ALGORITHMS}, "
+                             f"got {self.algo!r}")
+        if self.residual is not None and not (isinstance(self.residual, str) and self.residual):
+            raise ValueError(f"TrainConfig.residual must be a controller name or None, "
+                             f"got {self.residual!r}")
+        if not (isinstance(self.residual_scale, (int, float))
+                and not isinstance(self.residual_scale, bool)
+                and math.isfinite(self.residual_scale) and 0.0 < self.residual_scale <= 2.0):
+            raise ValueError(f"TrainConfig.residual_scale must be in (0, 2], "
+                             f"got {self.residual_scale!r}")
         if self.vec_env not in _VEC_ENVS:
             raise ValueError(f"TrainConfig.vec_env must be one of {_VEC_ENVS}, "
                              f"got {self.vec_env!r}")
@@ -223,6 +259,10 @@ _OTHER_ALGO_KEYS: Mapping[str, frozenset[str]] = {
     "td3": frozenset({"policy_delay", "target_policy_noise", "target_noise_clip"}),
     "ppo": frozenset({"use_sde", "sde_sample_freq", "vf_coef", "max_grad_norm",
                       "clip_range_vf", "normalize_advantage", "target_kl"}),
+    "tqc": frozenset({"use_sde", "sde_sample_freq", "target_update_interval",
+                      "target_entropy", "optimize_memory_usage"}),
+    "recurrent_ppo": frozenset({"use_sde", "sde_sample_freq", "vf_coef", "max_grad_norm",
+                                "clip_range_vf", "normalize_advantage", "target_kl"}),
 }
 
 
@@ -298,8 +338,11 @@ _KWARG_CHECKS: Mapping[str, Any] = {
     "clip_range_vf": _real(gt=0.0, allow_none=True),
     "normalize_advantage": _bool,
     "target_kl": _real(gt=0.0, allow_none=True),
+    "top_quantiles_to_drop_per_net": _int(lo=0),
 }
-_ALGO_KWARG_CHECKS = {("sac", "ent_coef"): _ent_coef_sac, ("ppo", "ent_coef"): _real(ge=0.0)}
+_ALGO_KWARG_CHECKS = {("sac", "ent_coef"): _ent_coef_sac, ("ppo", "ent_coef"): _real(ge=0.0),
+                      ("tqc", "ent_coef"): _ent_coef_sac,
+                      ("recurrent_ppo", "ent_coef"): _real(ge=0.0)}
 
 
 def algo_kwarg_keys(algo: str) -> frozenset[str]:
@@ -312,14 +355,14 @@ def check_algo_kwargs(algo: str, kwargs: Mapping[str, Any], *,
                       name: str = "TrainConfig.algo_kwargs") -> None:
     """Check the keys and the value types and ranges of ``algo_kwargs`` for ``algo``.
 
-    :param algo: one of :data:`ALGORITHMS`.
+    :param algo: one of :data:`ALL_ALGORITHMS`.
     :param kwargs: the keywords (values as read from a file or a flag).
     :param name: how the message names them: ``"TrainConfig.algo_kwargs"`` gives
         ``TrainConfig.algo_kwargs.learning_rate must be > 0, got ...``; a flag such as
         ``"--algo-kwarg"`` gives ``--algo-kwarg learning_rate must be > 0, got ...``.
     :raises ValueError: one line naming ``name``, the key and its allowed values.
     """
-    algo = check_choice("algo", algo, ALGORITHMS)
+    algo = check_choice("algo", algo, ALL_ALGORITHMS)
     known = algo_kwarg_keys(algo)
     unknown = sorted(set(kwargs) - known)
     if unknown:
@@ -332,7 +375,9 @@ def check_algo_kwargs(algo: str, kwargs: Mapping[str, Any], *,
 
 
 _POLICY_KEYS = frozenset({"log_std_init", "ortho_init", "squash_output", "use_expln",
-                          "full_std", "n_critics", "share_features_extractor"})
+                          "full_std", "n_critics", "share_features_extractor",
+                          "n_quantiles", "lstm_hidden_size", "n_lstm_layers", "shared_lstm",
+                          "enable_critic_lstm"})
 
 
 def load_config(path: str | Path, **overrides: Any) -> TrainConfig:

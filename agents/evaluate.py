@@ -3,7 +3,15 @@
 :func:`compare` runs each policy (passive, the classical baseline, a trained agent) through
 the same pinned sea states (``reset(options={"sea_state": ...})``) and returns the
 per-episode :class:`EpisodeMetrics`; :func:`format_table` prints them side by side.
-``tlp evaluate MODEL --episodes N --seed S [--record DIR]`` is the command line.
+``tlp evaluate MODEL --env ID --episodes N --seed S [--record DIR]`` is the command line.
+
+``compare(..., env_id="tlp_env/StationKeeping-v1")`` evaluates on the v1 benchmark: the
+episodes then carry their regime (storm, eddy), two more metrics (``surge std``, the
+seconds ``outside`` the watch circle) and :func:`format_table` shows the hard episodes
+(a storm or an eddy) instead of the strong-current ones. Policies may have a
+``reset(env)`` method (called with ``env.unwrapped`` right after every reset: the preview
+oracle reads the coming wind and current there) and a ``deployable`` attribute (False:
+marked "(not deployable)" in the tables).
 
 Metrics (per policy, over all episodes):
 
@@ -17,6 +25,8 @@ Metrics (per policy, over all episodes):
 ``cost``               ``sum info["cost"]`` per episode (tension outside the allowable band)
 ``reward``             return per episode (the env's reward)
 ``fail``               terminated episodes
+``surge std``          (v1) standard deviation of the surge over all steps [m]
+``outside s``          (v1) seconds beyond the watch circle per episode
 =====================  ==========================================================================
 
 :func:`load_agent` loads an SB3 model with its ``VecNormalize`` statistics
@@ -40,13 +50,16 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from .algorithms import ON_POLICY, algo_of_policy_module, algorithm_class
 from .baselines import PassiveController, ScheduledController
-from .sea_states import draw_sea_states
+from .env_ids import DEFAULT_ENV_ID, passive_id
+from .sea_states import draw_episodes
 from .trust import verify_model_files
 from .validation import check_record_dir
 
 __all__ = [
     "DEFAULT_MODEL",
+    "DEFAULT_MODEL_V1",
     "EpisodeMetrics",
     "SB3Agent",
     "compare",
@@ -58,19 +71,26 @@ __all__ = [
 ]
 
 DEFAULT_MODEL = Path(__file__).resolve().parent / "models" / "station_keeping_td3.zip"
-"""The committed trained model (``tlp evaluate default`` uses it)."""
+"""The committed trained model of v0 (``tlp evaluate default`` uses it)."""
+DEFAULT_MODEL_V1 = Path(__file__).resolve().parent / "models" / "station_keeping_v1.zip"
+"""The committed trained model of v1 (``tlp evaluate default --env tlp_env/StationKeeping-v1``;
+an error until it is committed)."""
 
 EDDY_CURRENT = 0.5
 """Episodes whose power-law current speed is at least this [m/s] (the Loop-Current eddy
 draws of the default site) get their own table: control matters there."""
 
-_ENV_ACTIVE = "tlp_env/StationKeeping-v0"
-_ENV_PASSIVE = "tlp_env/Passive-v0"
+_ENV_ACTIVE = DEFAULT_ENV_ID
+_V1_ONLY = ("surge_sum", "surge_sq_sum", "outside_s", "regime")
 
 
 # ---------------------------------------------------------------------------- agents
 class SB3Agent:
     """A stable-baselines3 model with its observation normalisation, as a policy.
+
+    Recurrent models (RecurrentPPO) get their LSTM state back through ``state`` and are
+    restarted by ``episode_start`` (True at the first step of an episode), as SB3's
+    ``predict``; :func:`run_episode` passes both.
 
     Parameters
     ----------
@@ -103,32 +123,52 @@ class SB3Agent:
         obs = np.asarray(observation, dtype=np.float32)
         if self.vecnormalize is not None and self.vecnormalize.norm_obs:
             obs = self.vecnormalize.normalize_obs(obs).astype(np.float32)
+        if state is not None or episode_start is not None:
+            n = 1 if obs.ndim == 1 else obs.shape[0]
+            episode_start = (np.ones(n, dtype=bool) if episode_start is None
+                             else np.asarray(episode_start, dtype=bool).reshape(n))
         return self.model.predict(obs, state=state, episode_start=episode_start,
                                   deterministic=deterministic)
 
 
-def _algo_of(zip_path: Path) -> str:
-    """``"sac"``, ``"td3"`` or ``"ppo"`` from the sidecar JSON or the zip's policy class."""
+def _run_record(zip_path: Path) -> dict[str, Any]:
+    """The model's sidecar ``<stem>.json`` or its run's ``run.json`` ({} if none)."""
     for side in (zip_path.with_suffix(".json"), zip_path.parent / "run.json",
                  zip_path.parent.parent / "run.json"):
         if side.is_file():
             try:
-                algo = json.loads(side.read_text()).get("algo")
-            except (json.JSONDecodeError, AttributeError):
-                algo = None
-            if algo in ("sac", "td3", "ppo"):
-                return algo
+                data = json.loads(side.read_text())
+            except json.JSONDecodeError:
+                continue
+            if isinstance(data, dict):
+                return data
+    return {}
+
+
+def _algo_of(zip_path: Path) -> str:
+    """The algorithm (``"sac"``, ``"td3"``, ``"ppo"``, ``"tqc"``, ``"recurrent_ppo"``) from
+    the sidecar JSON or the zip's policy class."""
+    algo = _run_record(zip_path).get("algo")
+    if algo in ("sac", "td3", "ppo", "tqc", "recurrent_ppo"):
+        return algo
     try:
         with zipfile.ZipFile(zip_path) as z:
             module = json.loads(z.read("data"))["policy_class"]["__module__"]
     except (KeyError, ValueError, zipfile.BadZipFile) as exc:
         raise ValueError(f"{zip_path} is not a stable-baselines3 model ({exc})") from None
-    for algo in ("sac", "td3"):
-        if f".{algo}." in module:
-            return algo
-    if module.endswith("common.policies"):
-        return "ppo"
-    raise ValueError(f"{zip_path}: cannot tell the algorithm from policy module {module!r}")
+    algo = algo_of_policy_module(module)
+    if algo is None:
+        raise ValueError(f"{zip_path}: cannot tell the algorithm from policy module {module!r}")
+    return algo
+
+
+def model_env_id(path: str | Path) -> str | None:
+    """The env id a model was trained on (its run.json's ``config.env_id``), if recorded."""
+    p = Path(path)
+    record = _run_record(p / "model.zip" if p.is_dir() else p)
+    env_id = record.get("config", {}).get("env_id") if isinstance(record.get("config"),
+                                                                   dict) else None
+    return env_id if isinstance(env_id, str) else None
 
 
 def _vecnormalize_of(zip_path: Path) -> Path | None:
@@ -143,7 +183,7 @@ def _vecnormalize_of(zip_path: Path) -> Path | None:
 
 
 def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
-               name: str = "agent") -> SB3Agent:
+               name: str = "agent") -> Any:
     """Load a trained model and its ``VecNormalize`` statistics, after checking their digests.
 
     Models are code (:data:`agents.trust.TRUST_NOTE`): the bytes of the ``.zip`` and of
@@ -155,6 +195,9 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
         (or the checkpoint's); without one the observations are passed raw.
     :param env_kwargs: keyword arguments of the env the statistics are attached to.
     :param name: name in tables and recordings.
+    :return: an :class:`SB3Agent`; for a model trained with ``--residual`` (its run.json's
+        ``config.residual``) an :class:`agents.residual.ResidualPolicy` of that controller
+        and the agent.
     :raises agents.trust.ModelDigestError: (a ``ValueError``) a file's digest differs from
         its record, or the committed model (:data:`DEFAULT_MODEL`) has no recorded digest.
     :warns agents.trust.UntrustedModelWarning: once, if a file has no recorded digest.
@@ -169,29 +212,42 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
     contents = {p: p.read_bytes()}
     if vn_path is not None:
         contents[vn_path] = vn_path.read_bytes()
-    verify_model_files(contents, model=p, require_record=p.resolve() == DEFAULT_MODEL)
+    verify_model_files(contents, model=p,
+                       require_record=p.resolve() in (DEFAULT_MODEL, DEFAULT_MODEL_V1))
 
-    from stable_baselines3 import PPO, SAC, TD3
     from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from .training import make_env
+    import tlp_env  # noqa: F401 - registers the ids
 
     algo = _algo_of(p)
-    cls = {"sac": SAC, "td3": TD3, "ppo": PPO}[algo]
+    cls = algorithm_class(algo)
+    record = _run_record(p)
+    config = record.get("config") if isinstance(record.get("config"), dict) else {}
+    env_id = config.get("env_id") or _ENV_ACTIVE
     # schedules are pickled functions: replace them, inference does not need them
     custom = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0}
-    if algo == "ppo":
+    if algo in ON_POLICY:
         custom["clip_range"] = lambda _: 0.0
     model = cls.load(io.BytesIO(contents[p]), device="cpu", custom_objects=custom)
     # a logger without outputs: SB3's default one makes a folder in the temp directory
     model.set_logger(Logger(folder=None, output_formats=[]))
     vn = None
     if vn_path is not None:
-        venv = DummyVecEnv([make_env(_ENV_ACTIVE, dict(env_kwargs or {}))])
+        kwargs = dict(env_kwargs or {})
+        venv = DummyVecEnv([lambda: gym.make(env_id, **kwargs)])
         vn = pickle.loads(contents[vn_path])  # VecNormalize.load, from the checked bytes
         vn.set_venv(venv)
-    return SB3Agent(model, vn, name=name)
+    agent = SB3Agent(model, vn, name=name)
+    if config.get("residual"):
+        from .policy_sets import controller
+        from .residual import ResidualPolicy
+
+        control_dt = float({**config.get("env_kwargs", {}), **(env_kwargs or {})}
+                           .get("control_dt", 1.0))
+        return ResidualPolicy(agent, controller(config["residual"], control_dt),
+                              float(config.get("residual_scale", 0.5)), name=name)
+    return agent
 
 
 def resolve_policy(spec: str, *, env_kwargs: Mapping[str, Any] | None = None) -> Any:
@@ -233,6 +289,12 @@ class EpisodeMetrics:
         Sums of ``info["cost"]`` and of the reward.
     failure : str
         ``info["failure"]`` of the last step (``""``: none).
+    surge_sum, surge_sq_sum : float
+        Sums over the steps of the surge [m] and of its square [m^2] (v1: ``surge std``).
+    outside_s : float or None
+        Seconds beyond the watch circle (v1; None in v0).
+    regime : dict or None
+        The episode's regime ``{"storm": bool, "eddy": str}`` (v1; None in v0).
     """
 
     seed: int
@@ -249,23 +311,40 @@ class EpisodeMetrics:
     cost: float
     reward: float
     failure: str
+    surge_sum: float = 0.0
+    surge_sq_sum: float = 0.0
+    outside_s: float | None = None
+    regime: dict[str, Any] | None = None
 
 
-def run_episode(env: gym.Env, policy: Any, sea_state: Any, seed: int) -> EpisodeMetrics:
+def run_episode(env: gym.Env, policy: Any, sea_state: Any, seed: int, *,
+                regime: Mapping[str, Any] | None = None,
+                samples: list[tuple[np.ndarray, np.ndarray]] | None = None
+                ) -> EpisodeMetrics:
     """Run one episode of ``policy`` in ``env`` with the pinned ``sea_state``.
 
     :param env: the (time-limited) environment, possibly wrapped (e.g. a recorder).
-    :param policy: anything with SB3's ``predict(obs, state, episode_start, deterministic)``.
+    :param policy: anything with SB3's ``predict(obs, state, episode_start, deterministic)``;
+        its ``reset(env.unwrapped)``, if it has one, is called right after the reset.
     :param sea_state: the :class:`~tlp_env.waves.SeaState` to pin.
     :param seed: its seed (passed to ``reset`` for the episode's metadata).
+    :param regime: the episode's regime (v1, :func:`agents.sea_states.draw_episodes`):
+        recorded, with the v1 metrics (``outside_s``).
+    :param samples: if given, ``(|surge| [m], T_top [N])`` arrays of the steps are appended.
     """
     base = env.unwrapped
     t0 = base.config.tension_top_still
     circle = base.watch_circle
     obs, info = env.reset(seed=int(seed), options={"sea_state": sea_state})
+    reset = getattr(policy, "reset", None)
+    if callable(reset):
+        reset(base)
     state, start = None, np.ones(1, dtype=bool)
     steps = outside = 0
     off_sum = off_max = exc_sq = travel = cost = total = 0.0
+    y_sum = y_sq = 0.0
+    offs: list[float] = []
+    tens: list[float] = []
     t_min, t_max = math.inf, -math.inf
     stroke = float(info["stroke"])
     failure = ""
@@ -275,11 +354,17 @@ def run_episode(env: gym.Env, policy: Any, sea_state: Any, seed: int) -> Episode
         start = np.zeros(1, dtype=bool)
         obs, reward, terminated, truncated, info = env.step(action)
         steps += 1
-        off = abs(float(info["surge"]))
+        y = float(info["surge"])
+        y_sum += y
+        y_sq += y * y
+        off = abs(y)
         off_sum += off
         off_max = max(off_max, off)
         outside += off > circle
         t = float(info["tension_top"])
+        if samples is not None:
+            offs.append(off)
+            tens.append(t)
         t_min, t_max = min(t_min, t), max(t_max, t)
         exc_sq += ((t - t0) / t0) ** 2
         travel += abs(float(info["stroke"]) - stroke)
@@ -289,11 +374,18 @@ def run_episode(env: gym.Env, policy: Any, sea_state: Any, seed: int) -> Episode
         if terminated or truncated:
             failure = str(info["failure"])
             break
-    return EpisodeMetrics(seed=int(seed), hs=float(sea_state.hs),
+    metrics = EpisodeMetrics(seed=int(seed), hs=float(sea_state.hs),
                           current=float(sea_state.current_tidal), steps=steps,
                           offset_abs_sum=off_sum, offset_max=off_max, outside_steps=int(outside),
                           tension_min=t_min, tension_max=t_max, excursion_sq_sum=exc_sq,
-                          travel=travel, cost=cost, reward=total, failure=failure)
+                          travel=travel, cost=cost, reward=total, failure=failure,
+                          surge_sum=y_sum, surge_sq_sum=y_sq,
+                          outside_s=(None if regime is None
+                                     else float(outside) * float(base.control_dt)),
+                          regime=None if regime is None else dict(regime))
+    if samples is not None:
+        samples.append((np.asarray(offs), np.asarray(tens)))
+    return metrics
 
 
 def summarise(episodes: Sequence[EpisodeMetrics]) -> dict[str, float]:
@@ -302,7 +394,7 @@ def summarise(episodes: Sequence[EpisodeMetrics]) -> dict[str, float]:
         raise ValueError("no episodes to summarise")
     steps = sum(e.steps for e in episodes)
     n = len(episodes)
-    return {
+    out = {
         "episodes": n,
         "mean_abs_offset": sum(e.offset_abs_sum for e in episodes) / steps,
         "max_offset": max(e.offset_max for e in episodes),
@@ -315,22 +407,34 @@ def summarise(episodes: Sequence[EpisodeMetrics]) -> dict[str, float]:
         "reward": sum(e.reward for e in episodes) / n,
         "failures": sum(1 for e in episodes if e.failure),
     }
+    if all(e.regime is not None for e in episodes):  # v1
+        mean = sum(e.surge_sum for e in episodes) / steps
+        var = sum(e.surge_sq_sum for e in episodes) / steps - mean * mean
+        out["surge_std"] = math.sqrt(max(var, 0.0))
+        out["outside_s"] = sum(float(e.outside_s or 0.0) for e in episodes) / n
+    return out
 
 
 def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
             env_kwargs: Mapping[str, Any] | None = None, record: str | Path | None = None,
-            sea_states: Sequence[Any] | None = None) -> dict[str, list[EpisodeMetrics]]:
+            sea_states: Sequence[Any] | None = None, env_id: str = DEFAULT_ENV_ID,
+            samples: dict[str, list[tuple[np.ndarray, np.ndarray]]] | None = None
+            ) -> dict[str, list[EpisodeMetrics]]:
     """Run every policy on the same sea states (seeds ``seed .. seed + episodes - 1``).
 
-    :param policies: name -> policy; the name ``"passive"`` runs in ``"tlp_env/Passive-v0"``
-        (tensioner locked), the others in ``"tlp_env/StationKeeping-v0"``.
+    :param policies: name -> policy; the name ``"passive"`` runs in the passive twin of
+        ``env_id`` (``"tlp_env/Passive-vN"``, tensioner locked), the others in ``env_id``.
     :param episodes: number of sea states, >= 1.
     :param seed: seed of the first (test range from 10_000_000, ``agents.sea_states``).
     :param env_kwargs: keyword arguments of ``gymnasium.make`` (both ids).
     :param record: a directory: MCAP recordings ``DIR/<name>-epNNNNN.mcap`` of every episode
         (``logging_tools.McapRecorder``; needs the telemetry extra).
     :param sea_states: explicit sea states instead of drawing them (then ``episodes`` must
-        match their number).
+        match their number; no regimes then).
+    :param env_id: ``"tlp_env/StationKeeping-v0"`` (default) or ``"tlp_env/StationKeeping-v1"``;
+        the sea states are drawn from its ``sea_distribution`` (v1: with their regimes).
+    :param samples: a dict filled with name -> per-episode ``(|surge|, T_top)`` arrays of
+        every step (the distributions of :mod:`agents.plots`).
     :return: name -> per-episode metrics, in the order of the sea states.
     """
     import tlp_env  # noqa: F401 - registers the ids
@@ -338,10 +442,13 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
     if record is not None:
         check_record_dir(record)
     kwargs = dict(env_kwargs or {})
-    probe = gym.make(_ENV_ACTIVE, **kwargs)
+    passive = passive_id(env_id)
+    probe = gym.make(env_id, **kwargs)
     dist = probe.unwrapped.sea_distribution
     probe.close()
-    seas = list(sea_states) if sea_states is not None else draw_sea_states(episodes, seed, dist)
+    drawn = ([(sea, None) for sea in sea_states] if sea_states is not None
+             else draw_episodes(episodes, seed, dist))
+    seas = [sea for sea, _ in drawn]
     if len(seas) != episodes:
         raise ValueError(f"{len(seas)} sea states for {episodes} episodes")
     if record is not None:
@@ -353,12 +460,14 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
         Path(record).mkdir(parents=True, exist_ok=True)
     results: dict[str, list[EpisodeMetrics]] = {}
     for name, policy in policies.items():
-        env = gym.make(_ENV_PASSIVE if name == "passive" else _ENV_ACTIVE, **kwargs)
+        env = gym.make(passive if name == "passive" else env_id, **kwargs)
         if record is not None:
             env = McapRecorder(env, record, name=name)
+        trace = samples.setdefault(name, []) if samples is not None else None
         try:
-            results[name] = [run_episode(env, policy, sea, seed + k)
-                             for k, sea in enumerate(seas)]
+            results[name] = [run_episode(env, policy, sea, seed + k, regime=regime,
+                                         samples=trace)
+                             for k, (sea, regime) in enumerate(drawn)]
         finally:
             env.close()
     return results
@@ -378,10 +487,21 @@ _COLUMNS = (
 )
 
 
-def _table(summaries: Mapping[str, Mapping[str, float]]) -> list[str]:
-    head = ["policy", *(c[0] for c in _COLUMNS)]
-    units = ["", *(c[2] for c in _COLUMNS)]
-    rows = [[name, *(fmt.format(s[key]) for _, key, _, fmt in _COLUMNS)]
+_COLUMNS_V1 = (
+    *_COLUMNS[:3],
+    ("outside time", "outside_s", "s/ep", "{:.1f}"),
+    ("surge std", "surge_std", "m", "{:.3f}"),
+    *_COLUMNS[3:],
+)
+
+
+def _table(summaries: Mapping[str, Mapping[str, float]],
+           labels: Mapping[str, str] | None = None) -> list[str]:
+    columns = _COLUMNS_V1 if all("surge_std" in s for s in summaries.values()) else _COLUMNS
+    labels = labels or {}
+    head = ["policy", *(c[0] for c in columns)]
+    units = ["", *(c[2] for c in columns)]
+    rows = [[labels.get(name, name), *(fmt.format(s[key]) for _, key, _, fmt in columns)]
             for name, s in summaries.items()]
     widths = [max(len(r[i]) for r in [head, units, *rows]) for i in range(len(head))]
 
@@ -396,15 +516,23 @@ def _table(summaries: Mapping[str, Mapping[str, float]]) -> list[str]:
 
 
 def format_table(results: Mapping[str, Sequence[EpisodeMetrics]], *, seed: int | None = None,
-                 eddy_current: float = EDDY_CURRENT) -> str:
+                 eddy_current: float = EDDY_CURRENT,
+                 not_deployable: Sequence[str] = ()) -> str:
     """Markdown tables of :func:`compare`'s results: all episodes, then the eddy ones
-    (``|current| >= eddy_current`` m/s), where the tensioner has something to do."""
+    (``|current| >= eddy_current`` m/s), where the tensioner has something to do; for v1
+    results (episodes with a regime) the hard ones instead: a storm or an eddy.
+
+    :param not_deployable: names marked "(not deployable)" (e.g. the preview oracle).
+    """
     first = next(iter(results.values()))
     n = len(first)
+    labels = {name: f"{name} (not deployable)" for name in not_deployable}
     title = f"{n} held-out sea states" + (f" (seeds {seed}..{seed + n - 1})"
                                           if seed is not None else "")
     lines = [f"All {title}:", ""]
-    lines += _table({name: summarise(eps) for name, eps in results.items()})
+    lines += _table({name: summarise(eps) for name, eps in results.items()}, labels)
+    if all(e.regime is not None for e in first):
+        return "\n".join(lines + _hard_table(results, first, labels))
     idx = [i for i, e in enumerate(first) if abs(e.current) >= eddy_current]
     if idx:
         lines += ["", f"The {len(idx)} of them with a current of {eddy_current:g} m/s or more "
@@ -416,7 +544,39 @@ def format_table(results: Mapping[str, Sequence[EpisodeMetrics]], *, seed: int |
     return "\n".join(lines)
 
 
+def _hard_table(results: Mapping[str, Sequence[EpisodeMetrics]],
+                first: Sequence[EpisodeMetrics], labels: Mapping[str, str]) -> list[str]:
+    idx = [i for i, e in enumerate(first) if is_hard(e.regime)]
+    if not idx:
+        return ["", "(none of them is hard: no storm, no eddy)"]
+    what = ", ".join(f"{first[i].seed} ({describe_regime(first[i].regime)})" for i in idx)
+    return ["", f"The {len(idx)} hard ones (a storm or an eddy; seeds {what}):", "",
+            *_table({name: summarise([eps[i] for i in idx]) for name, eps in results.items()},
+                    labels)]
+
+
+def is_hard(regime: Mapping[str, Any] | None) -> bool:
+    """A v1 episode with a storm or an eddy (inside, onset or decay)."""
+    return bool(regime) and (bool(regime.get("storm")) or regime.get("eddy", "none") != "none")
+
+
+def describe_regime(regime: Mapping[str, Any] | None) -> str:
+    """``"storm, eddy onset"``, ``"eddy inside"``, ``"storm"``, ``"calm"``."""
+    if not regime:
+        return "calm"
+    parts = (["storm"] if regime.get("storm") else []) + (
+        [f"eddy {regime['eddy']}"] if regime.get("eddy", "none") != "none" else [])
+    return ", ".join(parts) or "calm"
+
+
 def results_to_json(results: Mapping[str, Sequence[EpisodeMetrics]]) -> dict[str, Any]:
-    """JSON-safe per-episode metrics and summaries."""
-    return {name: {"summary": summarise(eps), "episodes": [asdict(e) for e in eps]}
+    """JSON-safe per-episode metrics and summaries (v0 episodes without the v1 fields)."""
+    def episode(e: EpisodeMetrics) -> dict[str, Any]:
+        d = asdict(e)
+        if e.regime is None:
+            for key in _V1_ONLY:
+                d.pop(key)
+        return d
+
+    return {name: {"summary": summarise(eps), "episodes": [episode(e) for e in eps]}
             for name, eps in results.items()}

@@ -26,6 +26,8 @@ from typing import Any
 import numpy as np
 
 from tlp_env.sea_distribution import SeaStateDistribution
+from tlp_env.site_climate import KIND as SITE_CLIMATE_KIND
+from tlp_env.site_climate import SiteClimate
 from tlp_env.waves import SeaState
 
 __all__ = [
@@ -33,6 +35,7 @@ __all__ = [
     "TRAIN_SEED_END",
     "TUNING_SEEDS",
     "VALIDATION_SEED_START",
+    "draw_episodes",
     "draw_sea_states",
     "seed_set",
 ]
@@ -58,9 +61,27 @@ def seed_set(seed: int) -> str:
     return "test"
 
 
-def draw_sea_states(n: int, seed: int,
-                    distribution: SeaStateDistribution | dict[str, Any] | None = None
-                    ) -> list[SeaState]:
+Distribution = SeaStateDistribution | SiteClimate | dict[str, Any] | None
+
+
+def _distribution(distribution: Distribution) -> SeaStateDistribution | SiteClimate:
+    if distribution is None:
+        return SeaStateDistribution()
+    if isinstance(distribution, dict):
+        if distribution.get("kind") == SITE_CLIMATE_KIND:
+            return SiteClimate.from_dict(distribution)
+        return SeaStateDistribution.from_dict(distribution)
+    return distribution
+
+
+def _check(n: Any, seed: Any) -> None:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n must be an int >= 1, got {n!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be an int >= 0, got {seed!r}")
+
+
+def draw_sea_states(n: int, seed: int, distribution: Distribution = None) -> list[SeaState]:
     """The sea states of seeds ``seed, seed + 1, ..., seed + n - 1``.
 
     Sea state ``k`` is what ``env.reset(seed=seed + k)`` draws from ``distribution``.
@@ -71,15 +92,29 @@ def draw_sea_states(n: int, seed: int,
         Number of sea states, >= 1.
     seed : int
         First seed, >= 0 (see the module's table of ranges).
-    distribution : SeaStateDistribution or dict, optional
-        The site distribution (default: the env's default ``SeaStateDistribution()``).
+    distribution : SeaStateDistribution, SiteClimate or dict, optional
+        The site distribution (default: the env's default ``SeaStateDistribution()``); a
+        dict with ``"kind": "site_climate"`` is a :class:`~tlp_env.site_climate.SiteClimate`
+        (v1), any other dict a ``SeaStateDistribution``.
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"n must be an int >= 1, got {n!r}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be an int >= 0, got {seed!r}")
-    if distribution is None:
-        distribution = SeaStateDistribution()
-    elif isinstance(distribution, dict):
-        distribution = SeaStateDistribution.from_dict(distribution)
-    return [distribution.sample(np.random.default_rng(int(seed) + k)) for k in range(int(n))]
+    return [sea for sea, _ in draw_episodes(n, seed, distribution)]
+
+
+def draw_episodes(n: int, seed: int, distribution: Distribution = None
+                  ) -> list[tuple[SeaState, dict[str, Any] | None]]:
+    """:func:`draw_sea_states` with each episode's regime: ``(sea_state, regime)`` pairs,
+    ``regime`` as ``env.reset(seed=...)``'s ``info["regime"]`` for a
+    :class:`~tlp_env.site_climate.SiteClimate` (``{"storm": bool, "eddy": str}``), None for a
+    ``SeaStateDistribution`` (which has no regimes)."""
+    _check(n, seed)
+    dist = _distribution(distribution)
+    out: list[tuple[SeaState, dict[str, Any] | None]] = []
+    for k in range(int(n)):
+        rng = np.random.default_rng(int(seed) + k)
+        draw = getattr(dist, "draw", None)
+        if draw is not None:
+            sea, regime = draw(rng)
+            out.append((sea, dict(regime)))
+        else:
+            out.append((dist.sample(rng), None))
+    return out

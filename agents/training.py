@@ -13,7 +13,16 @@
 ``run.json``                   config, command, wall time, timesteps, versions, interrupted,
                                ``digests``: SHA-256 of every model and normalisation file
 ``tb/``                        TensorBoard logs (``--tensorboard``)
+``learning_curve.png``         (v1) validation return against timesteps, with passive and the
+                               best classical controller on the same validation sea states
+                               (their returns in ``run.json``'s ``validation_references``)
 =============================  ===============================================================
+
+``TrainConfig(env_id="tlp_env/StationKeeping-v1")`` trains on the v1 benchmark;
+``residual="baseline"`` (or another controller of :mod:`agents.policy_sets`) trains a
+residual on top of it (:class:`agents.residual.ResidualWrapper`), recorded in ``run.json``
+so that :func:`agents.evaluate.load_agent` rebuilds the same combination. ``algo`` may be
+an sb3-contrib algorithm (``"tqc"``, ``"recurrent_ppo"``: :mod:`agents.algorithms`).
 
 Nothing is written outside ``OUT``: SB3's logger is configured with folders under it (its
 default makes a folder ``SB3-<date>`` in the system temp directory). A used ``OUT`` is
@@ -48,18 +57,19 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from tlp_env.env import ENV_ID_PASSIVE, ENV_ID_STATION_KEEPING
-
+from .algorithms import ON_POLICY, algorithm_class, policy_name
 from .config import NOISE_KWARGS, TrainConfig
+from .env_ids import ACTIVE_IDS, check_env_id, is_v1
 from .sea_states import VALIDATION_SEED_START, draw_sea_states
 from .trust import DIGESTS_KEY, digest_table
-from .validation import check_env_kwargs, check_train_out
+from .validation import check_env_kwargs, check_residual, check_train_out
 
 __all__ = ["SeaStateCycle", "TrainResult", "make_env", "train"]
 
 MODEL_FILE = "model.zip"
 VECNORMALIZE_FILE = "vecnormalize.pkl"
 RUN_FILE = "run.json"
+CURVE_FILE = "learning_curve.png"
 LOG_DIR = "log"
 TENSORBOARD_DIR = "tb"
 
@@ -68,7 +78,7 @@ TENSORBOARD_DIR = "tb"
 _OUTPUT_GLOBS = (MODEL_FILE, VECNORMALIZE_FILE, RUN_FILE, "best/best_model.zip",
                  f"best/{VECNORMALIZE_FILE}", "checkpoints/model_*_steps.zip",
                  "checkpoints/model_vecnormalize_*_steps.pkl", "eval/evaluations.npz",
-                 f"{LOG_DIR}/progress.csv")
+                 f"{LOG_DIR}/progress.csv", CURVE_FILE)
 
 
 class SeaStateCycle(gym.Wrapper):
@@ -106,7 +116,7 @@ class SeaStateCycle(gym.Wrapper):
 
 
 def _make_env(env_id: str, env_kwargs: dict[str, Any], sea_states: Sequence[Any] | None,
-              subprocess: bool) -> gym.Env:
+              subprocess: bool, residual: tuple[str, float] | None = None) -> gym.Env:
     if subprocess:  # a worker: Ctrl-C is the parent's business, and one torch thread
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         try:
@@ -118,13 +128,21 @@ def _make_env(env_id: str, env_kwargs: dict[str, Any], sea_states: Sequence[Any]
     import tlp_env  # noqa: F401 - registers the ids (also in spawned workers)
 
     env = gym.make(env_id, **env_kwargs)
+    if residual is not None:
+        from .policy_sets import controller
+        from .residual import ResidualWrapper
+
+        name, scale = residual
+        env = ResidualWrapper(env, controller(name, float(env_kwargs.get("control_dt", 1.0))),
+                              scale)
     if sea_states is not None:
         env = SeaStateCycle(env, sea_states)
     return env
 
 
 def make_env(env_id: str = "tlp_env/StationKeeping-v0", env_kwargs: dict[str, Any] | None = None,
-             sea_states: Sequence[Any] | None = None, subprocess: bool = False) -> Any:
+             sea_states: Sequence[Any] | None = None, subprocess: bool = False,
+             residual: tuple[str, float] | None = None) -> Any:
     """A picklable factory of the environment (for ``make_vec_env``).
 
     :param env_id: Gymnasium id.
@@ -132,9 +150,13 @@ def make_env(env_id: str = "tlp_env/StationKeeping-v0", env_kwargs: dict[str, An
     :param sea_states: if given, every reset pins the next of these (:class:`SeaStateCycle`).
     :param subprocess: the factory runs in a ``SubprocVecEnv`` worker (ignore SIGINT, one
         torch thread).
+    :param residual: ``(controller name, scale)``: the agent's action is a residual on top
+        of that controller (:class:`agents.residual.ResidualWrapper`).
     """
     return functools.partial(_make_env, env_id, dict(env_kwargs or {}),
-                             None if sea_states is None else list(sea_states), subprocess)
+                             None if sea_states is None else list(sea_states), subprocess,
+                             None if residual is None else (str(residual[0]),
+                                                            float(residual[1])))
 
 
 @dataclass(frozen=True)
@@ -200,9 +222,7 @@ def _action_noise(kind: str, sigma: float, steps: float, n_act: int) -> Any:
 
 
 def _algorithm_class(algo: str) -> Any:
-    from stable_baselines3 import PPO, SAC, TD3
-
-    return {"sac": SAC, "td3": TD3, "ppo": PPO}[algo]
+    return algorithm_class(algo)
 
 
 def _check_constructor(config: TrainConfig) -> None:
@@ -240,10 +260,10 @@ def _build_model(config: TrainConfig, venv: Any, tensorboard_log: str | None) ->
                                                float(kwargs.pop("action_noise_sigma", 0.2)),
                                                float(kwargs.pop("action_noise_steps", 1.0)),
                                                venv.action_space.shape[0])
-    if config.algo == "ppo":
+    if config.algo in ON_POLICY:
         policy_kwargs["net_arch"] = {"pi": list(config.net_arch), "vf": list(config.net_arch)}
     cls = _algorithm_class(config.algo)
-    return cls("MlpPolicy", venv, seed=config.seed, device=config.device,
+    return cls(policy_name(config.algo), venv, seed=config.seed, device=config.device,
                tensorboard_log=tensorboard_log, policy_kwargs=policy_kwargs,
                verbose=config.verbose, **kwargs)
 
@@ -278,8 +298,14 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
 
     out = check_train_out(out, force=force)
     _check_constructor(config)
-    if config.env_id in (ENV_ID_STATION_KEEPING, ENV_ID_PASSIVE):
+    if config.env_id.startswith("tlp_env/"):
+        check_env_id(config.env_id, flag="TrainConfig.env_id")
+    if config.env_id in ACTIVE_IDS:
         check_env_kwargs(config.env_kwargs, flag="TrainConfig.env_kwargs")
+    residual = None
+    if config.residual is not None:
+        residual = (check_residual(config.residual, flag="TrainConfig.residual"),
+                    config.residual_scale)
     out.mkdir(parents=True, exist_ok=True)
     if force:
         for pattern in _OUTPUT_GLOBS:
@@ -289,7 +315,8 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
     subproc = config.vec_env == "subproc" and config.n_envs > 1
     t_start = time.perf_counter()
 
-    venv = make_vec_env(make_env(config.env_id, config.env_kwargs, subprocess=subproc),
+    venv = make_vec_env(make_env(config.env_id, config.env_kwargs, subprocess=subproc,
+                                 residual=residual),
                         n_envs=config.n_envs, seed=config.seed,
                         vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv)
     if config.normalize_obs or config.normalize_reward:
@@ -319,12 +346,15 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
 
     cbs: list[Any] = []
     eval_env = None
+    references: dict[str, float] | None = None
     if config.eval_freq > 0:
         probe = gym.make(config.env_id, **config.env_kwargs)
         dist = probe.unwrapped.sea_distribution
         probe.close()
         seas = draw_sea_states(config.eval_episodes, VALIDATION_SEED_START, dist)
-        factory = make_env(config.env_id, config.env_kwargs, sea_states=seas)
+        if is_v1(config.env_id):
+            references = validation_references(config)
+        factory = make_env(config.env_id, config.env_kwargs, sea_states=seas, residual=residual)
         eval_env = DummyVecEnv([lambda: Monitor(factory())])
         if isinstance(venv, VecNormalize):
             eval_env = VecNormalize(eval_env, training=False, norm_obs=config.normalize_obs,
@@ -395,6 +425,9 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
             "versions": _versions(),
             DIGESTS_KEY: digest_table(out, saved),
         }
+        if references is not None:
+            record["validation_references"] = references
+            record["learning_curve"] = _learning_curve(config, out, references)
         (out / RUN_FILE).write_text(json.dumps(record, indent=2) + "\n")
         logger.close()  # its files (progress.csv, TensorBoard events)
         for env in (venv, eval_env):
@@ -406,3 +439,40 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
     return TrainResult(out=out, model_path=model_path, vecnormalize_path=vn_path,
                        best_model_path=best_path, timesteps=int(model.num_timesteps),
                        wall_time=wall, interrupted=interrupted)
+
+
+def validation_references(config: TrainConfig) -> dict[str, float]:
+    """Mean return of passive and of every deployable classical controller
+    (:func:`agents.policy_sets.policy_set`) on the validation sea states of ``config``
+    (the ``EvalCallback``'s episodes: seeds ``9_000_000 + k``, ``k < eval_episodes``)."""
+    from .evaluate import compare, summarise
+    from .policy_sets import policy_set
+
+    control_dt = float(config.env_kwargs.get("control_dt", 1.0))
+    res = compare(policy_set(is_v1(config.env_id), control_dt, oracle=False),
+                  episodes=config.eval_episodes, seed=VALIDATION_SEED_START,
+                  env_id=config.env_id, env_kwargs=config.env_kwargs)
+    return {name: float(summarise(eps)["reward"]) for name, eps in res.items()}
+
+
+def _learning_curve(config: TrainConfig, out: Path, references: dict[str, float]) -> str | None:
+    """Write ``learning_curve.png`` (None if matplotlib is missing: a note on stderr)."""
+    try:
+        from .plots import plot_learning_curve
+    except ImportError:  # pragma: no cover - matplotlib comes with the rl extra's users
+        print("tlp train: no learning curve (pip install matplotlib)", file=sys.stderr)
+        return None
+    lines = {"passive": references["passive"]} if "passive" in references else {}
+    others = {k: v for k, v in references.items() if k != "passive"}
+    if others:
+        best = max(others, key=others.__getitem__)
+        lines[f"best classical ({best})"] = others[best]
+    what = f" + residual on {config.residual}" if config.residual else ""
+    try:
+        plot_learning_curve(out / "eval" / "evaluations.npz", lines, out / CURVE_FILE,
+                            title=f"{config.algo}{what}, {config.env_id}: "
+                                  f"{config.eval_episodes} validation sea states")
+    except ImportError:  # pragma: no cover
+        print("tlp train: no learning curve (pip install matplotlib)", file=sys.stderr)
+        return None
+    return CURVE_FILE

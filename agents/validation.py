@@ -10,7 +10,9 @@ and before any output directory, model or environment exists:
 :func:`parse_env_kwargs`    ``--env-kwargs JSON`` -> dict of ``TLPEnv`` keyword arguments
 :func:`check_env_kwargs`    the same check of a dict (e.g. merged with the model's run.json)
 :func:`check_output_file`   ``--json FILE``: a file that can be written
-:func:`check_record_dir`    ``--record DIR``: a directory that exists or can be created
+:func:`check_record_dir`    ``--record DIR`` / ``--plots DIR``: a directory that exists or
+                            can be created
+:func:`check_residual`      ``--residual NAME``: a deployable controller
 ==========================  ==================================================================
 
 This module imports the standard library and :mod:`tlp_env` (the env's signature).
@@ -35,6 +37,7 @@ __all__ = [
     "check_env_kwargs",
     "check_output_file",
     "check_record_dir",
+    "check_residual",
     "check_train_out",
     "parse_algo_kwargs",
     "parse_env_kwargs",
@@ -194,3 +197,16 @@ def check_record_dir(path: str | os.PathLike[str], *, flag: str = "--record") ->
     else:
         _check_creatable(p, flag)
     return p
+
+
+def check_residual(name: str, *, flag: str = "--residual") -> str:
+    """``name`` if it names a deployable controller (:func:`agents.policy_sets.controller_names`).
+
+    :raises ValueError: one line naming ``flag`` and the names.
+    """
+    from .policy_sets import controller_names
+
+    names = controller_names()
+    if name not in names:
+        raise ValidationError(flag, f"{flag} must be one of {list(names)}, got {name!r}")
+    return name

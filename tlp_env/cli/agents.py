@@ -14,14 +14,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-from agents.baselines import PassiveController, ScheduledController
-from agents.config import ALGORITHMS, TrainConfig, read_config_file
+from agents.config import ALL_ALGORITHMS, TrainConfig, read_config_file
+from agents.env_ids import ACTIVE_IDS, DEFAULT_ENV_ID, check_env_id, is_v1
 from agents.sea_states import TEST_SEED_START, TRAIN_SEED_END, seed_set
 from agents.trust import TRUST_NOTE
 from agents.validation import (
     check_env_kwargs,
     check_output_file,
     check_record_dir,
+    check_residual,
     check_train_out,
     parse_algo_kwargs,
     parse_env_kwargs,
@@ -48,8 +49,14 @@ def run_train(args: argparse.Namespace) -> int:
     flags = {"algo": args.algo, "timesteps": args.timesteps, "seed": args.seed,
              "n_envs": args.n_envs, "vec_env": args.vec_env, "eval_freq": args.eval_freq,
              "eval_episodes": args.eval_episodes, "checkpoint_freq": args.checkpoint_freq,
-             "tensorboard": args.tensorboard, "progress_bar": args.progress}
+             "tensorboard": args.tensorboard, "progress_bar": args.progress,
+             "env_id": args.env, "residual": args.residual,
+             "residual_scale": args.residual_scale}
     data.update({k: v for k, v in flags.items() if v is not None})
+    if args.env is not None:
+        check_env_id(args.env)
+    if args.residual is not None:
+        check_residual(args.residual)
     if args.algo_kwarg:
         given = parse_algo_kwargs(args.algo_kwarg, data.get("algo", "sac"))
         data["algo_kwargs"] = {**data.get("algo_kwargs", {}), **given}
@@ -64,8 +71,12 @@ def run_train(args: argparse.Namespace) -> int:
     out = check_train_out(args.out, force=args.force)
     created = not out.exists()
     command = "tlp " + " ".join(sys.argv[1:]) if args.command_line is None else args.command_line
+    if cfg.algo in ("tqc", "recurrent_ppo"):
+        import sb3_contrib  # noqa: F401  optional extra: rl
+    residual = (f", residual on {cfg.residual} (scale {cfg.residual_scale:g})"
+                if cfg.residual else "")
     print(f"tlp train: {cfg.algo}, {cfg.timesteps:,} steps, seed {cfg.seed}, {cfg.n_envs} "
-          f"env(s) ({cfg.vec_env}) -> {out}", flush=True)
+          f"env(s) ({cfg.vec_env}) on {cfg.env_id}{residual} -> {out}", flush=True)
     try:
         res = train(cfg, out, command=command, force=args.force)
     except BaseException:
@@ -80,7 +91,11 @@ def run_train(args: argparse.Namespace) -> int:
         print(f"  normalisation  {res.vecnormalize_path}")
     if res.best_model_path is not None:
         print(f"  best (validation sea states) {res.best_model_path}")
-    print(f"  evaluate with  tlp evaluate {res.out} --episodes 20")
+    curve = res.out / "learning_curve.png"
+    if curve.is_file():
+        print(f"  learning curve {curve}")
+    env = "" if cfg.env_id == DEFAULT_ENV_ID else f" --env {cfg.env_id}"
+    print(f"  evaluate with  tlp evaluate {res.out}{env} --episodes 20")
     return 130 if res.interrupted else 0
 
 
@@ -89,14 +104,27 @@ def build_train(sub: Any) -> None:
     p = sub.add_parser(
         "train", help="train a station-keeping agent (stable-baselines3)",
         formatter_class=HelpFormatter,
-        description="Train an SB3 agent on tlp_env/StationKeeping-v0 with VecNormalize, "
+        description="Train an SB3 agent on tlp_env/StationKeeping-v0 (or --env) with "
+                    "VecNormalize, "
                     "evaluation on validation sea states (seeds 9,000,000 + k), checkpoints "
                     "and a progress bar; Ctrl-C saves the model and the normalisation. "
                     "Flags override the --config file, which overrides the defaults "
                     "(agents/config.py). Time in control steps (1 s each by default). "
                     "Needs the rl extra.",
     )
-    p.add_argument("--algo", choices=ALGORITHMS, default=None, help="algorithm (default: td3)")
+    p.add_argument("--algo", choices=ALL_ALGORITHMS, default=None,
+                   help="algorithm: SB3's sac, td3, ppo or sb3-contrib's tqc, recurrent_ppo "
+                        "(LSTM) (default: td3)")
+    p.add_argument("--env", default=None, metavar="ID",
+                   help=f"environment, one of {', '.join(ACTIVE_IDS)} (default: the "
+                        f"config's, else {DEFAULT_ENV_ID}); with v1 the run also writes "
+                        "learning_curve.png")
+    p.add_argument("--residual", default=None, metavar="CONTROLLER",
+                   help="train a residual on top of this classical controller (baseline or "
+                        "a v1 controller): the action is clip(a_ctrl + scale a_agent, -1, 1), "
+                        "recorded in run.json so that evaluation rebuilds it")
+    p.add_argument("--residual-scale", type=float, default=None, metavar="S",
+                   help="weight of the agent's residual, in (0, 2] (default: 0.5)")
     p.add_argument("--timesteps", type=int, default=None,
                    help="environment steps, all sub-envs together (default: 100000)")
     p.add_argument("--seed", type=int, default=None,
@@ -129,13 +157,27 @@ def build_train(sub: Any) -> None:
 
 
 # ---------------------------------------------------------------------------- evaluate
-def _env_kwargs_of(model: str) -> dict[str, Any]:
-    """The env keyword arguments the model was trained with (its run.json), if known."""
-    from agents.evaluate import DEFAULT_MODEL  # optional extra: rl (imports gymnasium)
+_NO_AGENT = ("none", "passive", "baseline")
 
-    if model in ("passive", "baseline"):
+
+def _model_path(model: str, env_id: str) -> Path:
+    from agents.evaluate import DEFAULT_MODEL, DEFAULT_MODEL_V1  # optional extra: rl
+
+    if model != "default":
+        return Path(model)
+    if not is_v1(env_id):
+        return DEFAULT_MODEL
+    if not DEFAULT_MODEL_V1.is_file():
+        raise UsageError(f"MODEL default: no committed model for {env_id} yet "
+                         f"({DEFAULT_MODEL_V1.name}); give a model path or none")
+    return DEFAULT_MODEL_V1
+
+
+def _env_kwargs_of(model: Path | None) -> dict[str, Any]:
+    """The env keyword arguments the model was trained with (its run.json), if known."""
+    if model is None:
         return {}
-    p = DEFAULT_MODEL if model == "default" else Path(model)
+    p = model
     side = [p / "run.json"] if p.is_dir() else [p.with_suffix(".json"), p.parent / "run.json",
                                                  p.parent.parent / "run.json"]
     for s in side:
@@ -144,58 +186,104 @@ def _env_kwargs_of(model: str) -> dict[str, Any]:
     return {}
 
 
-def run_evaluate(args: argparse.Namespace) -> int:
-    """Run ``tlp evaluate``: the metrics table of passive, the baseline and the agent."""
-    import gymnasium  # noqa: F401  optional extra: rl
-
-    from agents.evaluate import (  # optional extra: rl (imports gymnasium)
-        compare,
-        format_table,
-        resolve_policy,
-        results_to_json,
-    )
-
-    if args.episodes < 1:
-        raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
-    given = check_env_kwargs(parse_env_kwargs(args.env_kwargs)) if args.env_kwargs else {}
+def _check_outputs(args: argparse.Namespace) -> Path | None:
+    """Check --json, --record and --plots before the run; the plots directory (or None)."""
     if args.json:
         check_output_file(args.json, flag="--json")
     if args.record:
         check_record_dir(args.record, flag="--record")
         import mcap  # noqa: F401  optional extra: telemetry (the recordings)
-    if args.model not in ("passive", "baseline", "default") and not Path(args.model).exists():
+    plots = args.plots
+    if plots is None and args.json and is_v1(args.env):
+        plots = str(Path(args.json).parent)  # v1: beside the JSON
+    if plots is None:
+        return None
+    check_record_dir(plots, flag="--plots" if args.plots else "--json (its plots)")
+    import matplotlib  # noqa: F401  optional extra: viz (the plots)
+
+    return Path(plots)
+
+
+def run_evaluate(args: argparse.Namespace) -> int:
+    """Run ``tlp evaluate``: the metrics table of passive, the controllers and the agent."""
+    import gymnasium  # noqa: F401  optional extra: rl
+
+    from agents.evaluate import (  # optional extra: rl (imports gymnasium)
+        compare,
+        format_table,
+        model_env_id,
+        resolve_policy,
+        results_to_json,
+    )
+    from agents.policy_sets import is_deployable, policy_set
+
+    env_id = check_env_id(args.env)
+    if args.episodes < 1:
+        raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
+    given = check_env_kwargs(parse_env_kwargs(args.env_kwargs)) if args.env_kwargs else {}
+    plots = _check_outputs(args)
+    agent = not (args.no_agent or args.model in _NO_AGENT)
+    model = _model_path(args.model, env_id) if agent else None
+    if model is not None and not model.exists():
         raise UsageError(f"MODEL {args.model!r} does not exist (a .zip or run directory of "
-                         "tlp train, or default, passive, baseline)")
-    env_kwargs = check_env_kwargs({**_env_kwargs_of(args.model), **given})
+                         "tlp train, or default, none, passive, baseline)")
+    trained_on = model_env_id(model) if model is not None else None
+    if trained_on is not None and trained_on != env_id:
+        raise UsageError(f"MODEL {args.model!r} was trained on {trained_on}; pass --env "
+                         f"{trained_on}")
+    env_kwargs = check_env_kwargs({**_env_kwargs_of(model), **given})
     control_dt = float(env_kwargs.get("control_dt", 1.0))
-    policies: dict[str, Any] = {"passive": PassiveController(),
-                                "baseline": ScheduledController(control_dt=control_dt)}
-    if args.model not in ("passive", "baseline"):
-        policies["agent"] = resolve_policy(args.model, env_kwargs=env_kwargs)
+    policies: dict[str, Any] = policy_set(is_v1(env_id), control_dt)
+    if model is not None:
+        policies["agent"] = resolve_policy(str(model), env_kwargs=env_kwargs)
     sets = {seed_set(args.seed), seed_set(args.seed + args.episodes - 1)}
-    print(f"tlp evaluate: {', '.join(policies)} on {args.episodes} sea states, seeds "
+    on = "" if env_id == DEFAULT_ENV_ID else f" ({env_id})"
+    print(f"tlp evaluate: {', '.join(policies)} on {args.episodes} sea states{on}, seeds "
           f"{args.seed}..{args.seed + args.episodes - 1} ({'/'.join(sorted(sets))} set)")
     if sets != {"test"}:
         print("  note: not the held-out test set (seeds from 10,000,000; agents/sea_states.py)")
     t0 = time.perf_counter()
+    samples: dict[str, Any] | None = {} if plots is not None else None
     results = compare(policies, episodes=args.episodes, seed=args.seed, env_kwargs=env_kwargs,
-                      record=args.record)
+                      record=args.record, env_id=env_id, samples=samples)
+    hidden = [n for n, p in policies.items() if not is_deployable(p)]
     print()
-    print(format_table(results, seed=args.seed))
+    print(format_table(results, seed=args.seed, not_deployable=hidden))
     print()
     print(f"({time.perf_counter() - t0:.1f} s; excursion = rms of (T_top - T0) / T0, "
           f"T0 the still-water top tension; outside = beyond the watch circle"
           + (f"; recordings in {args.record}" if args.record else "") + ")")
+    if plots is not None:
+        for path in _plots(samples or {}, plots, env_id, env_kwargs, args, hidden):
+            print(f"wrote {path}")
     if args.json:
         Path(args.json).write_text(json.dumps(results_to_json(results), indent=1) + "\n")
         print(f"wrote {args.json}")
     return 0
 
 
+def _plots(samples: dict[str, Any], out: Path, env_id: str, env_kwargs: dict[str, Any],
+           args: argparse.Namespace, hidden: list[str]) -> list[Path]:
+    import gymnasium as gym
+
+    from agents.plots import plot_distributions
+
+    probe = gym.make(env_id, **env_kwargs)
+    base = probe.unwrapped
+    circle, t0 = float(base.watch_circle), float(base.config.tension_top_still)
+    probe.close()
+    return plot_distributions(
+        samples, out, watch_circle=circle, tension_still=t0,
+        labels={n: f"{n} (not deployable)" for n in hidden},
+        title=f"{env_id}: {args.episodes} sea states, seeds {args.seed}.."
+              f"{args.seed + args.episodes - 1}")
+
+
 def build_evaluate(sub: Any) -> None:
     """Add ``tlp evaluate`` to the sub-parsers ``sub``."""
     p = sub.add_parser(
-        "evaluate", help="compare passive, the baseline and an agent on held-out sea states",
+        "evaluate", help="compare passive, the classical controllers and an agent on "
+                         "held-out sea states",
         formatter_class=HelpFormatter,
         description="Run passive (tensioner locked), the classical baseline (stroke "
                     "scheduled on the measured current) and the agent on the same sea states "
@@ -203,12 +291,21 @@ def build_evaluate(sub: Any) -> None:
                     "test set starts at 10,000,000) and print their metrics: offsets [m], "
                     "time beyond the watch circle [%], top tension [MN] and its rms "
                     "excursion from the pretension [%], actuator travel [m], cost, reward. "
+                    "With --env tlp_env/StationKeeping-v1 also every v1 controller and the "
+                    "preview oracle (not deployable: it reads the future wind and current), "
+                    "the surge std and the seconds outside the watch circle, a table of the "
+                    "hard episodes (storm or eddy) and plots of the distributions. "
                     f"{_TRUST} Needs the rl extra.",
     )
     p.add_argument("model", metavar="MODEL",
                    help="a model .zip or run directory of tlp train (trusted files only: "
-                        "loading runs their code), 'default' (the committed model), "
-                        "'passive' or 'baseline' (then only passive and the baseline)")
+                        "loading runs their code), 'default' (the committed model of --env), "
+                        "'none' (only the controllers; also 'passive' or 'baseline')")
+    p.add_argument("--env", default=DEFAULT_ENV_ID, metavar="ID",
+                   help=f"environment, one of {', '.join(ACTIVE_IDS)} (passive runs in its "
+                        "Passive twin)")
+    p.add_argument("--no-agent", action="store_true",
+                   help="evaluate only passive and the controllers (as MODEL none)")
     p.add_argument("--episodes", type=int, default=20, help="sea states")
     p.add_argument("--seed", type=int, default=TEST_SEED_START,
                    help="seed of the first sea state")
@@ -220,5 +317,8 @@ def build_evaluate(sub: Any) -> None:
                         "model was trained with, from its run.json)")
     p.add_argument("--json", default=None, metavar="FILE",
                    help="also write the per-episode metrics to FILE")
+    p.add_argument("--plots", default=None, metavar="DIR",
+                   help="write PNGs of the distributions of |offset| and of the top tension "
+                        "per policy to DIR (v1 default: beside --json, when given)")
     p.set_defaults(func=run_evaluate, extra="rl")
     p.set_defaults(_parser=p)

@@ -1,0 +1,119 @@
+"""Residual learning on top of a classical controller: ``a = clip(a_ctrl + s a_agent, -1, 1)``.
+
+* :class:`ResidualWrapper` (training): a Gymnasium wrapper whose action is the agent's
+  residual; it computes the controller's action from the current observation (keeping its
+  filter state across steps, restarted at every reset) and steps the env with the sum.
+* :class:`ResidualPolicy` (evaluation): the same combination of a controller and a trained
+  policy with SB3's ``predict`` interface (what :func:`agents.evaluate.load_agent` returns
+  for a model trained with ``tlp train --residual``).
+
+Both use the same :func:`combine`. The controller is named in ``run.json``
+(``config.residual``, ``config.residual_scale``), built by :func:`agents.policy_sets.controller`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+__all__ = ["ResidualPolicy", "ResidualWrapper", "combine"]
+
+
+def combine(a_ctrl: Any, a_agent: Any, scale: float) -> np.ndarray:
+    """``clip(a_ctrl + scale * a_agent, -1, 1)`` as float32 (shapes broadcast)."""
+    a = np.asarray(a_ctrl, dtype=np.float64) + float(scale) * np.asarray(a_agent,
+                                                                          dtype=np.float64)
+    return np.clip(a, -1.0, 1.0).astype(np.float32)
+
+
+def _reset_controller(ctrl: Any, env: Any) -> None:
+    reset = getattr(ctrl, "reset", None)
+    if callable(reset):
+        reset(env.unwrapped)
+
+
+class ResidualWrapper(gym.Wrapper):
+    """The agent's action is a residual on top of ``controller``.
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        The environment (its action space ``[-1, 1]``).
+    controller : policy
+        SB3-style ``predict``; its state is kept across steps, restarted at each reset
+        (and its ``reset(env.unwrapped)`` called, if it has one).
+    scale : float
+        Weight of the agent's action, > 0.
+    """
+
+    def __init__(self, env: gym.Env, controller: Any, scale: float = 0.5) -> None:
+        super().__init__(env)
+        if not (np.isfinite(scale) and scale > 0):
+            raise ValueError(f"residual scale must be > 0, got {scale!r}")
+        self.controller = controller
+        self.scale = float(scale)
+        self._obs: Any = None
+        self._state: Any = None
+        self._start = True
+        self.last_controller_action: np.ndarray | None = None
+
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(seed=seed, options=options)
+        _reset_controller(self.controller, self.env)
+        self._obs, self._state, self._start = obs, None, True
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        a_ctrl, self._state = self.controller.predict(
+            self._obs, state=self._state, episode_start=np.array([self._start]),
+            deterministic=True)
+        self._start = False
+        self.last_controller_action = np.asarray(a_ctrl, dtype=np.float32)
+        obs, reward, terminated, truncated, info = self.env.step(
+            combine(a_ctrl, np.reshape(action, np.shape(a_ctrl)), self.scale))
+        self._obs = obs
+        return obs, reward, terminated, truncated, info
+
+
+class ResidualPolicy:
+    """A controller plus a trained policy's scaled residual, as one policy.
+
+    Parameters
+    ----------
+    agent : policy
+        The trained policy (e.g. :class:`agents.evaluate.SB3Agent`), on raw observations.
+    controller : policy
+        The classical controller it was trained on top of.
+    scale : float
+        ``residual_scale`` of the training.
+    name : str
+        Name in tables and recordings.
+    """
+
+    deployable = True
+
+    def __init__(self, agent: Any, controller: Any, scale: float, name: str = "agent") -> None:
+        self.agent, self.controller, self.scale, self.name = agent, controller, float(scale), name
+
+    def reset(self, env: Any) -> None:
+        """Restart the controller's (and the agent's, if it has one) per-episode state."""
+        for p in (self.controller, self.agent):
+            reset = getattr(p, "reset", None)
+            if callable(reset):
+                reset(env)
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """``(combine(a_ctrl, a_agent, scale), (agent_state, controller_state))``."""
+        s_agent, s_ctrl = state if state is not None else (None, None)
+        a_ctrl, s_ctrl = self.controller.predict(observation, state=s_ctrl,
+                                                 episode_start=episode_start,
+                                                 deterministic=True)
+        a_agent, s_agent = self.agent.predict(observation, state=s_agent,
+                                              episode_start=episode_start,
+                                              deterministic=deterministic)
+        return combine(a_ctrl, np.reshape(a_agent, np.shape(a_ctrl)), self.scale), \
+            (s_agent, s_ctrl)
