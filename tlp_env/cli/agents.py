@@ -198,9 +198,14 @@ def _check_outputs(args: argparse.Namespace) -> Path | None:
         plots = str(Path(args.json).parent)  # v1: beside the JSON
     if plots is None:
         return None
-    check_record_dir(plots, flag="--plots" if args.plots else "--json (its plots)")
+    flag = "--plots" if args.plots else "--json (its plots)"
+    check_record_dir(plots, flag=flag)
     import matplotlib  # noqa: F401  optional extra: viz (the plots)
 
+    try:  # made now: a directory that cannot be made fails before the run
+        Path(plots).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"{flag} {plots!r} cannot be created: {exc.strerror}") from None
     return Path(plots)
 
 

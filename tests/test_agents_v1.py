@@ -1,0 +1,191 @@
+"""The v1 benchmark in the agents: sea states of a SiteClimate, `tlp evaluate --env`,
+`tlp train --env ... --residual`, the residual arithmetic, refusals (agents/)."""
+
+from __future__ import annotations
+
+import inspect
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("matplotlib")
+
+import tlp_env  # noqa: E402, F401 - registers the ids
+from agents import evaluate, residual, sea_states  # noqa: E402
+from agents.baselines import PassiveController, ScheduledController  # noqa: E402
+from agents.config import CONTRIB_ALGORITHMS, algo_kwarg_keys  # noqa: E402
+from tlp_env.cli import main  # noqa: E402
+from tlp_env.site_climate import SiteClimate  # noqa: E402
+
+V1 = "tlp_env/StationKeeping-v1"
+SHORT = {"episode_seconds": 60.0}
+
+
+def _one_line_error(capsys, argv, *words):
+    code = main([str(a) for a in argv])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and err[0].startswith("tlp: error: "), err
+    for w in words:
+        assert w in err[0], (w, err[0])
+
+
+# ---------------------------------------------------------------------------- sea states
+def test_draw_sea_states_of_a_site_climate_are_the_env_resets():
+    env = gym.make(V1, **SHORT)
+    climate = env.unwrapped.sea_distribution
+    assert isinstance(climate, SiteClimate)
+    for dist in (climate, climate.to_dict()):
+        drawn = sea_states.draw_episodes(3, 10_000_000, dist)
+        for k, (sea, regime) in enumerate(drawn):
+            _, info = env.reset(seed=10_000_000 + k)
+            assert info["sea_state"] == sea.to_dict()
+            assert info["regime"] == regime
+        assert [s for s, _ in drawn] == sea_states.draw_sea_states(3, 10_000_000, dist)
+    env.close()
+
+
+# ---------------------------------------------------------------------------- residual
+class _Const:
+    def __init__(self, a):
+        self.a, self.calls, self.resets = a, 0, 0
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        self.calls += 1
+        return np.array([self.a], dtype=np.float32), (0 if state is None else state + 1)
+
+    def reset(self, env):
+        self.resets += 1
+
+
+def test_residual_arithmetic_and_controller_state():
+    np.testing.assert_allclose(residual.combine([0.6], [0.5], 0.5), [0.85])
+    np.testing.assert_allclose(residual.combine([0.9], [1.0], 0.5), [1.0])  # clipped
+    np.testing.assert_allclose(residual.combine([-0.9], [-1.0], 0.5), [-1.0])
+
+    class Probe(gym.Wrapper):
+        def step(self, action):
+            self.sent = np.asarray(action).copy()
+            return self.env.step(action)
+
+    ctrl = _Const(0.2)
+    env = residual.ResidualWrapper(Probe(gym.make("tlp_env/StationKeeping-v0", **SHORT)),
+                                   ctrl, scale=0.5)
+    env.reset(seed=1)
+    assert ctrl.resets == 1
+    for _ in range(3):
+        env.step(np.array([0.4], dtype=np.float32))
+        np.testing.assert_allclose(env.env.sent, [0.4])  # 0.2 + 0.5 * 0.4
+    assert env._state == 2  # the controller's state is kept across steps
+    env.reset(seed=2)
+    assert env._state is None and ctrl.resets == 2
+    # the evaluation policy is the same combination, with a real (stateful) controller
+    sched = ScheduledController()
+    pol = residual.ResidualPolicy(_Const(-0.6), ScheduledController(), 0.5)
+    obs, _ = env.reset(seed=3)
+    a, state = pol.predict(obs, episode_start=np.ones(1, dtype=bool))
+    a_ctrl, _ = sched.predict(obs)
+    np.testing.assert_allclose(a, np.clip(a_ctrl - 0.3, -1, 1), rtol=1e-6)
+    env.close()
+
+
+@pytest.mark.parametrize("algo", CONTRIB_ALGORITHMS)
+def test_contrib_algo_kwargs_are_keywords_of_their_constructor(algo):
+    from agents.algorithms import algorithm_class
+
+    params = inspect.signature(algorithm_class(algo)).parameters
+    assert algo_kwarg_keys(algo) <= set(params)
+
+
+# ---------------------------------------------------------------------------- evaluate
+def test_cli_evaluate_v1_writes_the_json_layout_and_plots(tmp_path, capsys):
+    out = tmp_path / "r.json"
+    code = main(["evaluate", "none", "--env", V1, "--episodes", "1",
+                 "--env-kwargs", json.dumps(SHORT), "--json", str(out)])
+    assert code == 0
+    text = capsys.readouterr().out
+    data = json.loads(out.read_text())
+    assert list(data)[:2] == ["passive", "baseline"]
+    for name, entry in data.items():
+        s = entry["summary"]
+        for key in ("reward", "mean_abs_offset", "cost", "excursion_rms_pct", "surge_std",
+                    "outside_s"):
+            assert isinstance(s[key], float), (name, key)
+        ep = entry["episodes"][0]
+        assert set(ep["regime"]) == {"storm", "eddy"} and ep["steps"] == 60
+    if "oracle" in data:
+        assert re.search(r"^\| oracle \(not deployable\)", text, re.M)
+    assert re.search(r"hard ones|none of them is hard", text)
+    for png in ("offset_distribution.png", "tension_distribution.png"):
+        assert (tmp_path / png).stat().st_size > 1000
+        assert str(tmp_path / png) in text
+
+
+def test_cli_refuses_passive_ids_and_unwritable_outputs(tmp_path, capsys):
+    _one_line_error(capsys, ["evaluate", "none", "--env", "tlp_env/Passive-v1"],
+                    "--env", "tlp_env/StationKeeping-v1")
+    _one_line_error(capsys, ["train", "--env", "tlp_env/Passive-v0", "--out",
+                             tmp_path / "run"], "--env", "tlp_env/StationKeeping-v0")
+    assert not (tmp_path / "run").exists()
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    _one_line_error(capsys, ["evaluate", "none", "--env", V1, "--plots", afile / "p"],
+                    "--plots", "is a file")
+    _one_line_error(capsys, ["evaluate", "none", "--env", V1, "--json", afile / "r.json"],
+                    "--json")
+    _one_line_error(capsys, ["train", "--residual", "nope", "--out", tmp_path / "run"],
+                    "--residual", "baseline")
+    if not evaluate.DEFAULT_MODEL_V1.is_file():
+        _one_line_error(capsys, ["evaluate", "default", "--env", V1], "default",
+                        "no committed model")
+
+
+# ---------------------------------------------------------------------------- train
+def test_cli_train_v1_residual_writes_the_curve_and_a_model_that_acts(tmp_path, capsys):
+    conf = tmp_path / "short.json"
+    conf.write_text(json.dumps({"env_kwargs": SHORT}))
+    run = tmp_path / "run"
+    code = main(["train", "--env", V1, "--algo", "sac", "--timesteps", "120", "--residual",
+                 "baseline", "--eval-freq", "60", "--eval-episodes", "1",
+                 "--checkpoint-freq", "0", "--no-progress", "--config", str(conf),
+                 "--algo-kwarg", "learning_starts=30", "--algo-kwarg", "batch_size=16",
+                 "--out", str(run)])
+    assert code == 0
+    assert (run / "learning_curve.png").stat().st_size > 1000
+    record = json.loads((run / "run.json").read_text())
+    assert record["config"]["residual"] == "baseline"
+    assert record["config"]["residual_scale"] == 0.5
+    assert {"passive", "baseline"} <= set(record["validation_references"])
+    agent = evaluate.load_agent(run)
+    assert isinstance(agent, residual.ResidualPolicy)
+    res = evaluate.compare({"passive": PassiveController(), "agent": agent}, episodes=1,
+                           seed=10_000_000, env_id=V1, env_kwargs=SHORT)
+    assert res["agent"][0].steps == 60 and res["agent"][0].regime is not None
+    capsys.readouterr()
+    assert main(["evaluate", str(run), "--episodes", "1"]) == 2  # trained on v1
+    assert "--env tlp_env/StationKeeping-v1" in capsys.readouterr().err
+
+
+def test_recurrent_ppo_acts_with_its_lstm_state(tmp_path):
+    pytest.importorskip("sb3_contrib")
+    from agents.config import TrainConfig
+    from agents.training import train
+
+    cfg = TrainConfig(algo="recurrent_ppo", timesteps=64, env_id=V1, env_kwargs=SHORT,
+                      eval_freq=0, checkpoint_freq=0, progress_bar=False, net_arch=[8],
+                      algo_kwargs={"n_steps": 32, "batch_size": 16, "n_epochs": 1},
+                      policy_kwargs={"lstm_hidden_size": 8})
+    train(cfg, tmp_path / "run", command="test")
+    agent = evaluate.load_agent(tmp_path / "run")
+    res = evaluate.compare({"agent": agent}, episodes=1, seed=10_000_000, env_id=V1,
+                           env_kwargs={"episode_seconds": 20.0})
+    assert res["agent"][0].steps == 20
+    env = gym.make(V1, episode_seconds=20.0)
+    obs, _ = env.reset(seed=1)
+    _, state = agent.predict(obs, episode_start=np.ones(1, dtype=bool))
+    assert state is not None  # the LSTM's (hidden, cell) states
+    env.close()
