@@ -41,6 +41,7 @@ import json
 import math
 import pickle
 import re
+import warnings
 import zipfile
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
@@ -235,7 +236,10 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
     vn = None
     if vn_path is not None:
         kwargs = dict(env_kwargs or {})
-        venv = DummyVecEnv([lambda: gym.make(env_id, **kwargs)])
+        with warnings.catch_warnings():  # gymnasium: "v0 is out of date" (v1 is registered)
+            warnings.filterwarnings("ignore", message=".*is out of date",
+                                    category=DeprecationWarning)
+            venv = DummyVecEnv([lambda: gym.make(env_id, **kwargs)])
         vn = pickle.loads(contents[vn_path])  # VecNormalize.load, from the checked bytes
         vn.set_venv(venv)
     agent = SB3Agent(model, vn, name=name)

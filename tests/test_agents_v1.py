@@ -6,7 +6,6 @@ from __future__ import annotations
 import inspect
 import json
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -87,7 +86,7 @@ def test_residual_arithmetic_and_controller_state():
     sched = ScheduledController()
     pol = residual.ResidualPolicy(_Const(-0.6), ScheduledController(), 0.5)
     obs, _ = env.reset(seed=3)
-    a, state = pol.predict(obs, episode_start=np.ones(1, dtype=bool))
+    a, _ = pol.predict(obs, episode_start=np.ones(1, dtype=bool))
     a_ctrl, _ = sched.predict(obs)
     np.testing.assert_allclose(a, np.clip(a_ctrl - 0.3, -1, 1), rtol=1e-6)
     env.close()
