@@ -14,6 +14,8 @@ has the actual limit, 600 steps by default).
 
 from __future__ import annotations
 
+import warnings
+
 from gymnasium.envs.registration import register, registry
 
 from .env import (
@@ -29,6 +31,12 @@ _ENTRY_POINT = "tlp_env.env:make_time_limited"
 _ENTRY_POINT_V1 = "tlp_env.env:make_v1"
 
 
+#: gymnasium's ``make`` warns that an id is "out of date" when a later version is
+#: registered. v0 and v1 are two tasks, not a revision: v0 stays supported (its published
+#: results reproduce), so that warning is silenced for the ids of tlp_env only.
+_OUT_OF_DATE = r".*The environment tlp_env/[A-Za-z]+-v\d+ is out of date"
+
+
 def register_envs() -> None:
     """Register the four ids (idempotent)."""
     for env_id, entry, kwargs in (
@@ -41,3 +49,4 @@ def register_envs() -> None:
 
 
 register_envs()
+warnings.filterwarnings("ignore", message=_OUT_OF_DATE, category=DeprecationWarning)
