@@ -4,8 +4,8 @@ Every controller has stable-baselines3's ``predict(observation, state, episode_s
 deterministic) -> (action, state)`` for one observation ``(14,)`` or a batch ``(n, 14)``
 (scaled as in :data:`tlp_env.env.observation.OBSERVATION_V1`), a ``name``,
 ``deployable = True`` (it reads only the observation) and a ``reset(env)`` hook (a no-op
-for these: called after each ``env.reset`` by :mod:`agents.rollout_v1`). ``state`` carries
-the filters; ``episode_start`` (True after a reset) restarts them.
+for these: called after each ``env.reset`` by :func:`agents.evaluate.run_episode`).
+``state`` carries the filters; ``episode_start`` (True after a reset) restarts them.
 
 * :class:`PassiveV1` (``"passive"``): the neutral stroke.
 * :class:`BaselineV1` (``"baseline"``): :class:`agents.baselines.ScheduledController`
@@ -35,15 +35,15 @@ of time constant ``tau`` (the 2 s, 0.2 m/s tensioner cannot follow the 7-12 s wa
 ``clip((|y_f| / R - b_0) / (b_1 - b_0), 0, 1)`` pulls in when the mean offset grows
 (offset ~ drag L / T).
 
-Tuning (training seeds, :func:`agents.rollout_v1.tune_grid`)
-------------------------------------------------------------
+Tuning (training seeds, :func:`agents.tuning_v1.tune_grid`)
+-----------------------------------------------------------
 Both the baseline and the damping controller were tuned by a grid over the hard training
 sea states of ``agents.sea_states.TUNING_SEEDS`` (the seeds whose ``info["regime"]`` is a
 storm or an eddy onset: the mild ones return ~3600 whatever the controller does)::
 
-    PYTHONPATH=. python -m agents.rollout_v1 tune --seeds 6
+    PYTHONPATH=. python -m agents.tuning_v1 tune --seeds 6
 
-(``agents/rollout_v1.py``, ``main``), 6 seeds [2, 3, 4, 5, 6, 11], mean return per episode:
+(``agents/tuning_v1.py``, ``main``), 6 seeds [2, 3, 4, 5, 6, 11], mean return per episode:
 
 * baseline, ``(u_0, u_1)`` [m/s] with ``k_v = 0``: (0.3, 0.9) 2990.0, (0.3, 1.3) **3001.1**,
   (0.6, 0.9) 2994.9, (0.6, 1.3) 2991.0.

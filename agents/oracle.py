@@ -80,7 +80,7 @@ class PreviewOracle:
                  circle_weight: float = 20.0, effort_weight: float = 0.1,
                  model: SurgeModel | None = None) -> None:
         self.horizon, self.dt = float(horizon), float(dt)
-        self.n = int(round(self.horizon / self.dt))
+        self.n = round(self.horizon / self.dt)
         self.resolve_every = int(resolve_every)
         self.circle_weight, self.effort_weight = float(circle_weight), float(effort_weight)
         self.model = model
@@ -175,7 +175,7 @@ class PreviewOracle:
         xs = np.asarray(sol["x"]).ravel()
         self._plan = xs[2 * n1:3 * n1]
         self._plan_t = t
-        shift = max(1, int(round(self.resolve_every * self.control_dt / self.dt)))
+        shift = max(1, round(self.resolve_every * self.control_dt / self.dt))
         warm = xs.reshape(5, n1)
         warm = np.concatenate([warm[:, shift:], np.repeat(warm[:, -1:], shift, 1)], axis=1)
         self._warm = warm.ravel()

@@ -1,11 +1,14 @@
-"""Headroom of the v1 benchmark: passive, the deployable controllers and the preview oracle
-on the same held-out test sea states; prints a Markdown table.
+"""Headroom of the v1 benchmark, with the wall time of every policy: the table of
+``tlp evaluate none --env tlp_env/StationKeeping-v1`` (passive, the deployable controllers
+and the preview oracle on the same held-out test sea states) and the seconds per episode
+each policy took (after a short untimed warm-up: the numba compilation).
 
-    PYTHONPATH=. python benchmarks/headroom_v1.py --episodes 20 --seed 10000000
+    PYTHONPATH=. python benchmarks/headroom_v1.py --episodes 20 --seed 10000000 [--no-oracle]
 
-Passive runs in ``tlp_env/Passive-v1`` (locked tensioner), every other policy in
-``tlp_env/StationKeeping-v1``; episode ``k`` is ``env.reset(seed=seed + k)`` for all. The
-oracle (``agents.oracle.PreviewOracle``) is not deployable: an upper reference.
+The metrics and the table are :func:`agents.evaluate.compare` and
+:func:`agents.evaluate.format_table` (passive in ``tlp_env/Passive-v1``, the others in
+``tlp_env/StationKeeping-v1``); the oracle (``agents.oracle.PreviewOracle``) is not
+deployable: an upper reference.
 """
 
 from __future__ import annotations
@@ -13,18 +16,11 @@ from __future__ import annotations
 import argparse
 import time
 
-import numpy as np
-
-from agents.controllers import v1_policies
-from agents.oracle import PreviewOracle
-from agents.rollout_v1 import make_v1_env, run_v1_episode
+from agents.evaluate import compare, format_table
+from agents.policy_sets import is_deployable, policy_set
 from agents.sea_states import TEST_SEED_START
 
-COLUMNS = ("return", "mean_offset", "max_offset", "surge_std", "outside", "tension_rms",
-           "cost", "travel", "wall")
-HEADER = ("return/ep", "mean abs offset [m]", "max abs offset [m]", "surge std [m]",
-          "outside circle [s/ep]", "tension excursion RMS [%]", "cost/ep", "travel [m/ep]",
-          "wall [s/ep]")
+V1 = "tlp_env/StationKeeping-v1"
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -33,27 +29,19 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--seed", type=int, default=TEST_SEED_START)
     p.add_argument("--no-oracle", action="store_true")
     a = p.parse_args(argv)
-    seeds = [a.seed + k for k in range(a.episodes)]
-    policies = dict(v1_policies())
-    if not a.no_oracle:
-        policies["oracle"] = PreviewOracle()
-    envs = {True: make_v1_env(passive=True), False: make_v1_env()}
-    rows = {}
-    t0 = time.perf_counter()
-    for name, policy in policies.items():
-        env = envs[name == "passive"]
-        eps = [run_v1_episode(env, policy, seed=s) for s in seeds]
-        rows[getattr(policy, "name", name)] = {
-            c: (float(np.max([e[c] for e in eps])) if c == "max_offset"
-                else float(np.mean([e[c] for e in eps]))) for c in COLUMNS}
-        print(f"<!-- {name}: {time.perf_counter() - t0:.0f} s -->", flush=True)
-    print(f"\n{a.episodes} test sea states, seeds {seeds[0]}..{seeds[-1]} "
-          "(max abs offset: the largest over the episodes; the others: means per episode)\n")
-    print("| policy | " + " | ".join(HEADER) + " |")
-    print("|---" * (len(HEADER) + 1) + "|")
-    for name, r in rows.items():
-        print(f"| {name} | " + " | ".join(f"{r[c]:.1f}" if c != "return" else f"{r[c]:.0f}"
-                                          for c in COLUMNS) + " |")
+    policies = policy_set(True, oracle=not a.no_oracle)
+    compare({"passive": policies["passive"], "active": policies["baseline"]}, episodes=1,
+            seed=a.seed, env_id=V1, env_kwargs={"episode_seconds": 5.0})  # warm-up
+    results, wall = {}, {}
+    for name, policy in policies.items():  # one at a time: the wall time of each
+        t0 = time.perf_counter()
+        results.update(compare({name: policy}, episodes=a.episodes, seed=a.seed, env_id=V1))
+        wall[name] = (time.perf_counter() - t0) / a.episodes
+        print(f"<!-- {name}: {wall[name]:.2f} s/ep -->", flush=True)
+    hidden = [name for name, policy in policies.items() if not is_deployable(policy)]
+    print()
+    print(format_table(results, seed=a.seed, not_deployable=hidden))
+    print("\nwall time [s/ep]: " + ", ".join(f"{name} {w:.2f}" for name, w in wall.items()))
 
 
 if __name__ == "__main__":

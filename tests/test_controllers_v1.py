@@ -2,16 +2,28 @@
 
 from __future__ import annotations
 
+import time
+
+import gymnasium as gym
 import numpy as np
 import pytest
 
+import tlp_env  # noqa: F401 - registers the ids
 from agents.controllers import V1_CONTROLLERS, DampingController, PassiveV1, v1_policies
+from agents.evaluate import EpisodeMetrics, run_episode, summarise
 from agents.oracle import PreviewOracle
-from agents.rollout_v1 import make_v1_env, run_v1_episode
+from agents.sea_states import draw_episodes
 from agents.surge_model import identify_surge_model
 
+V1, PASSIVE_V1 = "tlp_env/StationKeeping-v1", "tlp_env/Passive-v1"
 #: A training seed whose v1 sea state is a winter storm (gusty 15-22 m/s wind).
 STORM_SEED = 2
+
+
+def _episode(env: gym.Env, policy, seed: int = STORM_SEED) -> EpisodeMetrics:
+    """One episode of ``policy`` on the sea state of ``seed`` (as ``env.reset(seed)``)."""
+    sea, regime = draw_episodes(1, seed, env.unwrapped.sea_distribution)[0]
+    return run_episode(env, policy, sea, seed, regime=regime)
 
 
 def test_registry_order():
@@ -21,7 +33,7 @@ def test_registry_order():
 
 
 def test_actions_single_and_batch():
-    env = make_v1_env(episode_seconds=20.0)
+    env = gym.make(V1, episode_seconds=20.0)
     obs, _ = env.reset(seed=STORM_SEED)
     policies = [*v1_policies().values(), PreviewOracle()]
     for policy in policies:
@@ -46,7 +58,7 @@ def test_lqg_model_matches_simulator_surge_period():
     from tlp_env.physics.linear import linear_modes
     from tlp_env.waves import SeaState
 
-    env = make_v1_env()
+    env = gym.make(V1)
     model = identify_surge_model(env)
     cfg = env.unwrapped.config
     assert model.period == pytest.approx(linear_modes(cfg).surge_period(), rel=1e-9)
@@ -57,23 +69,21 @@ def test_lqg_model_matches_simulator_surge_period():
 
 
 def test_damping_lowers_surge_std_in_gusty_wind():
-    passive = run_v1_episode(make_v1_env(passive=True, episode_seconds=600.0), PassiveV1(),
-                             seed=STORM_SEED)
-    damped = run_v1_episode(make_v1_env(episode_seconds=600.0), DampingController(),
-                            seed=STORM_SEED)
-    assert damped["regime"]["storm"]
-    assert damped["surge_std"] < 0.9 * passive["surge_std"]
+    passive = _episode(gym.make(PASSIVE_V1, episode_seconds=600.0), PassiveV1())
+    damped = _episode(gym.make(V1, episode_seconds=600.0), DampingController())
+    assert damped.regime["storm"]
+    assert summarise([damped])["surge_std"] < 0.9 * summarise([passive])["surge_std"]
 
 
 @pytest.mark.slow
 def test_oracle_beats_deployable_controllers():
-    env = make_v1_env(episode_seconds=900.0)
-    oracle = run_v1_episode(env, PreviewOracle(), seed=STORM_SEED)
-    assert oracle["wall"] < 60.0
+    env = gym.make(V1, episode_seconds=900.0)
+    t0 = time.perf_counter()
+    oracle = _episode(env, PreviewOracle())
+    assert time.perf_counter() - t0 < 60.0
     for name, policy in v1_policies().items():
         if name == "passive":
-            other = run_v1_episode(make_v1_env(passive=True, episode_seconds=900.0), policy,
-                                   seed=STORM_SEED)
+            other = _episode(gym.make(PASSIVE_V1, episode_seconds=900.0), policy)
         else:
-            other = run_v1_episode(env, policy, seed=STORM_SEED)
-        assert oracle["return"] >= other["return"], name
+            other = _episode(env, policy)
+        assert oracle.reward >= other.reward, name
