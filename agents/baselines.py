@@ -66,6 +66,30 @@ _CURRENT = OBSERVATION_INDEX["current_hull"]
 CURRENT_SCALE = float(OBSERVATION[_CURRENT].scale)
 
 
+def finite_fields(gains: Any, names: Sequence[str]) -> None:
+    """Check that the fields ``names`` of the frozen dataclass ``gains`` are finite numbers
+    and store them as floats (the gains' ``__post_init__``).
+
+    :raises ValueError: ``"<Class>.<field> must be a finite number, got ..."``.
+    """
+    for name in names:
+        v = getattr(gains, name)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ValueError(f"{type(gains).__name__}.{name} must be a finite number, got {v!r}")
+        object.__setattr__(gains, name, float(v))
+
+
+def positive_control_dt(control_dt: Any) -> float:
+    """``control_dt`` [s] as a float (the controllers' filter sample time).
+
+    :raises ValueError: not a finite number > 0.
+    """
+    if not (isinstance(control_dt, (int, float)) and math.isfinite(control_dt)
+            and control_dt > 0.0):
+        raise ValueError(f"control_dt must be > 0 s, got {control_dt!r}")
+    return float(control_dt)
+
+
 def _batch(obs: Any) -> tuple[np.ndarray, bool]:
     """Observations as a (n, 12) float array and whether the input was a single one."""
     arr = np.asarray(obs, dtype=np.float64)
@@ -122,11 +146,8 @@ class ScheduledGains:
     velocity_filter: float = 10.0
 
     def __post_init__(self) -> None:
-        for name in ("current_start", "current_full", "velocity_gain", "velocity_filter"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"ScheduledGains.{name} must be a finite number, got {v!r}")
-            object.__setattr__(self, name, float(v))
+        finite_fields(self, ("current_start", "current_full", "velocity_gain",
+                             "velocity_filter"))
         if not 0.0 <= self.current_start < self.current_full:
             raise ValueError("ScheduledGains needs 0 <= current_start < current_full [m/s], got "
                              f"{self.current_start} and {self.current_full}")
@@ -158,10 +179,7 @@ class ScheduledController:
 
     def __init__(self, gains: ScheduledGains | None = None, *, control_dt: float = 1.0) -> None:
         self.gains = TUNED_GAINS if gains is None else gains
-        if not (isinstance(control_dt, (int, float)) and math.isfinite(control_dt)
-                and control_dt > 0.0):
-            raise ValueError(f"control_dt must be > 0 s, got {control_dt!r}")
-        self.control_dt = float(control_dt)
+        self.control_dt = positive_control_dt(control_dt)
         self._alpha = 1.0 - math.exp(-self.control_dt / self.gains.velocity_filter)
 
     def schedule(self, current: Any) -> np.ndarray:

@@ -70,7 +70,13 @@ import numpy as np
 
 from tlp_env.env.observation import INDEX_V1
 
-from .baselines import PassiveController, ScheduledController, ScheduledGains
+from .baselines import (
+    PassiveController,
+    ScheduledController,
+    ScheduledGains,
+    finite_fields,
+    positive_control_dt,
+)
 from .obs_v1 import WATCH_CIRCLE, batch_v1, restart
 
 __all__ = [
@@ -154,11 +160,7 @@ class DampingGains:
     filter_time: float = 8.0
 
     def __post_init__(self) -> None:
-        for name in ("bias_start", "bias_full", "damping_gain", "filter_time"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"DampingGains.{name} must be a finite number, got {v!r}")
-            object.__setattr__(self, name, float(v))
+        finite_fields(self, ("bias_start", "bias_full", "damping_gain", "filter_time"))
         if not 0.0 <= self.bias_start < self.bias_full:
             raise ValueError("DampingGains needs 0 <= bias_start < bias_full")
         if self.filter_time <= 0.0:
@@ -185,10 +187,7 @@ class DampingController:
 
     def __init__(self, gains: DampingGains | None = None, *, control_dt: float = 1.0) -> None:
         self.gains = DAMPING_GAINS if gains is None else gains
-        if not (isinstance(control_dt, (int, float)) and math.isfinite(control_dt)
-                and control_dt > 0.0):
-            raise ValueError(f"control_dt must be > 0 s, got {control_dt!r}")
-        self.control_dt = float(control_dt)
+        self.control_dt = positive_control_dt(control_dt)
         self._alpha = 1.0 - math.exp(-self.control_dt / self.gains.filter_time)
 
     def reset(self, env: Any = None) -> None:
