@@ -412,9 +412,11 @@ def summarise(episodes: Sequence[EpisodeMetrics]) -> dict[str, float]:
         "failures": sum(1 for e in episodes if e.failure),
     }
     if all(e.regime is not None for e in episodes):  # v1
-        mean = sum(e.surge_sum for e in episodes) / steps
-        var = sum(e.surge_sq_sum for e in episodes) / steps - mean * mean
-        out["surge_std"] = math.sqrt(max(var, 0.0))
+        # within-episode variance (about each episode's own mean offset), step-weighted:
+        # the motion a controller can damp, not the spread of the sea states' mean offsets
+        var = sum(max(e.surge_sq_sum - e.surge_sum**2 / e.steps, 0.0)
+                  for e in episodes if e.steps) / steps
+        out["surge_std"] = math.sqrt(var)
         out["outside_s"] = sum(float(e.outside_s or 0.0) for e in episodes) / n
     return out
 
