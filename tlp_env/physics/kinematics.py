@@ -87,7 +87,7 @@ def kinematics_exact(t, omega, table, n_active, out, shift=0.0):
         out[p, 5] = ddw
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def ramp_factor(t, ramp):
     """Half-cosine wave ramp ``r(t)`` and its rate ``dr/dt`` [1/s]."""
     if ramp <= 0.0 or t >= ramp:
@@ -98,7 +98,7 @@ def ramp_factor(t, ramp):
     return 0.5 * (1.0 - math.cos(x)), 0.5 * math.pi / ramp * math.sin(x)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def hermite(ka, kb, tau, dtk, r, rdot, out):
     """Cubic Hermite interpolation of kinematics between interval ends, then the ramp.
 
@@ -122,15 +122,23 @@ def hermite(ka, kb, tau, dtk, r, rdot, out):
             out[p, o + 1] = r * der + rdot * val
 
 
-@njit(cache=True)
-def kinematics_at(t, step, fp, ip, st, omega, tabs, nacts, kas, kbs, nows, y_hull=np.nan,
-                  v_hull=0.0):
+@njit(cache=True, inline="always")
+def _copy_rows(src, dst):
+    """``dst[:, :] = src`` for arrays of one shape (an explicit loop: slice assignment
+    compiles numba's broadcasting checks and their error formatting, seconds of compile)."""
+    for p in range(src.shape[0]):
+        for q in range(src.shape[1]):
+            dst[p, q] = src[p, q]
+
+
+@njit(cache=True, inline="always")
+def kinematics_at(t, step, fp, ip, st, omega, tabs, nacts, kas, kbs, nows, y_hull, v_hull):
     """Fill the current kinematics ``nows`` (tendon, hull levels, surface point, wave-drift
     sums) at step ``step``.
 
     The exact kinematics are evaluated at the ends of intervals of ``ip[IP_KIN_EVERY]``
     steps and held in ``kas`` / ``kbs``; ``st[ST_KIN_INTERVAL]`` tracks which interval the
-    buffers hold. With ``ip[IP_KIN_AT] == 1`` and the hull surge ``y_hull`` [m] and surge
+    buffers hold. With ``ip[IP_KIN_AT] == 1`` and the hull surge ``y_hull`` [m] (NaN: none) and surge
     velocity ``v_hull`` [m/s] given, the hull levels and the surface point are evaluated,
     for the whole interval, at the hull surge extrapolated linearly to the interval's middle
     (``y_hull + v_hull (t_mid - t)``, relative to the tabulated ``fp[FP_Y_HULL_REF]``): both
@@ -154,7 +162,7 @@ def kinematics_at(t, step, fp, ip, st, omega, tabs, nacts, kas, kbs, nows, y_hul
             if moving and 0 < g < 3:  # the hull levels and the surface point
                 shift = dy + v_hull * ((j + 0.5) * dtk - t)
             if held >= 0 and j == held + 1 and shift == 0.0:
-                kas[g][:, :] = kbs[g]
+                _copy_rows(kbs[g], kas[g])
             else:
                 kinematics_exact(j * dtk, omega, tabs[g], nacts[g], kas[g], shift)
             kinematics_exact((j + 1) * dtk, omega, tabs[g], nacts[g], kbs[g], shift)
