@@ -117,11 +117,18 @@ _EMPTY_BYTES = np.zeros(0, dtype=np.uint8)
 _EMPTY_F8 = np.zeros(0)
 
 
+_F8 = np.dtype(np.float64)
+
+
 def _vector(value: Any) -> np.ndarray:
-    """An action or observation as a 1-D array of numbers (the kernel converts them to
-    doubles, as ``np.asarray(value, dtype=float)`` does)."""
-    if type(value) is np.ndarray and value.ndim == 1 and value.dtype.kind in "fiub":
-        return value
+    """An action or observation as a 1-D array of doubles, as ``np.asarray(value,
+    dtype=float)`` converts it (one dtype: one compiled :func:`write_frame`, not one per
+    dtype of the environment's spaces)."""
+    if type(value) is np.ndarray and value.ndim == 1:
+        if value.dtype == _F8:
+            return value
+        if value.dtype.kind in "fiub":
+            return value.astype(np.float64)
     if value is None:
         return _EMPTY_F8
     return np.asarray(value, dtype=np.float64).ravel()
@@ -346,9 +353,9 @@ class FastFrames:
             if len(raw) > 1024:
                 return None
         act = action if type(action) is np.ndarray and action.ndim == 1 and \
-            action.dtype.kind in "fiub" else _vector(action)
+            action.dtype is _F8 else _vector(action)
         obs = observation if type(observation) is np.ndarray and observation.ndim == 1 and \
-            observation.dtype.kind in "fiub" else _vector(observation)
+            observation.dtype is _F8 else _vector(observation)
         if act.shape[0] + obs.shape[0] > self.max_numbers:
             return None
         if scene and self._wave is not None:

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 
 from tlp_env.physics.quantities import INDEX, SOURCES, TELEMETRY, read_state
 
@@ -26,7 +26,7 @@ from .mcap_format import OP_MESSAGE_INDEX as MCAP_MESSAGE_INDEX
 
 __all__ = ["CRC_AT", "HEAD", "MAX_MESSAGES", "N_INTS", "POINT_BYTES", "STATE_KEYS",
            "STATE_SOURCES",
-           "water_surface", "write_frame"]
+           "precompile", "water_surface", "write_frame"]
 
 #: The telemetry keys that :data:`OP_STATE` reads from the physics state of ``TLPEnv``
 #: (the quantities :data:`tlp_env.physics.quantities.TELEMETRY`, the first entries of
@@ -34,6 +34,7 @@ __all__ = ["CRC_AT", "HEAD", "MAX_MESSAGES", "N_INTS", "POINT_BYTES", "STATE_KEY
 STATE_KEYS = tuple(q.name for q in TELEMETRY)
 #: Their rows of the quantity table, for :func:`~tlp_env.physics.quantities.read_state`.
 STATE_SOURCES = np.ascontiguousarray(SOURCES[[INDEX[k] for k in STATE_KEYS]])
+STATE_SOURCES.setflags(write=False)  # as SOURCES: one compiled read_state for both
 _I_SETDOWN = STATE_KEYS.index("setdown")
 _I_PITCH = STATE_KEYS.index("pitch")
 # the source vector: the state values, the transform, a constant, then Python's values
@@ -90,14 +91,14 @@ HEAD = CHUNK_HEAD
 CRC_AT = CHUNK_CRC_AT
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _uint(out: np.ndarray, pos: int, value: int, nbytes: int) -> int:
     for i in range(nbytes):
         out[pos + i] = (value >> (8 * i)) & 0xFF
     return pos + nbytes
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _f8(out: np.ndarray, pos: int, value: float, scratch: np.ndarray,
         bits: np.ndarray) -> int:
     """A little-endian double (``bits`` is ``scratch`` viewed as uint64)."""
@@ -108,7 +109,7 @@ def _f8(out: np.ndarray, pos: int, value: float, scratch: np.ndarray,
     return pos + 8
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _varint(out: np.ndarray, pos: int, value: int) -> int:
     while value >= 0x80:
         out[pos] = (value & 0x7F) | 0x80
@@ -181,7 +182,7 @@ def write_frame(out, ops, consts, src, ints, raw, action, observation, heights, 
         elif kind == OP_STOP:
             break
         elif kind == OP_STATE:  # as TLPEnv.telemetry_scalars(): the quantity table
-            read_state(positions, velocities, st, dg, fp, n, sources, src, 0)
+            read_state(positions, velocities, st, dg, fp, n, sources, src, np.int64(0))
             src[S_TF_Z] = src[S_LENGTH] - src[_I_SETDOWN]
             src[S_QY] = math.sin(0.5 * src[_I_PITCH])
             src[S_QW] = math.cos(0.5 * src[_I_PITCH])
@@ -315,3 +316,17 @@ def water_surface(water, cos_table, sin_table, amplitude, omega, t, factor, dept
         for k in range(m):
             eta += cos_table[i, k] * c[k] + sin_table[i, k] * s[k]
         water[1, i] = depth + factor * eta
+
+
+def precompile() -> None:
+    """Compile :func:`write_frame` and :func:`water_surface` for the argument types of the
+    recorder (:mod:`logging_tools.fastpath`) into numba's cache: ``tlp run`` runs this in a
+    subprocess while it compiles the simulator (two cores: the two compile in parallel)."""
+    f8, u8, i8 = types.float64[::1], types.uint8[::1], types.int64[::1]
+    f8_2 = types.float64[:, ::1]
+    ro_f8 = types.Array(types.float64, 1, "C", readonly=True)
+    ro_i8_2 = types.Array(types.int64, 2, "C", readonly=True)
+    write_frame.compile((u8, types.int64[:, ::1], u8, f8, i8, u8, f8, f8, f8, f8, f8, f8, f8,
+                         f8, ro_i8_2, f8_2))
+    water_surface.compile((f8_2, f8_2, f8_2, ro_f8, ro_f8, types.float64, types.float64,
+                           types.float64))

@@ -25,6 +25,7 @@ __all__ = ["CONTROL_KEYS", "LoggerInterface"]
 _TELEMETRY = quantities.TELEMETRY
 _TELEMETRY_SOURCES = np.ascontiguousarray(
     quantities.SOURCES[[quantities.INDEX[q.name] for q in _TELEMETRY]])
+_TELEMETRY_SOURCES.setflags(write=False)  # as SOURCES: one compiled read_state
 _TELEMETRY_BOOL = tuple(q.kind == "bool" for q in _TELEMETRY)
 _INFO = tuple(q.name for q in quantities.QUANTITIES if q.info)
 _INFO_INDEX = np.array([quantities.INDEX[n] for n in _INFO], dtype=np.intp)
