@@ -214,15 +214,15 @@ def test_env_refuses_a_time_step_that_would_stall_a_control_step():
         env.reset(seed=0)
 
 
-def test_flat_integrate_takes_the_grouped_arrays_in_order():
-    """``integrate_flat``'s parameters are the fields of StateArrays, ModelArrays and Output
+def test_integrate_takes_the_grouped_arrays_in_order():
+    """``integrate``'s parameters are the fields of StateArrays, ModelArrays and Output
     in order (the Python side passes ``*state, *model, *output``)."""
     import inspect
 
     from tlp_env.physics import kernels
     from tlp_env.physics.arrays import ModelArrays, Output, StateArrays
 
-    names = list(inspect.signature(kernels.integrate_flat.py_func).parameters)
+    names = list(inspect.signature(kernels.integrate.py_func).parameters)
     n_state, n_model = len(StateArrays._fields), len(ModelArrays._fields)
     assert len(names) == n_state + n_model + 2 + len(Output._fields) + 2
     assert names[n_state + n_model: n_state + n_model + 2] == ["n_steps", "out_every"]

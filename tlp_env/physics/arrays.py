@@ -2,9 +2,10 @@
 
 :class:`ModelArrays` (read-only for the kernels: parameters, wave tables, loads, the mass
 and stiffness of the scheme) and :class:`StateArrays` (written by the kernels: positions,
-velocities, kinematics buffers, events, diagnostics) are named tuples, which numba takes as
-one argument each and reads by attribute; :func:`tlp_env.physics.kernels.integrate` takes
-them instead of some thirty positional arrays.
+velocities, kinematics buffers, events, diagnostics) are named tuples; Python passes their
+fields, in order, as the arguments of :func:`tlp_env.physics.kernels.integrate`
+(``*state, *model, ..., *output``: numba types plain array arguments in its fast C path,
+a named tuple of arrays field by field in Python).
 """
 
 from __future__ import annotations

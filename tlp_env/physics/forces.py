@@ -89,7 +89,7 @@ _GL_W = np.array(
 
 
 # ============================================================================ forces
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _hull_integrand(zs, stretch, length, cphi, sphi, vpin, phidot, fp, kin, ucl, jlo, jhi, wlo):
     """Normal Morison force per unit axial length at stretched height ``zs`` of the column.
 
@@ -114,7 +114,7 @@ def _hull_integrand(zs, stretch, length, cphi, sphi, vpin, phidot, fp, kin, ucl,
     return fn, zeta
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _level_bracket(zs, fp, nlev):
     """Levels bracketing stretched height ``zs`` and the weight on the lower one."""
     lev0 = fp[FP_LEV0]

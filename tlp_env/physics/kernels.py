@@ -85,7 +85,7 @@ from .loads import gust_advance, gust_exact, gust_start, hermite1, surface_curre
 from .quantities import read_state
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def band_matvec(kband, x, out):
     """``out = K x`` for a symmetric band matrix (diagonal, first and second subdiagonal)."""
     m = x.shape[0]
@@ -102,7 +102,7 @@ def band_matvec(kband, x, out):
         out[i] = s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def band_cholesky_solve(chol, b):
     """Solve ``A x = b`` in place given the lower band Cholesky factor of ``A`` (bandwidth 2),
     in scipy's ``cholesky_banded(lower=True)`` layout except that row 0 holds the
@@ -120,7 +120,7 @@ def band_cholesky_solve(chol, b):
         b[i] = (b[i] - chol[1, i] * b[i + 1] - chol[2, i] * b[i + 2]) * chol[0, i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def mass_solve(mdiag, moff, f, out):
     """``out = M^-1 f``: diagonal mass, plus the 2 x 2 block coupling hull surge and pitch."""
     m = f.shape[0]
@@ -136,7 +136,7 @@ def mass_solve(mdiag, moff, f, out):
     out[m - 1] = (a * f2 - b * f1) / det
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def energy(z, zv, stroke, fp, ip, mdiag, moff, kband, seg):
     """Mechanical energy [J] in still water: kinetic + bending + gravity + buoyancy + spring.
 
@@ -176,7 +176,7 @@ def energy(z, zv, stroke, fp, ip, mdiag, moff, kband, seg):
 
 
 # ============================================================================ time loop
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _actuator(st, fp, dt):
     """First-order lag with rate and stroke limits: the tensioner's stroke for one step."""
     s = st[ST_STROKE]
@@ -197,18 +197,19 @@ def _actuator(st, fp, dt):
     st[ST_STROKE] = s_new
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def record(row, z, zv, st, fp, ip, dg, out_sc, out_shape, sources):
     """Write one output row: the quantities of ``sources`` (:func:`read_state`) and the
     tendon shape."""
     n = ip[IP_N]
-    read_state(z, zv, st, dg, fp, n, sources, out_sc[row], 0)
+    # np.int64(0), not 0: a literal argument would compile a second read_state
+    read_state(z, zv, st, dg, fp, n, sources, out_sc[row], np.int64(0))
     out_shape[row, 0] = 0.0
     for i in range(n):
         out_shape[row, i + 1] = z[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _events(dg, t, dt, ev_active, ev_count, ev_times, ev_duration):
     """Track slack / keel-dry / deck-wet episodes: start times, counts and durations."""
     flags = (dg[DG_V_MIN] <= 0.0, dg[DG_KEEL_DRY] > 0.5, dg[DG_DECK_WET] > 0.5)
@@ -225,7 +226,7 @@ def _events(dg, t, dt, ev_active, ev_count, ev_times, ev_duration):
             ev_active[k] = 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def environment(st, fp, ip, dg, gust_omega, gust_acos, gust_asin, gust_cstep, gust_sstep,
                 gust_c, gust_s, knots, uc_node, uc_lev, tf_node, wp_node, tf_lev, wp_lev, ucn,
                 ucl):
@@ -279,71 +280,39 @@ def environment(st, fp, ip, dg, gust_omega, gust_acos, gust_asin, gust_cstep, gu
     return gust, ucn, ucl
 
 
-@njit(cache=True)
-def evaluate_flat(z, zv, st, fp, ip, omega, tabs, nacts, kas, kbs, nows, uc_node, uc_lev, mask,
-              mdiag, moff, f, acc, dg, seg, gust_omega, gust_acos, gust_asin, gust_cstep,
-              gust_sstep, gust_c, gust_s, knots, tf_node, wp_node, tf_lev, wp_lev, ucn, ucl):
-    """:func:`evaluate` with the arrays unpacked (the hot path of :func:`integrate`, and what
-    :meth:`~tlp_env.physics.model.SimState.refresh` calls: one compiled copy)."""
-    step = int(st[ST_STEP])
-    n = ip[IP_N]
-    kinematics_at(st[ST_TIME], step, fp, ip, st, omega, tabs, nacts, kas, kbs, nows, z[n - 1],
-                  zv[n - 1])
-    gust, uc_n, uc_l = environment(st, fp, ip, dg, gust_omega, gust_acos, gust_asin,
-                                   gust_cstep, gust_sstep, gust_c, gust_s, knots, uc_node,
-                                   uc_lev, tf_node, wp_node, tf_lev, wp_lev, ucn, ucl)
-    status = forces(z, zv, st[ST_STROKE], fp, ip, nows[0], nows[1], nows[2], nows[3], uc_n,
-                    uc_l, mask, gust, f, dg, seg)
-    mass_solve(mdiag, moff, f, acc)
-    return status
+#: ``n_steps`` of :func:`integrate` that evaluates the current state instead of stepping
+#: (:meth:`~tlp_env.physics.model.SimState.refresh`).
+REFRESH = -1
 
 
 @njit(cache=True)
-def evaluate(z, zv, state, model):
-    """Kinematics, loads, forces and accelerations at positions ``z`` with rates ``zv``
-    (the state's own, or the predicted rates of the time step) into ``state.acc``
-    (:class:`~tlp_env.physics.arrays.StateArrays` ``state`` of
-    :class:`~tlp_env.physics.arrays.ModelArrays` ``model``)."""
-    return evaluate_flat(z, zv, state.st, model.fp, model.ip, model.omega, model.tabs,
-                     model.nacts, state.kas, state.kbs, state.nows, model.uc_node,
-                     model.uc_lev, model.mask, model.mdiag, model.moff, state.force, state.acc,
-                     state.dg, state.seg, model.gust_omega, model.gust_acos, model.gust_asin,
-                     model.gust_cstep, model.gust_sstep, state.gust_c, state.gust_s,
-                     model.knots, model.tf_node, model.wp_node, model.tf_lev, model.wp_lev,
-                     state.uc_node_now, state.uc_lev_now)
+def integrate(z, zv, acc, st, kas, kbs, nows, ev_active, ev_count, ev_times, ev_duration,
+              extremes, dg, seg, f, ucn, ucl, g_c, g_s, fp, ip, omega, tabs, nacts,
+              uc_node, uc_lev, mask, mdiag, moff, kband, chol, g_omega, g_acos, g_asin,
+              g_cstep, g_sstep, knots, tf_node, wp_node, tf_lev, wp_lev, n_steps,
+              out_every, out_sc, out_shape, sources, row0, with_energy):
+    """Advance the state by ``n_steps`` steps of ``fp[FP_DT]`` and record every
+    ``out_every`` steps into ``out_sc``, ``out_shape`` (the quantities ``sources``; rows
+    from ``row0``; ``out_every <= 0`` records nothing).
 
+    The arguments are the fields of :class:`~tlp_env.physics.arrays.StateArrays`,
+    :class:`~tlp_env.physics.arrays.ModelArrays` and
+    :class:`~tlp_env.physics.arrays.Output` in their order (``tests/test_quantities.py``
+    checks it): Python callers pass ``*state, *model``; numba types plain array arguments
+    in its fast C path.
 
-@njit(cache=True)
-def integrate(state, model, n_steps, out_every, output, row0, with_energy):
-    """Advance ``state`` (:class:`~tlp_env.physics.arrays.StateArrays`) of ``model``
-    (:class:`~tlp_env.physics.arrays.ModelArrays`) by ``n_steps`` steps of ``fp[FP_DT]``
-    and record every ``out_every`` steps into ``output``
-    (:class:`~tlp_env.physics.arrays.Output`; rows from ``row0``; ``out_every <= 0``
-    records nothing).
-
-    ``state.acc`` must hold the accelerations of the current state (from :func:`evaluate`).
-    ``state.extremes`` = (min vertical tension [N], its time [s], max axial top tension
-    [N]); ``state.dg`` receives the diagnostics (``DG_*``) of the last step and
-    ``state.seg[1]`` its segment heights [m].
+    ``acc`` must hold the accelerations of the current state. ``n_steps == REFRESH``
+    computes them instead (kinematics, loads, forces and accelerations at the state's own
+    rates, and the energy into ``dg[DG_ENERGY]``) without stepping: Python calls this one
+    compiled function, whose callees are inlined into it (but :func:`forces`, which the
+    statics call too, and the ``fastmath`` :func:`kinematics_exact`). ``extremes`` = (min vertical tension [N], its time [s], max axial top
+    tension [N]); ``dg`` receives the diagnostics (``DG_*``) of the last step and
+    ``seg[1]`` its segment heights [m].
 
     Returns
     -------
     (status, rows_written, steps_done)
     """
-    return integrate_flat(*state, *model, n_steps, out_every, *output, row0, with_energy)
-
-
-@njit(cache=True)
-def integrate_flat(z, zv, acc, st, kas, kbs, nows, ev_active, ev_count, ev_times, ev_duration,
-                   extremes, dg, seg, f, ucn, ucl, g_c, g_s, fp, ip, omega, tabs, nacts,
-                   uc_node, uc_lev, mask, mdiag, moff, kband, chol, g_omega, g_acos, g_asin,
-                   g_cstep, g_sstep, knots, tf_node, wp_node, tf_lev, wp_lev, n_steps,
-                   out_every, out_sc, out_shape, sources, row0, with_energy):
-    """:func:`integrate` with the fields of ``StateArrays``, ``ModelArrays`` and ``Output``
-    as arguments, in their order (``tests/test_quantities.py`` checks it). Python callers
-    pass ``*state, *model``: numba types a plain array argument in its fast C path but a
-    tuple of arrays field by field in Python, which costs more than a control step of the
-    environment."""
     n = ip[IP_N]
     m = n + 1
     dt = fp[FP_DT]
@@ -354,38 +323,52 @@ def integrate_flat(z, zv, acc, st, kas, kbs, nows, ev_active, ev_count, ev_times
     zv_old = np.empty(m)
     row = row0
     status = STATUS_OK
-    for it in range(n_steps):
-        # half kick (explicit forces)
-        for i in range(m):
-            zv[i] += half * acc[i]
-        # free flight with bending, Crank-Nicolson: (M + dt^2/4 K) v' = M v - K (dt^2/4 v + dt z)
-        for i in range(m):
-            w[i] = qdt * zv[i] + dt * z[i]
-            zv_old[i] = zv[i]
-        band_matvec(kband, w, rhs)
-        for i in range(m):
-            rhs[i] = mdiag[i] * zv[i] - rhs[i]
-        rhs[m - 2] += moff * zv[m - 1]
-        rhs[m - 1] += moff * zv[m - 2]
-        band_cholesky_solve(chol, rhs)
-        for i in range(m):
-            zv[i] = rhs[i]
-            z[i] += half * (zv_old[i] + zv[i])
-        st[ST_STEP] += 1.0
-        st[ST_TIME] = st[ST_STEP] * dt
-        _actuator(st, fp, dt)
-        # explicit forces at the new positions, drag with the predicted velocity
-        for i in range(m):
-            w[i] = zv[i] + half * acc[i]
+    refresh = n_steps == REFRESH
+    for it in range(1 if refresh else n_steps):
+        if refresh:  # evaluate at the state's own rates
+            for i in range(m):
+                w[i] = zv[i]
+        else:
+            # half kick (explicit forces)
+            for i in range(m):
+                zv[i] += half * acc[i]
+            # free flight with bending, Crank-Nicolson:
+            # (M + dt^2/4 K) v' = M v - K (dt^2/4 v + dt z)
+            for i in range(m):
+                w[i] = qdt * zv[i] + dt * z[i]
+                zv_old[i] = zv[i]
+            band_matvec(kband, w, rhs)
+            for i in range(m):
+                rhs[i] = mdiag[i] * zv[i] - rhs[i]
+            rhs[m - 2] += moff * zv[m - 1]
+            rhs[m - 1] += moff * zv[m - 2]
+            band_cholesky_solve(chol, rhs)
+            for i in range(m):
+                zv[i] = rhs[i]
+                z[i] += half * (zv_old[i] + zv[i])
+            st[ST_STEP] += 1.0
+            st[ST_TIME] = st[ST_STEP] * dt
+            _actuator(st, fp, dt)
+            # explicit forces at the new positions, drag with the predicted velocity
+            for i in range(m):
+                w[i] = zv[i] + half * acc[i]
         rec = out_every > 0 and (int(st[ST_STEP]) % out_every == 0)
-        status = evaluate_flat(z, w, st, fp, ip, omega, tabs, nacts, kas, kbs, nows, uc_node,
-                           uc_lev, mask, mdiag, moff, f, acc, dg, seg, g_omega, g_acos, g_asin,
-                           g_cstep, g_sstep, g_c, g_s, knots, tf_node, wp_node, tf_lev, wp_lev,
-                           ucn, ucl)
-        for i in range(m):
-            zv[i] += half * acc[i]
-        if with_energy and rec:
+        # kinematics, loads, forces and accelerations at z with the rates w
+        kinematics_at(st[ST_TIME], int(st[ST_STEP]), fp, ip, st, omega, tabs, nacts, kas, kbs,
+                      nows, z[n - 1], w[n - 1])
+        gust, uc_n, uc_l = environment(st, fp, ip, dg, g_omega, g_acos, g_asin, g_cstep,
+                                       g_sstep, g_c, g_s, knots, uc_node, uc_lev, tf_node,
+                                       wp_node, tf_lev, wp_lev, ucn, ucl)
+        status = forces(z, w, st[ST_STROKE], fp, ip, nows[0], nows[1], nows[2], nows[3], uc_n,
+                        uc_l, mask, gust, f, dg, seg)
+        mass_solve(mdiag, moff, f, acc)
+        if not refresh:
+            for i in range(m):
+                zv[i] += half * acc[i]
+        if refresh or (with_energy and rec):  # one call site: inlined once
             dg[DG_ENERGY] = energy(z, zv, st[ST_STROKE], fp, ip, mdiag, moff, kband, seg)
+        if refresh:
+            return status, 0, 0
         _events(dg, st[ST_TIME], dt, ev_active, ev_count, ev_times, ev_duration)
         if dg[DG_V_MIN] < extremes[0]:
             extremes[0] = dg[DG_V_MIN]

@@ -30,7 +30,7 @@ PROFILE_POWER = 0
 PROFILE_LOG = 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wind_mean(z, kind, u_ref, z_ref, shape, z_floor):
     """Mean wind speed [m/s] at height ``z`` [m] above the mean water level (0 below it):
     ``u_ref (zz / z_ref)^shape`` (power) or ``u_ref max(0, 1 + shape ln(zz / z_ref))`` (log),
@@ -44,7 +44,7 @@ def wind_mean(z, kind, u_ref, z_ref, shape, z_floor):
     return u_ref * v if v > 0.0 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wind_gust_scale(z, z_floor, brk, low, high, norm):
     """Gust scale ``sigma_u(z) / sigma_u(h)`` [-] at height ``z`` [m] (0 below the water)."""
     if z <= 0.0 or norm == 0.0:
@@ -57,7 +57,7 @@ def wind_gust_scale(z, z_floor, brk, low, high, norm):
     return norm * (lo / brk) ** low * (hi / brk) ** high
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gust_exact(t, omega, a_cos, a_sin, out):
     """Gust ``u'(t) = sum a cos(omega t + phi)`` [m/s] and its rate [m/s^2] into ``out[0:2]``,
     from ``a_cos = a cos(phi)`` and ``a_sin = a sin(phi)``."""
@@ -72,7 +72,7 @@ def gust_exact(t, omega, a_cos, a_sin, out):
     out[1] = du
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gust_advance(omega, a_cos, a_sin, c, s, c_step, s_step, out):
     """:func:`gust_exact` one interval later by rotating the phasors: ``c + i s =
     e^{i omega t}`` of the last evaluation times ``c_step + i s_step = e^{i omega dt_g}``
@@ -91,7 +91,7 @@ def gust_advance(omega, a_cos, a_sin, c, s, c_step, s_step, out):
     out[1] = du
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gust_start(t, omega, a_cos, a_sin, c, s, out):
     """:func:`gust_exact` at ``t`` [s], keeping the phasors ``c + i s = e^{i omega t}`` for
     :func:`gust_advance`."""
@@ -106,7 +106,7 @@ def gust_start(t, omega, a_cos, a_sin, c, s, out):
     out[1] = du
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def hermite1(va, da, vb, db, tau, h):
     """Cubic Hermite interpolation of one value between ``(va, da)`` at ``tau = 0`` and
     ``(vb, db)`` at ``tau = 1`` over an interval of ``h`` [s]."""
@@ -116,7 +116,7 @@ def hermite1(va, da, vb, db, tau, h):
             + (-2.0 * t3 + 3.0 * t2) * vb + (t3 - t2) * h * db)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def surface_current(t, u_from, u_to, start, duration, knots, interval):
     """Surface tidal current ``u_t(t)`` [m/s]: the half-cosine eddy ramp from ``u_from`` to
     ``u_to`` over ``[start, start + duration]`` plus the Ornstein-Uhlenbeck variation,

@@ -19,7 +19,6 @@ from ..config import TLPConfig
 from . import kernels
 from .arrays import ModelArrays, Output, StateArrays
 from .layout import (
-    DG_ENERGY,
     DG_SIZE,
     DG_T_TOP,
     DG_V_MIN,
@@ -260,18 +259,9 @@ class SimState:
 
     def refresh(self) -> None:
         """Recompute kinematics, forces, accelerations and energy at the current state."""
-        md = self.model
-        a, ma = self.arrays, md.arrays()
-        self.status = kernels.evaluate_flat(
-            self.z, self.zv, a.st, ma.fp, ma.ip, ma.omega, ma.tabs, ma.nacts, a.kas, a.kbs,
-            a.nows, ma.uc_node, ma.uc_lev, ma.mask, ma.mdiag, ma.moff, a.force, a.acc, a.dg,
-            a.seg, ma.gust_omega, ma.gust_acos, ma.gust_asin, ma.gust_cstep, ma.gust_sstep,
-            a.gust_c, a.gust_s, ma.knots, ma.tf_node, ma.wp_node, ma.tf_lev, ma.wp_lev,
-            a.uc_node_now, a.uc_lev_now)
-        self.dg[DG_ENERGY] = kernels.energy(
-            self.z, self.zv, self.st[ST_STROKE], md.fp, md.ip, md.mdiag, md.moff, md.kband,
-            self._seg,
-        )
+        self.status = int(kernels.integrate(*self.arrays, *self.model.arrays(),
+                                            kernels.REFRESH, 0, *self._no_output, 0,
+                                            False)[0])
         if self.dg[DG_V_MIN] < self.extremes[0]:
             self.extremes[0] = self.dg[DG_V_MIN]
             self.extremes[1] = self.time
@@ -309,7 +299,7 @@ class SimState:
         else:
             output = Output(out_sc, out_shape, SOURCES)
         md.ensure_current_until((self.st[ST_STEP] + n_steps + 1) * md.dt)
-        status, rows, done = kernels.integrate_flat(*self.arrays, *md.arrays(), int(n_steps),
+        status, rows, done = kernels.integrate(*self.arrays, *md.arrays(), int(n_steps),
                                                     int(out_every), *output, int(row0),
                                                     bool(with_energy))
         self.status = int(status)
@@ -347,8 +337,9 @@ class SimState:
 
     def record(self, row: int, out_sc: np.ndarray, out_shape: np.ndarray) -> None:
         """Write the current state (after :meth:`refresh`) into output row ``row``."""
-        md = self.model
-        kernels.record(row, self.z, self.zv, self.st, md.fp, md.ip, self.dg, out_sc, out_shape,
-                       SOURCES)
+        n = self.model.n
+        read_state(self.z, self.zv, self.st, self.dg, self.model.fp, n, SOURCES, out_sc[row], 0)
+        out_shape[row, 0] = 0.0
+        out_shape[row, 1:n + 1] = self.z[:n]
 
 
