@@ -302,7 +302,8 @@ def numba_cache_is_cold(modules: Sequence[ModuleType]) -> bool:
 
     A function compiled with ``cache=True`` keeps an index file (``.nbi``) in its
     cache directory (``__pycache__`` by default); the cache is cold when an index is
-    missing or older than the module's source (numba then recompiles).
+    missing or older than the module's source (numba then recompiles). Functions
+    compiled with ``inline="always"`` have none (their callers hold their code).
     """
     for module in modules:
         source = Path(getattr(module, "__file__", "") or "")
@@ -314,6 +315,8 @@ def numba_cache_is_cold(modules: Sequence[ModuleType]) -> bool:
             index = getattr(getattr(cache, "_cache_file", None), "_index_path", None)
             if index is None or getattr(obj, "__module__", None) != module.__name__:
                 continue
+            if getattr(obj, "targetoptions", {}).get("inline") == "always":
+                continue  # compiled into its callers: no cache of its own
             try:
                 if os.stat(index).st_mtime < stamp:
                     return True

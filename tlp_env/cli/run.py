@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 import math
 import shutil
+import subprocess
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -148,6 +150,17 @@ def run_episode(rec_env: Any, agent: str, seed: int, options: dict[str, Any], du
     return t1 - t0, time.perf_counter() - t1, k
 
 
+def _precompile_writer() -> subprocess.Popen | None:
+    """Start compiling the recorder's frame writer in a subprocess (None if it cannot
+    start): on two cores it compiles while this process compiles the simulator."""
+    code = "import logging_tools.frame_kernel as k; k.precompile()"
+    try:
+        return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+    except OSError:
+        return None
+
+
 def run_run(args: argparse.Namespace) -> int:
     """Run ``tlp run``: one recorded episode."""
     import gymnasium as gym  # optional extra: telemetry
@@ -176,7 +189,9 @@ def run_run(args: argparse.Namespace) -> int:
         raise UsageError(f"{existing[0]} is a directory; give another --name")
     env = _make_env(gym, env_id, duration)
     options = {"sea_state": sea.to_dict()}
-    cold = numba_cache_is_cold([kernels, logging_tools.fastpath])
+    cold = numba_cache_is_cold([kernels, logging_tools.frame_kernel])
+    # the recorder's compiled writer compiles in a subprocess meanwhile (into the cache)
+    writer = _precompile_writer() if cold else None
     print(f"tlp run: {env_id}, Hs {sea.hs:g} m, current {sea.current_tidal:g} m/s, "
           f"seed {sea.seed}, {duration:g} s, agent {args.agent}", flush=True)
     if cold:
@@ -193,6 +208,8 @@ def run_run(args: argparse.Namespace) -> int:
     if note:
         warn(note)
     out_dir.mkdir(parents=True, exist_ok=True)
+    if writer is not None:
+        writer.wait()  # its cache entry is complete (if it failed: compiled here)
     rec_env = McapRecorder(env, mcap_path, flush_interval=args.flush_interval)
     try:
         first, rest, steps = run_episode(rec_env, args.agent, sea.seed, options, duration,
