@@ -215,18 +215,28 @@ def test_env_refuses_a_time_step_that_would_stall_a_control_step():
 
 
 def test_integrate_takes_the_grouped_arrays_in_order():
-    """``integrate``'s parameters are the fields of StateArrays, ModelArrays and Output
-    in order (the Python side passes ``*state, *model, *output``)."""
+    """``integrate``'s parameters are the fields of StateArrays and ModelArrays in order, as
+    ``arrays.flat`` expands them (one argument per table group), then Output's."""
     import inspect
 
     from tlp_env.physics import kernels
-    from tlp_env.physics.arrays import ModelArrays, Output, StateArrays
+    from tlp_env.physics.arrays import GROUPED, ModelArrays, Output, StateArrays, flat
+
+    def expanded(fields):
+        return [name for f in fields
+                for name in ([f"{f}{g}" for g in range(4)] if f in GROUPED else [f])]
 
     names = list(inspect.signature(kernels.integrate.py_func).parameters)
-    n_state, n_model = len(StateArrays._fields), len(ModelArrays._fields)
+    state, model = expanded(StateArrays._fields), expanded(ModelArrays._fields)
+    n_state, n_model = len(state), len(model)
     assert len(names) == n_state + n_model + 2 + len(Output._fields) + 2
     assert names[n_state + n_model: n_state + n_model + 2] == ["n_steps", "out_every"]
     assert names[-2:] == ["row0", "with_energy"]
-    model_names = dict(zip(names[n_state:n_state + n_model], ModelArrays._fields, strict=True))
-    for short, field in model_names.items():  # the kernel's local names abbreviate a few
+    for short, field in zip(names[:n_state], state, strict=True):  # a few abbreviated
+        assert short == field or (field, short) in {
+            ("force", "f"), ("uc_node_now", "ucn"), ("uc_lev_now", "ucl"),
+            ("gust_c", "g_c"), ("gust_s", "g_s")}, (short, field)
+    for short, field in zip(names[n_state:n_state + n_model], model, strict=True):
         assert short == field or short == field.replace("gust_", "g_"), (short, field)
+    groups = StateArrays(*[(1, 2, 3, 4) if f in GROUPED else 0 for f in StateArrays._fields])
+    assert len(flat(groups)) == n_state

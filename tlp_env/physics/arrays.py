@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections import namedtuple
 
-__all__ = ["ModelArrays", "Output", "StateArrays"]
+__all__ = ["GROUPED", "ModelArrays", "Output", "StateArrays", "flat"]
 
 ModelArrays = namedtuple("ModelArrays", [
     "fp",  # float parameters (FP_*)
@@ -66,3 +66,21 @@ StateArrays = namedtuple("StateArrays", [
 Output = namedtuple("Output", ["out_sc", "out_shape", "sources"])
 """Output rows of the quantities ``sources`` (:func:`~tlp_env.physics.quantities.read_state`)
 and the tendon shape."""
+
+#: The fields that hold one array per kinematics table group (tendon, hull levels, surface
+#: point, wave-drift sums): :func:`flat` passes them as four arguments each.
+GROUPED = ("tabs", "nacts", "kas", "kbs", "nows")
+
+
+def flat(arrays: tuple) -> tuple:
+    """The fields of ``arrays`` (a :class:`ModelArrays` or :class:`StateArrays`) as the
+    arguments of :func:`tlp_env.physics.kernels.integrate`: the groups of :data:`GROUPED`
+    expanded (numba's dispatcher types a plain array argument in its fast C path, a tuple
+    of arrays several times slower: a large part of a control step's dispatch)."""
+    out: list = []
+    for name, value in zip(arrays._fields, arrays, strict=True):
+        if name in GROUPED:
+            out.extend(value)
+        else:
+            out.append(value)
+    return tuple(out)

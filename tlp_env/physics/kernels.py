@@ -286,20 +286,22 @@ REFRESH = -1
 
 
 @njit(cache=True)
-def integrate(z, zv, acc, st, kas, kbs, nows, ev_active, ev_count, ev_times, ev_duration,
-              extremes, dg, seg, f, ucn, ucl, g_c, g_s, fp, ip, omega, tabs, nacts,
-              uc_node, uc_lev, mask, mdiag, moff, kband, chol, g_omega, g_acos, g_asin,
-              g_cstep, g_sstep, knots, tf_node, wp_node, tf_lev, wp_lev, n_steps,
+def integrate(z, zv, acc, st, kas0, kas1, kas2, kas3, kbs0, kbs1, kbs2, kbs3, nows0, nows1,
+              nows2, nows3, ev_active, ev_count, ev_times, ev_duration, extremes, dg, seg, f,
+              ucn, ucl, g_c, g_s, fp, ip, omega, tabs0, tabs1, tabs2, tabs3, nacts0, nacts1,
+              nacts2, nacts3, uc_node, uc_lev, mask, mdiag, moff, kband, chol, g_omega, g_acos,
+              g_asin, g_cstep, g_sstep, knots, tf_node, wp_node, tf_lev, wp_lev, n_steps,
               out_every, out_sc, out_shape, sources, row0, with_energy):
     """Advance the state by ``n_steps`` steps of ``fp[FP_DT]`` and record every
     ``out_every`` steps into ``out_sc``, ``out_shape`` (the quantities ``sources``; rows
     from ``row0``; ``out_every <= 0`` records nothing).
 
     The arguments are the fields of :class:`~tlp_env.physics.arrays.StateArrays`,
-    :class:`~tlp_env.physics.arrays.ModelArrays` and
+    :class:`~tlp_env.physics.arrays.ModelArrays` (each as
+    :func:`~tlp_env.physics.arrays.flat` expands it: one argument per table group of
+    ``kas``, ``kbs``, ``nows``, ``tabs``, ``nacts``) and
     :class:`~tlp_env.physics.arrays.Output` in their order (``tests/test_quantities.py``
-    checks it): Python callers pass ``*state, *model``; numba types plain array arguments
-    in its fast C path.
+    checks it): numba types plain array arguments in its fast C path.
 
     ``acc`` must hold the accelerations of the current state. ``n_steps == REFRESH``
     computes them instead (kinematics, loads, forces and accelerations at the state's own
@@ -313,6 +315,11 @@ def integrate(z, zv, acc, st, kas, kbs, nows, ev_active, ev_count, ev_times, ev_
     -------
     (status, rows_written, steps_done)
     """
+    tabs = (tabs0, tabs1, tabs2, tabs3)
+    nacts = (nacts0, nacts1, nacts2, nacts3)
+    kas = (kas0, kas1, kas2, kas3)
+    kbs = (kbs0, kbs1, kbs2, kbs3)
+    nows = (nows0, nows1, nows2, nows3)
     n = ip[IP_N]
     m = n + 1
     dt = fp[FP_DT]

@@ -17,7 +17,7 @@ import numpy as np
 from .. import waves
 from ..config import TLPConfig
 from . import kernels
-from .arrays import ModelArrays, Output, StateArrays
+from .arrays import ModelArrays, Output, StateArrays, flat
 from .layout import (
     DG_SIZE,
     DG_T_TOP,
@@ -255,13 +255,24 @@ class SimState:
             uc_lev_now=model.uc_lev.copy(), gust_c=np.zeros(model.gust_omega.shape[0]),
             gust_s=np.zeros(model.gust_omega.shape[0]))
         """The arrays the kernels write (:class:`~tlp_env.physics.arrays.StateArrays`)."""
+        self._flat_state = flat(self.arrays)
+        self._model_arrays: ModelArrays | None = None
+        self._args: tuple = ()
         self.refresh()
+
+    def _kernel_args(self) -> tuple:
+        """``integrate``'s state and model arguments (rebuilt when the model's arrays are:
+        a varying current's knots grow)."""
+        ma = self.model.arrays()
+        if ma is not self._model_arrays:
+            self._model_arrays = ma
+            self._args = self._flat_state + flat(ma)
+        return self._args
 
     def refresh(self) -> None:
         """Recompute kinematics, forces, accelerations and energy at the current state."""
-        self.status = int(kernels.integrate(*self.arrays, *self.model.arrays(),
-                                            kernels.REFRESH, 0, *self._no_output, 0,
-                                            False)[0])
+        self.status = int(kernels.integrate(*self._kernel_args(), kernels.REFRESH, 0,
+                                            *self._no_output, 0, False)[0])
         if self.dg[DG_V_MIN] < self.extremes[0]:
             self.extremes[0] = self.dg[DG_V_MIN]
             self.extremes[1] = self.time
@@ -298,10 +309,11 @@ class SimState:
             out_every = 0
         else:
             output = Output(out_sc, out_shape, SOURCES)
-        md.ensure_current_until((self.st[ST_STEP] + n_steps + 1) * md.dt)
-        status, rows, done = kernels.integrate(*self.arrays, *md.arrays(), int(n_steps),
-                                                    int(out_every), *output, int(row0),
-                                                    bool(with_energy))
+        if md.current_variation is not None:
+            md.ensure_current_until((self.st[ST_STEP] + n_steps + 1) * md.dt)
+        status, rows, done = kernels.integrate(*self._kernel_args(), int(n_steps),
+                                               int(out_every), *output, int(row0),
+                                               bool(with_energy))
         self.status = int(status)
         return int(status), int(rows), int(done)
 
