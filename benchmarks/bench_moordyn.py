@@ -3,7 +3,7 @@
 Prints simulated seconds per wall-clock second, the median of several runs, all in the same
 process:
 
-* MoorDyn (``tests/reference/moordyn_tlp.py``: extensible tendon line with bending stiffness,
+* MoorDyn (``benchmarks/_moordyn_reference.py``: extensible tendon line with bending stiffness,
   free hull body with a surface-piercing column rod and a pontoon point) at 20 and 50 tendon
   segments, in still water (free surge decay from 1 m) and under the 1 m/s 1/7-power tidal
   current (MoorDyn's steady current grid), stepping in 0.25 s coupling intervals (MoorDyn
@@ -38,8 +38,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import tlp_env
-from tests.conftest import moordyn_kwargs
-from tests.reference import moordyn_tlp as mdt
+from benchmarks import _moordyn_reference as mdt
+from benchmarks._moordyn_reference import moordyn_kwargs
 from tlp_env import SeaState, presets
 
 

@@ -39,20 +39,6 @@ def coupled_modes_kwargs(cfg: TLPConfig) -> dict:
     )
 
 
-def moordyn_kwargs(cfg: TLPConfig) -> dict:
-    """Keyword arguments of ``tests.reference.moordyn_tlp.MoorDynTLP`` for ``cfg``."""
-    td, h, hy, site = cfg.tendon, cfg.hull, cfg.hydro, cfg.site
-    return dict(
-        length=td.length, outer_diameter=td.outer_diameter, inner_diameter=td.inner_diameter,
-        steel_density=td.density, youngs_modulus=td.youngs_modulus, depth=site.depth,
-        hull_diameter=h.outer_diameter, hull_length=h.length, hull_mass=h.mass,
-        cg_height=h.cg_height, pontoon_volume=h.pontoon_volume,
-        pontoon_centroid_height=h.pontoon_centroid_height,
-        cd_tendon=hy.tendon_cd, ca_tendon=hy.tendon_ca, cd_hull=hy.hull_cd,
-        ca_hull=hy.hull_ca, rho=site.water_density, g=site.gravity,
-    )
-
-
 @pytest.fixture(scope="session")
 def issc() -> TLPConfig:
     return presets.quarter_issc()

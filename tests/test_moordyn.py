@@ -1,6 +1,6 @@
 """Cross-validation of ``tlp_env`` against MoorDyn, an independent lumped-mass time-domain code.
 
-The MoorDyn model (``tests/reference/moordyn_tlp.py``) is built from plain floats: the tendon
+The MoorDyn model (``benchmarks/_moordyn_reference.py``) is built from plain floats: the tendon
 is an extensible MoorDyn line with bending stiffness (20 segments), the hull a free MoorDyn
 body with pitch frozen, a surface-piercing rod for the column (MoorDyn computes its buoyancy,
 added mass and current drag on the instantaneous wetted length) and a point for the pontoon.
@@ -51,12 +51,11 @@ import pytest
 
 pytest.importorskip("moordyn")
 
-from conftest import moordyn_kwargs
-
 import tlp_env
-from tests.reference.moordyn_tlp import (
+from benchmarks._moordyn_reference import (
     MoorDynTLP,
     harmonic_fit,
+    moordyn_kwargs,
     regular_wave_response,
     static_offset,
     still_keel_height,

@@ -1,4 +1,5 @@
-"""MoorDyn model of the single-tendon TLP: an independent time-domain peer of ``tlp_env``.
+"""MoorDyn model of the single-tendon TLP: an independent time-domain peer of ``tlp_env``
+(shared by ``benchmarks/bench_moordyn.py`` and ``tests/test_moordyn.py``).
 
 MoorDyn (MoorDyn-C v2, PyPI ``moordyn``) is a lumped-mass mooring-line code with axial
 elasticity, bending stiffness, Morison drag and added mass, steady currents and rigid bodies.
@@ -61,6 +62,7 @@ import os
 import tempfile
 import time
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -249,7 +251,7 @@ class MoorDynTLP:
         z_keel = float(-self.draft + heave0)
         surge0 = float(surge0)
         return f"""--------------------- MoorDyn Input File ------------------------------------
-Single-tendon TLP (quarter ISSC), tests/reference/moordyn_tlp.py
+Single-tendon TLP (quarter ISSC), benchmarks/_moordyn_reference.py
 ---------------------- LINE TYPES ----------------------------------------------------------
 TypeName  Diam  Mass/m  EA  BA/-zeta  EI  Cd  Ca  CdAx  CaAx
 (name)    (m)   (kg/m)  (N) (N-s/-)   (N-m^2) (-) (-) (-) (-)
@@ -653,3 +655,18 @@ def zero_crossing_period(t: np.ndarray, y: np.ndarray, t_min: float = 0.0) -> tu
     if tc.size < 2:
         raise ValueError("fewer than two downward zero crossings")
     return float(np.mean(np.diff(tc))), int(tc.size - 1)
+
+
+def moordyn_kwargs(cfg: Any) -> dict:
+    """Keyword arguments of :class:`MoorDynTLP` for ``cfg`` (a ``tlp_env.TLPConfig``: its
+    attributes are read, nothing of ``tlp_env`` is imported)."""
+    td, h, hy, site = cfg.tendon, cfg.hull, cfg.hydro, cfg.site
+    return dict(
+        length=td.length, outer_diameter=td.outer_diameter, inner_diameter=td.inner_diameter,
+        steel_density=td.density, youngs_modulus=td.youngs_modulus, depth=site.depth,
+        hull_diameter=h.outer_diameter, hull_length=h.length, hull_mass=h.mass,
+        cg_height=h.cg_height, pontoon_volume=h.pontoon_volume,
+        pontoon_centroid_height=h.pontoon_centroid_height,
+        cd_tendon=hy.tendon_cd, ca_tendon=hy.tendon_ca, cd_hull=hy.hull_cd,
+        ca_hull=hy.hull_ca, rho=site.water_density, g=site.gravity,
+    )
