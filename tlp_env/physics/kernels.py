@@ -307,9 +307,11 @@ def integrate(z, zv, acc, st, kas0, kas1, kas2, kas3, kbs0, kbs1, kbs2, kbs3, no
     computes them instead (kinematics, loads, forces and accelerations at the state's own
     rates, and the energy into ``dg[DG_ENERGY]``) without stepping: Python calls this one
     compiled function, whose callees are inlined into it (but :func:`forces`, which the
-    statics call too, and the ``fastmath`` :func:`kinematics_exact`). ``extremes`` = (min vertical tension [N], its time [s], max axial top
-    tension [N]); ``dg`` receives the diagnostics (``DG_*``) of the last step and
-    ``seg[1]`` its segment heights [m].
+    statics call too, and the ``fastmath`` :func:`kinematics_exact`).
+
+    ``extremes`` = (min vertical tension [N], its time [s], max axial top tension [N]);
+    ``dg`` receives the diagnostics (``DG_*``) of the last step and ``seg[1]`` its segment
+    heights [m].
 
     Returns
     -------

@@ -138,8 +138,8 @@ def kinematics_at(t, step, fp, ip, st, omega, tabs, nacts, kas, kbs, nows, y_hul
 
     The exact kinematics are evaluated at the ends of intervals of ``ip[IP_KIN_EVERY]``
     steps and held in ``kas`` / ``kbs``; ``st[ST_KIN_INTERVAL]`` tracks which interval the
-    buffers hold. With ``ip[IP_KIN_AT] == 1`` and the hull surge ``y_hull`` [m] (NaN: none) and surge
-    velocity ``v_hull`` [m/s] given, the hull levels and the surface point are evaluated,
+    buffers hold. With ``ip[IP_KIN_AT] == 1`` and the hull surge ``y_hull`` [m] (NaN: none)
+    and surge velocity ``v_hull`` [m/s] given, the hull levels and the surface point are evaluated,
     for the whole interval, at the hull surge extrapolated linearly to the interval's middle
     (``y_hull + v_hull (t_mid - t)``, relative to the tabulated ``fp[FP_Y_HULL_REF]``): both
     ends at that one position, so that the Hermite interpolation between them is that of a
