@@ -215,28 +215,16 @@ def test_env_refuses_a_time_step_that_would_stall_a_control_step():
 
 
 def test_integrate_takes_the_grouped_arrays_in_order():
-    """``integrate``'s parameters are the fields of StateArrays and ModelArrays in order, as
-    ``arrays.flat`` expands them (one argument per table group), then Output's."""
+    """``integrate``'s parameters are the fields of StateArrays, ModelArrays and Output in
+    order (the Python side passes ``*state, *model, ..., *output``)."""
     import inspect
 
     from tlp_env.physics import kernels
-    from tlp_env.physics.arrays import GROUPED, ModelArrays, Output, StateArrays, flat
-
-    def expanded(fields):
-        return [name for f in fields
-                for name in ([f"{f}{g}" for g in range(4)] if f in GROUPED else [f])]
+    from tlp_env.physics.arrays import ModelArrays, Output, StateArrays
 
     names = list(inspect.signature(kernels.integrate.py_func).parameters)
-    state, model = expanded(StateArrays._fields), expanded(ModelArrays._fields)
-    n_state, n_model = len(state), len(model)
-    assert len(names) == n_state + n_model + 2 + len(Output._fields) + 2
-    assert names[n_state + n_model: n_state + n_model + 2] == ["n_steps", "out_every"]
-    assert names[-2:] == ["row0", "with_energy"]
-    for short, field in zip(names[:n_state], state, strict=True):  # a few abbreviated
-        assert short == field or (field, short) in {
-            ("force", "f"), ("uc_node_now", "ucn"), ("uc_lev_now", "ucl"),
-            ("gust_c", "g_c"), ("gust_s", "g_s")}, (short, field)
-    for short, field in zip(names[n_state:n_state + n_model], model, strict=True):
-        assert short == field or short == field.replace("gust_", "g_"), (short, field)
-    groups = StateArrays(*[(1, 2, 3, 4) if f in GROUPED else 0 for f in StateArrays._fields])
-    assert len(flat(groups)) == n_state
+    n_state, n_model = len(StateArrays._fields), len(ModelArrays._fields)
+    assert names[:n_state] == list(StateArrays._fields)
+    assert names[n_state:n_state + n_model] == list(ModelArrays._fields)
+    assert names[n_state + n_model:] == ["n_steps", "out_every", *Output._fields, "row0",
+                                         "with_energy"]

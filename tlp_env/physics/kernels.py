@@ -286,22 +286,19 @@ REFRESH = -1
 
 
 @njit(cache=True)
-def integrate(z, zv, acc, st, kas0, kas1, kas2, kas3, kbs0, kbs1, kbs2, kbs3, nows0, nows1,
-              nows2, nows3, ev_active, ev_count, ev_times, ev_duration, extremes, dg, seg, f,
-              ucn, ucl, g_c, g_s, fp, ip, omega, tabs0, tabs1, tabs2, tabs3, nacts0, nacts1,
-              nacts2, nacts3, uc_node, uc_lev, mask, mdiag, moff, kband, chol, g_omega, g_acos,
-              g_asin, g_cstep, g_sstep, knots, tf_node, wp_node, tf_lev, wp_lev, n_steps,
-              out_every, out_sc, out_shape, sources, row0, with_energy):
+def integrate(z, zv, acc, st, kin_a, kin_b, kin_now, ev_active, ev_count, ev_times,
+              ev_duration, extremes, dg, seg, force, uc_node_now, uc_lev_now, gust_cs, fp, ip,
+              omega, tab, nact, groups, uc_node, uc_lev, mask, mdiag, moff, kband, chol, gust,
+              knots, tfwp_node, tfwp_lev, n_steps, out_every, out_sc, out_shape, sources, row0,
+              with_energy):
     """Advance the state by ``n_steps`` steps of ``fp[FP_DT]`` and record every
     ``out_every`` steps into ``out_sc``, ``out_shape`` (the quantities ``sources``; rows
     from ``row0``; ``out_every <= 0`` records nothing).
 
     The arguments are the fields of :class:`~tlp_env.physics.arrays.StateArrays`,
-    :class:`~tlp_env.physics.arrays.ModelArrays` (each as
-    :func:`~tlp_env.physics.arrays.flat` expands it: one argument per table group of
-    ``kas``, ``kbs``, ``nows``, ``tabs``, ``nacts``) and
+    :class:`~tlp_env.physics.arrays.ModelArrays` and
     :class:`~tlp_env.physics.arrays.Output` in their order (``tests/test_quantities.py``
-    checks it): numba types plain array arguments in its fast C path.
+    checks it; few and packed: numba types each on every call).
 
     ``acc`` must hold the accelerations of the current state. ``n_steps == REFRESH``
     computes them instead (kinematics, loads, forces and accelerations at the state's own
@@ -317,11 +314,17 @@ def integrate(z, zv, acc, st, kas0, kas1, kas2, kas3, kbs0, kbs1, kbs2, kbs3, no
     -------
     (status, rows_written, steps_done)
     """
-    tabs = (tabs0, tabs1, tabs2, tabs3)
-    nacts = (nacts0, nacts1, nacts2, nacts3)
-    kas = (kas0, kas1, kas2, kas3)
-    kbs = (kbs0, kbs1, kbs2, kbs3)
-    nows = (nows0, nows1, nows2, nows3)
+    # the packed arrays taken apart (views: the groups' row ranges, the rows)
+    g0, g1, g2, g3, g4 = groups[0], groups[1], groups[2], groups[3], groups[4]
+    tabs = (tab[g0:g1], tab[g1:g2], tab[g2:g3], tab[g3:g4])
+    nacts = (nact[g0:g1], nact[g1:g2], nact[g2:g3], nact[g3:g4])
+    kas = (kin_a[g0:g1], kin_a[g1:g2], kin_a[g2:g3], kin_a[g3:g4])
+    kbs = (kin_b[g0:g1], kin_b[g1:g2], kin_b[g2:g3], kin_b[g3:g4])
+    nows = (kin_now[g0:g1], kin_now[g1:g2], kin_now[g2:g3], kin_now[g3:g4])
+    g_omega, g_acos, g_asin, g_cstep, g_sstep = gust[0], gust[1], gust[2], gust[3], gust[4]
+    g_c, g_s = gust_cs[0], gust_cs[1]
+    tf_node, wp_node, tf_lev, wp_lev = tfwp_node[0], tfwp_node[1], tfwp_lev[0], tfwp_lev[1]
+    f, ucn, ucl = force, uc_node_now, uc_lev_now
     n = ip[IP_N]
     m = n + 1
     dt = fp[FP_DT]

@@ -17,7 +17,7 @@ import numpy as np
 from .. import waves
 from ..config import TLPConfig
 from . import kernels
-from .arrays import ModelArrays, Output, StateArrays, flat
+from .arrays import ModelArrays, Output, StateArrays
 from .layout import (
     DG_SIZE,
     DG_T_TOP,
@@ -152,14 +152,24 @@ class Model:
         """The arrays the kernels read (:class:`~tlp_env.physics.arrays.ModelArrays`)."""
         if self._arrays is None:
             self._arrays = ModelArrays(
-                fp=self.fp, ip=self.ip, omega=self.omega, tabs=self.tabs, nacts=self.nacts,
-                uc_node=self.uc_node, uc_lev=self.uc_lev, mask=self.mask, mdiag=self.mdiag,
-                moff=float(self.moff), kband=self.kband, chol=self.chol,
-                gust_omega=self.gust_omega, gust_acos=self.gust_acos,
-                gust_asin=self.gust_asin, gust_cstep=self.gust_cstep,
-                gust_sstep=self.gust_sstep, knots=self.knots, tf_node=self.tf_node,
-                wp_node=self.wp_node, tf_lev=self.tf_lev, wp_lev=self.wp_lev)
+                fp=self.fp, ip=self.ip, omega=self.omega,
+                tab=np.ascontiguousarray(np.concatenate(self.tabs, axis=0)),
+                nact=np.ascontiguousarray(np.concatenate(self.nacts), dtype=np.int64),
+                groups=self.group_rows(), uc_node=self.uc_node, uc_lev=self.uc_lev,
+                mask=self.mask, mdiag=self.mdiag, moff=float(self.moff), kband=self.kband,
+                chol=self.chol,
+                gust=np.ascontiguousarray(np.stack([self.gust_omega, self.gust_acos,
+                                                    self.gust_asin, self.gust_cstep,
+                                                    self.gust_sstep])),
+                knots=self.knots,
+                tfwp_node=np.ascontiguousarray(np.stack([self.tf_node, self.wp_node])),
+                tfwp_lev=np.ascontiguousarray(np.stack([self.tf_lev, self.wp_lev])))
         return self._arrays
+
+    def group_rows(self) -> np.ndarray:
+        """First row of each kinematics table group in the packed arrays, then the number
+        of rows (int64, 5)."""
+        return np.cumsum([0, *(t.shape[0] for t in self.tabs)]).astype(np.int64)
 
     def ensure_current_until(self, t_end: float) -> None:
         """Extend the Ornstein-Uhlenbeck knots of a varying current to cover ``t_end`` [s]
@@ -234,9 +244,13 @@ class SimState:
         self.st = np.zeros(ST_SIZE)
         self.st[ST_KIN_INTERVAL] = -1.0
         self.st[ST_GUST_J] = -1.0
-        self.kas = tuple(np.zeros((t.shape[0], 6)) for t in model.tabs)
-        self.kbs = tuple(np.zeros((t.shape[0], 6)) for t in model.tabs)
-        self.nows = tuple(np.zeros((t.shape[0], 4)) for t in model.tabs)
+        rows = model.group_rows()
+        kin_a, kin_b, kin_now = np.zeros((rows[-1], 6)), np.zeros((rows[-1], 6)), \
+            np.zeros((rows[-1], 4))
+        #: Per table group: views of the packed kinematics buffers (arrays.StateArrays).
+        self.kas = tuple(kin_a[rows[g]:rows[g + 1]] for g in range(4))
+        self.kbs = tuple(kin_b[rows[g]:rows[g + 1]] for g in range(4))
+        self.nows = tuple(kin_now[rows[g]:rows[g + 1]] for g in range(4))
         self.ev_active = np.zeros(3, dtype=np.int64)
         self.ev_count = np.zeros(3, dtype=np.int64)
         self.ev_times = np.full((3, _MAX_EVENTS), np.nan)
@@ -248,14 +262,12 @@ class SimState:
         self._seg = np.zeros((2, m))
         self._no_output = Output(np.zeros((0, len(QUANTITIES))), np.zeros((0, m)), SOURCES)
         self.arrays = StateArrays(
-            z=self.z, zv=self.zv, acc=self.acc, st=self.st, kas=self.kas, kbs=self.kbs,
-            nows=self.nows, ev_active=self.ev_active, ev_count=self.ev_count,
+            z=self.z, zv=self.zv, acc=self.acc, st=self.st, kin_a=kin_a, kin_b=kin_b,
+            kin_now=kin_now, ev_active=self.ev_active, ev_count=self.ev_count,
             ev_times=self.ev_times, ev_duration=self.ev_duration, extremes=self.extremes,
             dg=self.dg, seg=self._seg, force=self._f, uc_node_now=model.uc_node.copy(),
-            uc_lev_now=model.uc_lev.copy(), gust_c=np.zeros(model.gust_omega.shape[0]),
-            gust_s=np.zeros(model.gust_omega.shape[0]))
+            uc_lev_now=model.uc_lev.copy(), gust_cs=np.zeros((2, model.gust_omega.shape[0])))
         """The arrays the kernels write (:class:`~tlp_env.physics.arrays.StateArrays`)."""
-        self._flat_state = flat(self.arrays)
         self._model_arrays: ModelArrays | None = None
         self._args: tuple = ()
         self.refresh()
@@ -266,7 +278,7 @@ class SimState:
         ma = self.model.arrays()
         if ma is not self._model_arrays:
             self._model_arrays = ma
-            self._args = self._flat_state + flat(ma)
+            self._args = (*self.arrays, *ma)
         return self._args
 
     def refresh(self) -> None:
