@@ -88,9 +88,9 @@ __all__ = [
     "npd_u0_from_reference",
     "profile_gust_scale",
     "profile_mean_speed",
+    "steady_profile",
     "wind_profile",
-    "wind_speed_at",
-]
+    "wind_speed_at",]
 
 NPD_REFERENCE_HEIGHT = 10.0
 """Reference height of the NPD relations [m]."""
@@ -325,6 +325,16 @@ class WindProfile(NamedTuple):
     """Normalisation [-] making the gust scale 1 at the reference height (0: no gusts)."""
 
 
+def steady_profile(sea: SeaState) -> WindProfile:
+    """Eq 101, ``U(h) (z/h)^(1/n)`` with ``h = sea.wind_reference_height``, ``n =
+    sea.wind_exponent`` and ``U(h) = sea.wind_speed``, as a :class:`WindProfile` without
+    gusts (the ``"steady"`` profile; :func:`~tlp_env.sea.wind.wind_velocity` evaluates it
+    whatever the sea state's wind spectrum)."""
+    h = sea.wind_reference_height
+    return WindProfile(PROFILE_POWER, sea.wind_speed, h, 1.0 / sea.wind_exponent, 0.0, h,
+                       0.0, 0.0, 0.0)
+
+
 def wind_profile(sea: SeaState) -> WindProfile:
     """The mean profile and gust scale of ``sea`` as a :class:`WindProfile`.
 
@@ -345,8 +355,7 @@ def wind_profile(sea: SeaState) -> WindProfile:
     """
     h = sea.wind_reference_height
     if sea.wind_spectrum == "steady":
-        return WindProfile(PROFILE_POWER, sea.wind_speed, h, 1.0 / sea.wind_exponent, 0.0,
-                           h, 0.0, 0.0, 0.0)
+        return steady_profile(sea)
     zh = max(h, PROFILE_Z_FLOOR)
     if sea.wind_spectrum == "npd":
         u0 = npd_u0_from_reference(sea.wind_speed, zh)
@@ -374,7 +383,7 @@ def profile_mean_speed(p: WindProfile, z: ArrayLike) -> float | NDArray[np.float
     """
     z = np.asarray(z, dtype=float)
     if np.any(np.isnan(z)):
-        raise ValueError("mean_wind_speed: z must not be NaN")
+        raise ValueError("the wind profile's z must not be NaN")
     zz = np.maximum(z, max(p.z_floor, 0.0))
     with np.errstate(divide="ignore"):
         if p.kind == PROFILE_POWER:

@@ -1,6 +1,7 @@
 """Mean wind profile above the mean water level (eq 101).
 
-Adrezin & Benaroya (1999), eq 101. Numpy and the standard library only.
+Adrezin & Benaroya (1999), eq 101: the ``"steady"`` profile of :mod:`.gusts` (one
+implementation of the power law, :func:`~tlp_env.sea.gusts.profile_mean_speed`).
 """
 
 from __future__ import annotations
@@ -8,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .common import scalar_or_array
+from .gusts import profile_mean_speed, steady_profile
 from .state import SeaState
 
 __all__ = ["wind_velocity"]
@@ -32,9 +33,4 @@ def wind_velocity(sea: SeaState, z: ArrayLike) -> float | NDArray[np.float64]:
     float or ndarray
         Wind speed [m/s], signed along ``+y``, same shape as ``z``.
     """
-    z = np.asarray(z, dtype=float)
-    if np.any(np.isnan(z)):
-        raise ValueError("wind_velocity: z must not be NaN")
-    zpos = np.maximum(z, 0.0)
-    u = (zpos / sea.wind_reference_height) ** (1.0 / sea.wind_exponent) * sea.wind_speed
-    return scalar_or_array(np.where(z > 0.0, u, 0.0))
+    return profile_mean_speed(steady_profile(sea), z)
