@@ -268,8 +268,9 @@ class SimState:
             dg=self.dg, seg=self._seg, force=self._f, uc_node_now=model.uc_node.copy(),
             uc_lev_now=model.uc_lev.copy(), gust_cs=np.zeros((2, model.gust_omega.shape[0])))
         """The arrays the kernels write (:class:`~tlp_env.physics.arrays.StateArrays`)."""
-        self._model_arrays: ModelArrays | None = None
+        self._model_arrays: ModelArrays | None = None  # the model arrays of _args
         self._args: tuple = ()
+        self._kernel_args()  # sets both (step() checks model._arrays against the first)
         self.refresh()
 
     def _kernel_args(self) -> tuple:
@@ -323,11 +324,12 @@ class SimState:
             output = Output(out_sc, out_shape, SOURCES)
         if md.current_variation is not None:
             md.ensure_current_until((self.st[ST_STEP] + n_steps + 1) * md.dt)
-        status, rows, done = kernels.integrate(*self._kernel_args(), int(n_steps),
-                                               int(out_every), *output, int(row0),
-                                               bool(with_energy))
-        self.status = int(status)
-        return int(status), int(rows), int(done)
+        args = self._args if md._arrays is self._model_arrays else self._kernel_args()
+        # the kernel returns Python ints (numba boxes its int64 results)
+        status, rows, done = kernels.integrate(*args, int(n_steps), int(out_every), *output,
+                                               int(row0), bool(with_energy))
+        self.status = status
+        return status, rows, done
 
     def quantities(self, out: np.ndarray | None = None) -> np.ndarray:
         """The values of :data:`~tlp_env.physics.quantities.QUANTITIES` at the current state
