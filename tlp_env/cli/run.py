@@ -47,9 +47,10 @@ DEFAULT_HS = 9.0
 DEFAULT_CURRENT = 1.0
 DEFAULT_SEED = 1
 DEFAULT_DURATION = 600.0
-#: Cold compile of the simulator and the recorder on an idle 2-core machine [s] (152 s
-#: measured with 8 sessions sharing the 2 cores).
-COMPILE_SECONDS = 55  # measured: the first `tlp run` on an idle machine of this kind, empty cache
+#: Cold compile of the simulator and the recorder on an idle 2-core machine [s]: estimated
+#: from interleaved cold `tlp run`s on a shared 2-core machine, 51-57 s of CPU (the writer's
+#: subprocess included) against 60-69 s for the code that took 55 s idle.
+COMPILE_SECONDS = 40
 _ENV_PREFIX = "tlp_env/"
 
 
