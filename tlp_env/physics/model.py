@@ -19,7 +19,6 @@ from ..config import TLPConfig
 from . import kernels
 from .arrays import ModelArrays, Output, StateArrays
 from .layout import (
-    DG_ENERGY,
     DG_SIZE,
     DG_T_TOP,
     DG_V_MIN,
@@ -153,14 +152,24 @@ class Model:
         """The arrays the kernels read (:class:`~tlp_env.physics.arrays.ModelArrays`)."""
         if self._arrays is None:
             self._arrays = ModelArrays(
-                fp=self.fp, ip=self.ip, omega=self.omega, tabs=self.tabs, nacts=self.nacts,
-                uc_node=self.uc_node, uc_lev=self.uc_lev, mask=self.mask, mdiag=self.mdiag,
-                moff=float(self.moff), kband=self.kband, chol=self.chol,
-                gust_omega=self.gust_omega, gust_acos=self.gust_acos,
-                gust_asin=self.gust_asin, gust_cstep=self.gust_cstep,
-                gust_sstep=self.gust_sstep, knots=self.knots, tf_node=self.tf_node,
-                wp_node=self.wp_node, tf_lev=self.tf_lev, wp_lev=self.wp_lev)
+                fp=self.fp, ip=self.ip, omega=self.omega,
+                tab=np.ascontiguousarray(np.concatenate(self.tabs, axis=0)),
+                nact=np.ascontiguousarray(np.concatenate(self.nacts), dtype=np.int64),
+                groups=self.group_rows(), uc_node=self.uc_node, uc_lev=self.uc_lev,
+                mask=self.mask, mdiag=self.mdiag, moff=float(self.moff), kband=self.kband,
+                chol=self.chol,
+                gust=np.ascontiguousarray(np.stack([self.gust_omega, self.gust_acos,
+                                                    self.gust_asin, self.gust_cstep,
+                                                    self.gust_sstep])),
+                knots=self.knots,
+                tfwp_node=np.ascontiguousarray(np.stack([self.tf_node, self.wp_node])),
+                tfwp_lev=np.ascontiguousarray(np.stack([self.tf_lev, self.wp_lev])))
         return self._arrays
+
+    def group_rows(self) -> np.ndarray:
+        """First row of each kinematics table group in the packed arrays, then the number
+        of rows (int64, 5)."""
+        return np.cumsum([0, *(t.shape[0] for t in self.tabs)]).astype(np.int64)
 
     def ensure_current_until(self, t_end: float) -> None:
         """Extend the Ornstein-Uhlenbeck knots of a varying current to cover ``t_end`` [s]
@@ -235,9 +244,13 @@ class SimState:
         self.st = np.zeros(ST_SIZE)
         self.st[ST_KIN_INTERVAL] = -1.0
         self.st[ST_GUST_J] = -1.0
-        self.kas = tuple(np.zeros((t.shape[0], 6)) for t in model.tabs)
-        self.kbs = tuple(np.zeros((t.shape[0], 6)) for t in model.tabs)
-        self.nows = tuple(np.zeros((t.shape[0], 4)) for t in model.tabs)
+        rows = model.group_rows()
+        kin_a, kin_b, kin_now = np.zeros((rows[-1], 6)), np.zeros((rows[-1], 6)), \
+            np.zeros((rows[-1], 4))
+        #: Per table group: views of the packed kinematics buffers (arrays.StateArrays).
+        self.kas = tuple(kin_a[rows[g]:rows[g + 1]] for g in range(4))
+        self.kbs = tuple(kin_b[rows[g]:rows[g + 1]] for g in range(4))
+        self.nows = tuple(kin_now[rows[g]:rows[g + 1]] for g in range(4))
         self.ev_active = np.zeros(3, dtype=np.int64)
         self.ev_count = np.zeros(3, dtype=np.int64)
         self.ev_times = np.full((3, _MAX_EVENTS), np.nan)
@@ -249,29 +262,30 @@ class SimState:
         self._seg = np.zeros((2, m))
         self._no_output = Output(np.zeros((0, len(QUANTITIES))), np.zeros((0, m)), SOURCES)
         self.arrays = StateArrays(
-            z=self.z, zv=self.zv, acc=self.acc, st=self.st, kas=self.kas, kbs=self.kbs,
-            nows=self.nows, ev_active=self.ev_active, ev_count=self.ev_count,
+            z=self.z, zv=self.zv, acc=self.acc, st=self.st, kin_a=kin_a, kin_b=kin_b,
+            kin_now=kin_now, ev_active=self.ev_active, ev_count=self.ev_count,
             ev_times=self.ev_times, ev_duration=self.ev_duration, extremes=self.extremes,
             dg=self.dg, seg=self._seg, force=self._f, uc_node_now=model.uc_node.copy(),
-            uc_lev_now=model.uc_lev.copy(), gust_c=np.zeros(model.gust_omega.shape[0]),
-            gust_s=np.zeros(model.gust_omega.shape[0]))
+            uc_lev_now=model.uc_lev.copy(), gust_cs=np.zeros((2, model.gust_omega.shape[0])))
         """The arrays the kernels write (:class:`~tlp_env.physics.arrays.StateArrays`)."""
+        self._model_arrays: ModelArrays | None = None  # the model arrays of _args
+        self._args: tuple = ()
+        self._kernel_args()  # sets both (step() checks model._arrays against the first)
         self.refresh()
+
+    def _kernel_args(self) -> tuple:
+        """``integrate``'s state and model arguments (rebuilt when the model's arrays are:
+        a varying current's knots grow)."""
+        ma = self.model.arrays()
+        if ma is not self._model_arrays:
+            self._model_arrays = ma
+            self._args = (*self.arrays, *ma)
+        return self._args
 
     def refresh(self) -> None:
         """Recompute kinematics, forces, accelerations and energy at the current state."""
-        md = self.model
-        a, ma = self.arrays, md.arrays()
-        self.status = kernels.evaluate_flat(
-            self.z, self.zv, a.st, ma.fp, ma.ip, ma.omega, ma.tabs, ma.nacts, a.kas, a.kbs,
-            a.nows, ma.uc_node, ma.uc_lev, ma.mask, ma.mdiag, ma.moff, a.force, a.acc, a.dg,
-            a.seg, ma.gust_omega, ma.gust_acos, ma.gust_asin, ma.gust_cstep, ma.gust_sstep,
-            a.gust_c, a.gust_s, ma.knots, ma.tf_node, ma.wp_node, ma.tf_lev, ma.wp_lev,
-            a.uc_node_now, a.uc_lev_now)
-        self.dg[DG_ENERGY] = kernels.energy(
-            self.z, self.zv, self.st[ST_STROKE], md.fp, md.ip, md.mdiag, md.moff, md.kband,
-            self._seg,
-        )
+        self.status = int(kernels.integrate(*self._kernel_args(), kernels.REFRESH, 0,
+                                            *self._no_output, 0, False)[0])
         if self.dg[DG_V_MIN] < self.extremes[0]:
             self.extremes[0] = self.dg[DG_V_MIN]
             self.extremes[1] = self.time
@@ -308,12 +322,14 @@ class SimState:
             out_every = 0
         else:
             output = Output(out_sc, out_shape, SOURCES)
-        md.ensure_current_until((self.st[ST_STEP] + n_steps + 1) * md.dt)
-        status, rows, done = kernels.integrate_flat(*self.arrays, *md.arrays(), int(n_steps),
-                                                    int(out_every), *output, int(row0),
-                                                    bool(with_energy))
-        self.status = int(status)
-        return int(status), int(rows), int(done)
+        if md.current_variation is not None:
+            md.ensure_current_until((self.st[ST_STEP] + n_steps + 1) * md.dt)
+        args = self._args if md._arrays is self._model_arrays else self._kernel_args()
+        # the kernel returns Python ints (numba boxes its int64 results)
+        status, rows, done = kernels.integrate(*args, int(n_steps), int(out_every), *output,
+                                               int(row0), bool(with_energy))
+        self.status = status
+        return status, rows, done
 
     def quantities(self, out: np.ndarray | None = None) -> np.ndarray:
         """The values of :data:`~tlp_env.physics.quantities.QUANTITIES` at the current state
@@ -347,8 +363,9 @@ class SimState:
 
     def record(self, row: int, out_sc: np.ndarray, out_shape: np.ndarray) -> None:
         """Write the current state (after :meth:`refresh`) into output row ``row``."""
-        md = self.model
-        kernels.record(row, self.z, self.zv, self.st, md.fp, md.ip, self.dg, out_sc, out_shape,
-                       SOURCES)
+        n = self.model.n
+        read_state(self.z, self.zv, self.st, self.dg, self.model.fp, n, SOURCES, out_sc[row], 0)
+        out_shape[row, 0] = 0.0
+        out_shape[row, 1:n + 1] = self.z[:n]
 
 
