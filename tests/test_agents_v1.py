@@ -188,3 +188,70 @@ def test_recurrent_ppo_acts_with_its_lstm_state(tmp_path):
     _, state = agent.predict(obs, episode_start=np.ones(1, dtype=bool))
     assert state is not None  # the LSTM's (hidden, cell) states
     env.close()
+
+
+# ------------------------------------------------------------------ the committed v1 results
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "docs" / "results" / "v1_evaluation.json"
+
+
+def _metrics(entry):
+    return [evaluate.EpisodeMetrics(**e) for e in entry["episodes"]]
+
+
+def test_committed_v1_model_loads_and_acts():
+    """The committed v1 model (its digests in the repository: no warning) acts in v1."""
+    import warnings
+
+    assert evaluate.DEFAULT_MODEL_V1.is_file()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        agent = evaluate.load_agent(evaluate.DEFAULT_MODEL_V1)
+    env = gym.make(V1, episode_seconds=30.0)
+    obs, _ = env.reset(seed=3)
+    state, start = None, np.ones(1, dtype=bool)
+    if hasattr(agent, "reset"):
+        agent.reset(env.unwrapped)
+    for _ in range(30):
+        a, state = agent.predict(obs, state=state, episode_start=start, deterministic=True)
+        start = np.zeros(1, dtype=bool)
+        assert a.shape == (1,) and -1.0 <= a[0] <= 1.0
+        obs, _, terminated, _, _ = env.step(a)
+        assert not terminated
+
+
+def test_v1_docs_tables_are_those_of_the_committed_results():
+    """docs/agents.md's v1 tables are format_table() of docs/results/v1_evaluation.json."""
+    doc = (ROOT / "docs" / "agents.md").read_text()
+    data = json.loads(RESULTS.read_text())
+    results = {name: _metrics(entry) for name, entry in data.items()}
+    seed = results["passive"][0].seed
+    table = evaluate.format_table(results, seed=seed, not_deployable=("oracle",))
+    assert table in doc, "docs/agents.md: paste the v1 tables of the committed results"
+
+
+@pytest.mark.slow
+def test_v1_evaluation_is_reproduced_by_its_command(tmp_path, capsys):
+    """The command in docs/agents.md reproduces the committed results: its first two sea
+    states are run again (every policy, the oracle and the agent) and each episode's
+    metrics equal the committed ones (rtol 1e-9: floating-point rounding of another CPU
+    only; the same CPU gives them bit for bit)."""
+    doc = (ROOT / "docs" / "agents.md").read_text()
+    cmd = re.search(r"<!-- v1-evaluation-command -->\n```\ntlp (evaluate .+)\n```", doc)
+    assert cmd
+    argv = cmd[1].split()
+    argv[argv.index("--episodes") + 1] = "2"
+    argv[argv.index("--json") + 1] = str(tmp_path / "v1.json")
+    argv += ["--plots", str(tmp_path)]
+    assert main(argv) == 0
+    capsys.readouterr()
+    new = json.loads((tmp_path / "v1.json").read_text())
+    old = json.loads(RESULTS.read_text())
+    assert list(new) == list(old)
+    for name in old:
+        for a, b in zip(new[name]["episodes"], old[name]["episodes"][:2], strict=False):
+            for key, value in b.items():
+                if isinstance(value, float):
+                    assert a[key] == pytest.approx(value, rel=1e-9, abs=1e-9), (name, key)
+                else:
+                    assert a[key] == value, (name, key)
