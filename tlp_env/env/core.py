@@ -184,6 +184,11 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
     ## Version History
 
     * v0: initial version.
+    * v1 (``task="v1"``, ids ``tlp_env/StationKeeping-v1`` and ``tlp_env/Passive-v1``,
+      :mod:`tlp_env.env.v1`): the platform with topsides and wave drift, episodes of the
+      site climate :class:`~tlp_env.site_climate.SiteClimate` (storms, eddy onsets and
+      decays, gusts), one hour long, the anemometer in the observation, a reward and cost
+      of the watch circle (docs/env.md, "v1"). v0 is unchanged.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": list(RENDER_MODES), "render_fps": 1}
