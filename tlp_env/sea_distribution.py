@@ -48,6 +48,7 @@ from typing import Any
 
 import numpy as np
 
+from .validation import fields_from_dict
 from .waves import SeaState
 
 __all__ = ["SeaStateDistribution", "jonswap_gamma_dnv"]
@@ -292,13 +293,5 @@ class SeaStateDistribution:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> SeaStateDistribution:
         """Inverse of :meth:`to_dict`; unknown keys are errors naming them."""
-        if not isinstance(d, Mapping):
-            raise ValueError(f"SeaStateDistribution.from_dict expects a mapping, "
-                             f"got {type(d).__name__}")
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(d) - known)
-        if unknown:
-            raise ValueError(f"SeaStateDistribution has no field(s) {unknown}; fields are "
-                             f"{sorted(known)}")
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+        return cls(**fields_from_dict(cls, d, "SeaStateDistribution"))
 

@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 
 from .sea_distribution import SeaStateDistribution, jonswap_gamma_dnv
-from .validation import ValidationError, check_int, check_real
+from .validation import ValidationError, check_int, check_real, fields_from_dict
 from .waves import SeaState
 
 __all__ = ["EDDY_STATES", "KIND", "SiteClimate"]
@@ -232,19 +232,11 @@ class SiteClimate:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> SiteClimate:
         """Inverse of :meth:`to_dict`; unknown keys are errors naming them."""
-        if not isinstance(d, Mapping):
-            raise _error(f"SiteClimate.from_dict expects a mapping, got "
-                                  f"{type(d).__name__}")
-        d = dict(d)
-        kind = d.pop("kind", KIND)
+        kind = d.get("kind", KIND) if isinstance(d, Mapping) else KIND
         if kind != KIND:
             raise _error(f"SiteClimate.from_dict: kind must be {KIND!r}, got {kind!r}")
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(d) - known)
-        if unknown:
-            raise _error(f"SiteClimate has no field(s) {unknown}; fields are "
-                                  f"{sorted(known)}")
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+        fields = {k: v for k, v in d.items() if k != "kind"} if isinstance(d, Mapping) else d
+        return cls(**fields_from_dict(cls, fields, "SiteClimate"))
 
 
 def _uniform(bounds: tuple[float, float], u: float) -> float:

@@ -198,3 +198,26 @@ def parse_value(text: str) -> Any:
         except ValueError:
             pass
     return text
+
+
+def fields_from_dict(cls: Any, d: Any, name: str) -> dict[str, Any]:
+    """The keyword arguments of the dataclass ``cls`` from the dict ``d`` of its fields
+    (lists become tuples), for the ``from_dict`` of frozen dataclasses.
+
+    Raises
+    ------
+    ValidationError
+        ``d`` is not a mapping, or has keys that are not fields of ``cls`` (named).
+    """
+    import dataclasses
+    from collections.abc import Mapping
+
+    if not isinstance(d, Mapping):
+        raise ValidationError(name, f"{name}.from_dict expects a mapping, got "
+                                    f"{type(d).__name__}")
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(d) - known)
+    if unknown:
+        raise ValidationError(name, f"{name} has no field(s) {unknown}; fields are "
+                                    f"{sorted(known)}")
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
