@@ -47,10 +47,10 @@ DEFAULT_HS = 9.0
 DEFAULT_CURRENT = 1.0
 DEFAULT_SEED = 1
 DEFAULT_DURATION = 600.0
-#: Cold compile of the simulator and the recorder on an idle 2-core machine [s]: estimated
-#: from interleaved cold `tlp run`s on a shared 2-core machine, 51-57 s of CPU (the writer's
-#: subprocess included) against 60-69 s for the code that took 55 s idle.
-COMPILE_SECONDS = 40
+#: Cold compile of the simulator and the recorder on an idle 2-core machine [s]: measured,
+#: 4 cold `tlp run`s (``NUMBA_CACHE_DIR`` a new directory each): compile 20-31 s, end to end
+#: 25-37 s (the code before: 51-71 s and 56-77 s).
+COMPILE_SECONDS = 30
 _ENV_PREFIX = "tlp_env/"
 
 
