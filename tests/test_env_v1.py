@@ -280,3 +280,13 @@ def test_noise_does_not_change_which_sea_state_a_seed_names():
     plain = _short(seconds=10.0)
     noisy = _short(seconds=10.0, sensor_noise=1.0)
     assert plain.reset(seed=44)[1]["sea_state"] == noisy.reset(seed=44)[1]["sea_state"]
+
+
+def test_tlp_run_names_v1_recordings_with_the_version():
+    from tlp_env.cli.run import default_name
+
+    sea = SeaState(hs=9.0, current_tidal=1.0, seed=1)
+    assert default_name("tlp_env/Passive-v0", "zero", sea, 600.0) == \
+        "passive-zero-hs9-u1-seed1-600s"
+    assert default_name("tlp_env/Passive-v1", "zero", sea, 600.0) == \
+        "passive_v1-zero-hs9-u1-seed1-600s"

@@ -55,8 +55,10 @@ _ENV_PREFIX = "tlp_env/"
 
 
 def default_name(env_id: str, agent: str, sea: Any, duration: float) -> str:
-    """``passive-zero-hs9-u1-seed1-600s``: env, agent, Hs [m], current [m/s], seed, duration."""
-    short = env_id.split("/")[-1].split("-")[0].lower()
+    """``passive-zero-hs9-u1-seed1-600s``: env, agent, Hs [m], current [m/s], seed, duration
+    (the env's version after its name from v1 on: ``passive_v1-zero-...``)."""
+    base, _, version = env_id.split("/")[-1].partition("-")
+    short = base.lower() + (f"_{version.lower()}" if version.lower() not in ("", "v0") else "")
     return (f"{short}-{agent}-hs{sea.hs:g}-u{sea.current_tidal:g}-seed{sea.seed}"
             f"-{duration:g}s")
 
