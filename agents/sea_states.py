@@ -26,8 +26,7 @@ from typing import Any
 import numpy as np
 
 from tlp_env.sea_distribution import SeaStateDistribution
-from tlp_env.site_climate import KIND as SITE_CLIMATE_KIND
-from tlp_env.site_climate import SiteClimate
+from tlp_env.site_climate import SiteClimate, distribution_from
 from tlp_env.waves import SeaState
 
 __all__ = [
@@ -67,11 +66,7 @@ Distribution = SeaStateDistribution | SiteClimate | dict[str, Any] | None
 def _distribution(distribution: Distribution) -> SeaStateDistribution | SiteClimate:
     if distribution is None:
         return SeaStateDistribution()
-    if isinstance(distribution, dict):
-        if distribution.get("kind") == SITE_CLIMATE_KIND:
-            return SiteClimate.from_dict(distribution)
-        return SeaStateDistribution.from_dict(distribution)
-    return distribution
+    return distribution_from(distribution, "distribution")
 
 
 def _check(n: Any, seed: Any) -> None:
@@ -111,10 +106,6 @@ def draw_episodes(n: int, seed: int, distribution: Distribution = None
     out: list[tuple[SeaState, dict[str, Any] | None]] = []
     for k in range(int(n)):
         rng = np.random.default_rng(int(seed) + k)
-        draw = getattr(dist, "draw", None)
-        if draw is not None:
-            sea, regime = draw(rng)
-            out.append((sea, dict(regime)))
-        else:
-            out.append((dist.sample(rng), None))
+        sea, regime = dist.draw(rng)
+        out.append((sea, None if regime is None else dict(regime)))
     return out

@@ -284,6 +284,12 @@ class SeaStateDistribution:
             current_profile=self.current_profile, wind_speed=u10, seed=seed,
         )
 
+    def draw(self, rng: np.random.Generator) -> tuple[SeaState, None]:
+        """:meth:`sample` with the interface of
+        :meth:`tlp_env.site_climate.SiteClimate.draw`: ``(sea_state, None)`` (this
+        distribution has no regimes)."""
+        return self.sample(rng), None
+
     # ------------------------------------------------------------------ I/O
     def to_dict(self) -> dict[str, Any]:
         """JSON-safe dict of the fields (tuples as lists)."""

@@ -51,7 +51,7 @@ from .sea_distribution import SeaStateDistribution, jonswap_gamma_dnv
 from .validation import ValidationError, check_int, check_real, fields_from_dict
 from .waves import SeaState
 
-__all__ = ["EDDY_STATES", "KIND", "SiteClimate"]
+__all__ = ["EDDY_STATES", "KIND", "SiteClimate", "distribution_from"]
 
 _G = 9.81
 KIND = "site_climate"
@@ -238,6 +238,27 @@ class SiteClimate:
         fields = {k: v for k, v in d.items() if k != "kind"} if isinstance(d, Mapping) else d
         return cls(**fields_from_dict(cls, fields, "SiteClimate"))
 
+
+
+def distribution_from(value: Any, name: str = "sea_distribution"
+                      ) -> SeaStateDistribution | SiteClimate:
+    """A distribution of episodes from itself or its dict: a dict with ``"kind":
+    "site_climate"`` is a :class:`SiteClimate`, any other dict a
+    :class:`~tlp_env.sea_distribution.SeaStateDistribution`.
+
+    Raises
+    ------
+    ValueError
+        For anything else (``name`` is the argument named in the message).
+    """
+    if isinstance(value, Mapping):
+        if value.get("kind") == KIND:
+            return SiteClimate.from_dict(value)
+        return SeaStateDistribution.from_dict(value)
+    if not isinstance(value, (SeaStateDistribution, SiteClimate)):
+        raise ValidationError(name, f"{name} must be a SeaStateDistribution, a SiteClimate "
+                                    f"or a dict of its fields, got {type(value).__name__}")
+    return value
 
 def _uniform(bounds: tuple[float, float], u: float) -> float:
     lo, hi = bounds

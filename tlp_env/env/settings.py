@@ -17,8 +17,7 @@ from .. import presets
 from ..config import TLPConfig
 from ..physics.model import Actuator, parse_tendon_loads
 from ..sea_distribution import SeaStateDistribution
-from ..site_climate import KIND as _CLIMATE_KIND
-from ..site_climate import SiteClimate
+from ..site_climate import SiteClimate, distribution_from
 from ..validation import check_bool, check_choice, check_real
 
 __all__ = [
@@ -54,13 +53,15 @@ DEFAULT_TENSIONER = Actuator(stroke_min=-3.0, stroke_max=3.0, rate_max=0.2, time
 REWARD_WEIGHTS: Mapping[str, float] = {
     "alive": 1.0, "offset": 1.0, "tension": 1.0, "effort": 0.1, "failure": 50.0,
 }
-"""Default reward weights of ``task="v0"`` (see :class:`~tlp_env.env.TLPEnv`, Rewards)."""
+"""Default reward weights of ``task="v0"`` (see :class:`~tlp_env.env.TLPEnv`, Rewards), in
+the order of :func:`~tlp_env.env.reward.reward_terms`' ``weights``."""
 
 REWARD_WEIGHTS_V1: Mapping[str, float] = {
     "alive": 1.0, "offset": 1.0, "circle": 1.0, "tension": 1.0, "effort": 0.1,
     "failure": 50.0,
 }
-"""Default reward weights of ``task="v1"`` (docs/env.md, v1): ``circle`` weighs each second
+"""Default reward weights of ``task="v1"`` (docs/env.md, v1), in the order of
+:func:`~tlp_env.env.reward.reward_terms_v1`' ``weights``: ``circle`` weighs each second
 outside the watch circle."""
 
 OBS_CLIP = 100.0
@@ -94,14 +95,7 @@ def _tensioner(actuation: bool, tensioner: Any) -> Actuator:
 def _distribution(value: Any, task: str) -> SeaStateDistribution | SiteClimate:
     if value is None:
         return SiteClimate() if task == "v1" else SeaStateDistribution()
-    if isinstance(value, Mapping):
-        if value.get("kind") == _CLIMATE_KIND:
-            return SiteClimate.from_dict(value)
-        return SeaStateDistribution.from_dict(value)
-    if not isinstance(value, (SeaStateDistribution, SiteClimate)):
-        raise ValueError("sea_distribution must be a SeaStateDistribution, a SiteClimate or "
-                         f"a dict of its fields, got {type(value).__name__}")
-    return value
+    return distribution_from(value)
 
 
 def _weights(reward_weights: Any, task: str) -> dict[str, float]:
