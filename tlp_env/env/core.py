@@ -39,7 +39,7 @@ from .reward import (
     reward_terms,
     reward_terms_v1,
 )
-from .settings import OBS_CLIP, RENDER_MODES, EnvSettings
+from .settings import OBS_CLIP, RENDER_MODES, REWARD_WEIGHTS, REWARD_WEIGHTS_V1, EnvSettings
 from .v1 import v1_kwargs
 
 __all__ = ["TLPEnv", "make_time_limited", "make_v1"]
@@ -271,9 +271,9 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self._effort_scale = settings.effort_scale
         w = settings.reward_weights
         self._v1 = settings.task == "v1"
-        self._w = ((w["alive"], w["offset"], w["circle"], w["tension"], w["effort"],
-                    w["failure"]) if self._v1 else
-                   (w["alive"], w["offset"], w["tension"], w["effort"], w["failure"]))
+        # the weights in the order of the task's reward function (that of its defaults)
+        self._w = tuple(w[k] for k in (REWARD_WEIGHTS_V1 if self._v1 else REWARD_WEIGHTS))
+        self._reward_terms = reward_terms_v1 if self._v1 else reward_terms
         self._regime: dict[str, Any] = {}
         self._noise_seed: int | None = None
         self._models: OrderedDict[SeaState, Model] = OrderedDict()
@@ -357,11 +357,9 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         if sea is None or self._observer.noisy:
             # with sensor noise, a pinned sea state is drawn too (and discarded), so that
             # the noise that follows from np_random is that of the drawn episode
-            draw = getattr(self.sea_distribution, "draw", None)
-            drawn, regime = (draw(self.np_random) if draw is not None  # a SiteClimate
-                             else (self.sea_distribution.sample(self.np_random), {}))
+            drawn, regime = self.sea_distribution.draw(self.np_random)
             if sea is None:
-                sea, self._regime = drawn, regime
+                sea, self._regime = drawn, regime or {}
         self._noise_seed = self._observer.noise_seed(self.np_random)
         model = self._model_for(sea)
         state = model.new_state("static")
@@ -432,7 +430,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self._obs, self._last_surge, self._last_t_top = obs, surge, t_top
 
         # ---- reward and cost (finite by construction: every term is capped)
-        self._terms = (reward_terms_v1 if self._v1 else reward_terms)(
+        self._terms = self._reward_terms(
             self._w, surge, self.watch_circle, t_top, self._t0,
             float(st[lay.ST_STROKE] - stroke_prev), self._effort_scale, bool(failure))
         w_alive, r_offset, r_tension, r_effort, r_failure = self._terms

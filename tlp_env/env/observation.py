@@ -170,9 +170,8 @@ class Observer:
         self.size = len(entries)
         self.clip = OBS_CLIP
         self.noise = settings.sensor_noise * np.array([e.noise for e in entries])
-        self._noisy = bool(self.noise.any())
         #: Whether the readings carry noise.
-        self.noisy = self._noisy
+        self.noisy = bool(self.noise.any())
         self._averaged = [(k, max(1, round(e.average / settings.control_dt)))
                           for k, e in enumerate(entries) if e.average > 0.0]
         self._delay = settings.delay_steps
@@ -184,7 +183,7 @@ class Observer:
     def noise_seed(self, rng: np.random.Generator) -> int | None:
         """The seed of an episode's noise, drawn from ``rng`` (the environment's
         ``np_random``, after the sea state); None (nothing drawn) without noise."""
-        return int(rng.integers(0, 2**63 - 1)) if self._noisy else None
+        return int(rng.integers(0, 2**63 - 1)) if self.noisy else None
 
     def reset(self, values: np.ndarray, seed: int | None) -> tuple[np.ndarray, bool]:
         """Start an episode: clear the running means and the delay line, seed the noise
@@ -204,8 +203,7 @@ class Observer:
         delay of ``d`` steps, the observation of ``d`` calls ago."""
         raw = values[self.index]
         finite = math.isfinite(raw.sum())  # inf or NaN anywhere
-        for (k, _), ring, j in zip(self._averaged, self._rings, range(len(self._rings)),
-                                   strict=True):
+        for j, ((k, _), ring) in enumerate(zip(self._averaged, self._rings, strict=True)):
             v = float(raw[k])
             if math.isfinite(v):
                 if ring.maxlen == len(ring):
@@ -216,7 +214,7 @@ class Observer:
         obs = (raw - self.offset) / self.scale
         if not finite:
             np.nan_to_num(obs, copy=False, nan=0.0)
-        if self._noisy and self._rng is not None:
+        if self._rng is not None:  # seeded by reset() when the readings are noisy
             obs += self.noise * self._rng.standard_normal(self.size)
         obs.clip(-self.clip, self.clip, out=obs)  # in float64: the float32 cast cannot overflow
         out = obs.astype(np.float32), finite
