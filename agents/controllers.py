@@ -77,7 +77,7 @@ from .baselines import (
     finite_fields,
     positive_control_dt,
 )
-from .obs_v1 import WATCH_CIRCLE, batch_v1, restart
+from .obs_v1 import SCALE, WATCH_CIRCLE, batch_v1, restart
 
 __all__ = [
     "DAMPING_GAINS",
@@ -92,8 +92,8 @@ __all__ = [
 
 _SURGE = INDEX_V1["surge"]
 _VEL = INDEX_V1["surge_velocity"]
-_SURGE_SCALE = WATCH_CIRCLE
-_VEL_SCALE = 1.0
+_SURGE_SCALE = float(SCALE[_SURGE])
+_VEL_SCALE = float(SCALE[_VEL])
 
 
 class PassiveV1(PassiveController):

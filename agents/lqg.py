@@ -42,14 +42,14 @@ import numpy as np
 
 from tlp_env.env.observation import INDEX_V1
 
-from .obs_v1 import WATCH_CIRCLE, batch_v1
+from .obs_v1 import SCALE, WATCH_CIRCLE, batch_v1
 from .surge_model import SurgeModel, identify_surge_model
 
 __all__ = ["LQGController"]
 
 _Y, _V, _S, _U = (INDEX_V1[k] for k in ("surge", "surge_velocity", "stroke", "current_hull"))
-_STROKE_SCALE = 3.0
-_CURRENT_SCALE = 2.0
+_STROKE_SCALE = float(SCALE[_S])
+_CURRENT_SCALE = float(SCALE[_U])
 
 
 class LQGController:

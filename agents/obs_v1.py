@@ -1,6 +1,6 @@
 """Helpers shared by the v1 controllers: the v1 observation as a batch, filter restarts.
 
-Imports numpy and :mod:`tlp_env.env.observation`.
+Imports numpy and :mod:`tlp_env.env` (the v1 observation table and settings).
 """
 
 from __future__ import annotations
@@ -9,12 +9,19 @@ from typing import Any
 
 import numpy as np
 
-from tlp_env.env.observation import OBSERVATION_V1
+from tlp_env.env.observation import OBSERVATION_V1, Observer
+from tlp_env.env.settings import EnvSettings
+from tlp_env.env.v1 import v1_kwargs
 
-__all__ = ["N_OBS", "WATCH_CIRCLE", "batch_v1", "restart"]
+__all__ = ["N_OBS", "SCALE", "WATCH_CIRCLE", "batch_v1", "restart"]
 
-#: The watch circle [m] of v1 (5 % of the 450 m depth; the scale of observation "surge").
-WATCH_CIRCLE = 22.5
+_SETTINGS = EnvSettings.from_kwargs(**v1_kwargs())
+#: The watch circle [m] of the default v1 env (5 % of the 450 m depth; the scale of the
+#: observation "surge").
+WATCH_CIRCLE = _SETTINGS.watch_circle
+#: The divisor of each v1 observation entry (``obs = (value - offset) / SCALE``), as the
+#: default v1 env scales them (:class:`tlp_env.env.observation.Observer`).
+SCALE = Observer(_SETTINGS, OBSERVATION_V1).scale
 #: Entries of the v1 observation.
 N_OBS = len(OBSERVATION_V1)
 

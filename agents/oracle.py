@@ -47,7 +47,7 @@ import numpy as np
 
 from tlp_env.env.observation import INDEX_V1
 
-from .obs_v1 import WATCH_CIRCLE, batch_v1
+from .obs_v1 import SCALE, WATCH_CIRCLE, batch_v1
 from .surge_model import SurgeModel, identify_surge_model
 
 __all__ = ["PreviewOracle"]
@@ -195,7 +195,7 @@ class PreviewOracle:
             t = 0
         o = arr[0]
         if self._plan is None or t - self._plan_t >= self.resolve_every or t < self._plan_t:
-            self._solve(t, o[_Y] * WATCH_CIRCLE, o[_V], o[_S] * self.model.stroke_max)
+            self._solve(t, o[_Y] * WATCH_CIRCLE, o[_V], o[_S] * SCALE[_S])
         lead = (t - self._plan_t) * self.control_dt + self.model.lag
         nodes = np.arange(self.n + 1) * self.dt
         cmd = float(np.interp(lead, nodes, self._plan))

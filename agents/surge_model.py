@@ -67,7 +67,8 @@ class SurgeModel:
     damping0 : float
         Damping in still water ``c_0`` [N s/m].
     lag : float
-        Tensioner time constant ``tau`` [s].
+        Tensioner time constant ``tau`` [s] (these three: the env's tensioner,
+        ``tlp_env.env.DEFAULT_TENSIONER`` for a locked one).
     rate : float
         Tensioner rate limit [m/s].
     stroke_max : float
@@ -81,9 +82,9 @@ class SurgeModel:
     tension: float
     stroke_gain: float
     damping0: float
-    lag: float = 2.0
-    rate: float = 0.2
-    stroke_max: float = 3.0
+    lag: float
+    rate: float
+    stroke_max: float
     current_floor: float = 0.3
 
     @property
@@ -140,6 +141,7 @@ def identify_surge_model(env: Any = None, *, damping_ratio: float = 0.005) -> Su
         of the static solution, ``m`` from the linearised surge period in still water,
         ``k = rho g pi D^2 / 4``.
     """
+    from tlp_env.env import DEFAULT_TENSIONER
     from tlp_env.physics.linear import linear_modes
 
     if env is None:
@@ -160,10 +162,9 @@ def identify_surge_model(env: Any = None, *, damping_ratio: float = 0.005) -> Su
     site = cfg.site
     k = site.water_density * site.gravity * math.pi * cfg.hull.outer_diameter ** 2 / 4.0
     c0 = 2.0 * damping_ratio * math.sqrt(stiffness * mass)
-    if act is None:
-        lag, rate, smax = 2.0, 0.2, 3.0
-    else:
-        lag, rate = float(act.time_constant), float(act.rate_max)
-        smax = float(min(abs(act.stroke_min), abs(act.stroke_max)))
+    if act.rate_max <= 0.0:  # a locked tensioner (Passive ids): the one v1 controllers drive
+        act = DEFAULT_TENSIONER
+    lag, rate = float(act.time_constant), float(act.rate_max)
+    smax = float(min(abs(act.stroke_min), abs(act.stroke_max)))
     return SurgeModel(mass=mass, length=length, tension=t0, stroke_gain=k, damping0=c0,
                       lag=lag, rate=rate, stroke_max=smax)
