@@ -150,6 +150,9 @@ class TrainConfig:
         agent acts alone.
     residual_scale : float
         Weight of the agent's residual, in (0, 2].
+    residual_filter : float
+        Time constant of the residual's first-order low-pass [s], in [0, 600] (0: none;
+        :class:`agents.residual.ResidualFilter`).
     """
 
     algo: str = "td3"
@@ -175,6 +178,7 @@ class TrainConfig:
     verbose: int = 0
     residual: str | None = None
     residual_scale: float = 0.5
+    residual_filter: float = 0.0
 
     def __post_init__(self) -> None:
         if self.algo not in ALL_ALGORITHMS:
@@ -188,6 +192,11 @@ class TrainConfig:
                 and math.isfinite(self.residual_scale) and 0.0 < self.residual_scale <= 2.0):
             raise ValueError(f"TrainConfig.residual_scale must be in (0, 2], "
                              f"got {self.residual_scale!r}")
+        if not (isinstance(self.residual_filter, (int, float))
+                and not isinstance(self.residual_filter, bool)
+                and math.isfinite(self.residual_filter) and 0.0 <= self.residual_filter <= 600.0):
+            raise ValueError(f"TrainConfig.residual_filter must be in [0, 600] s, "
+                             f"got {self.residual_filter!r}")
         if self.vec_env not in _VEC_ENVS:
             raise ValueError(f"TrainConfig.vec_env must be one of {_VEC_ENVS}, "
                              f"got {self.vec_env!r}")

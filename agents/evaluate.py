@@ -250,7 +250,9 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
         control_dt = float({**config.get("env_kwargs", {}), **(env_kwargs or {})}
                            .get("control_dt", 1.0))
         return ResidualPolicy(agent, controller(config["residual"], control_dt),
-                              float(config.get("residual_scale", 0.5)), name=name)
+                              float(config.get("residual_scale", 0.5)), name=name,
+                              filter_tau=float(config.get("residual_filter", 0.0)),
+                              control_dt=control_dt)
     return agent
 
 

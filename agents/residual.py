@@ -1,4 +1,12 @@
-"""Residual learning on top of a classical controller: ``a = clip(a_ctrl + s a_agent, -1, 1)``.
+"""Residual learning on top of a classical controller: ``a = clip(a_ctrl + s r, -1, 1)``.
+
+``r`` is the agent's action ``a_agent``, or with a residual filter of time constant
+``tau`` [s] (``residual_filter``) its first-order low-pass at the control step ``dt``:
+``r_k = r_{k-1} + (1 - exp(-dt / tau)) (a_agent,k - r_{k-1})``, ``r_{-1} = 0`` at every
+reset. The filter keeps a learned correction that varies over the surge period (117 s)
+and removes the step-to-step chatter a deterministic policy network passes on from the
+wave-frequency motion in its observations (each change of stroke costs effort reward and
+tension excursion; docs/agents.md, v1).
 
 * :class:`ResidualWrapper` (training): a Gymnasium wrapper whose action is the agent's
   residual; it computes the controller's action from the current observation (keeping its
@@ -7,18 +15,20 @@
   policy with SB3's ``predict`` interface (what :func:`agents.evaluate.load_agent` returns
   for a model trained with ``tlp train --residual``).
 
-Both use the same :func:`combine`. The controller is named in ``run.json``
-(``config.residual``, ``config.residual_scale``), built by :func:`agents.policy_sets.controller`.
+Both use the same :func:`combine` and :class:`ResidualFilter`. The controller is named in
+``run.json`` (``config.residual``, ``config.residual_scale``, ``config.residual_filter``),
+built by :func:`agents.policy_sets.controller`.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["ResidualPolicy", "ResidualWrapper", "combine"]
+__all__ = ["ResidualFilter", "ResidualPolicy", "ResidualWrapper", "combine"]
 
 
 def combine(a_ctrl: Any, a_agent: Any, scale: float) -> np.ndarray:
@@ -26,6 +36,36 @@ def combine(a_ctrl: Any, a_agent: Any, scale: float) -> np.ndarray:
     a = np.asarray(a_ctrl, dtype=np.float64) + float(scale) * np.asarray(a_agent,
                                                                           dtype=np.float64)
     return np.clip(a, -1.0, 1.0).astype(np.float32)
+
+
+class ResidualFilter:
+    """First-order low-pass of the agent's residual (module docstring).
+
+    :param tau: time constant [s], >= 0 (0: no filter, the residual passes unchanged).
+    :param dt: control step [s], > 0.
+    """
+
+    def __init__(self, tau: float = 0.0, dt: float = 1.0) -> None:
+        if not (math.isfinite(tau) and tau >= 0.0):
+            raise ValueError(f"residual filter time constant must be >= 0 s, got {tau!r}")
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"residual filter control step must be > 0 s, got {dt!r}")
+        self.tau, self.dt = float(tau), float(dt)
+        self.gain = 1.0 if tau == 0.0 else -math.expm1(-dt / tau)
+        self.value: np.ndarray | None = None
+
+    def reset(self) -> None:
+        """Back to ``r = 0`` (every episode start)."""
+        self.value = None
+
+    def __call__(self, a_agent: Any) -> np.ndarray:
+        """The filtered residual after this step's ``a_agent``."""
+        a = np.asarray(a_agent, dtype=np.float64)
+        if self.gain == 1.0:
+            return a
+        prev = np.zeros_like(a) if self.value is None else self.value
+        self.value = prev + self.gain * (a - prev)
+        return self.value
 
 
 def _reset_controller(ctrl: Any, env: Any) -> None:
@@ -46,14 +86,19 @@ class ResidualWrapper(gym.Wrapper):
         (and its ``reset(env.unwrapped)`` called, if it has one).
     scale : float
         Weight of the agent's action, > 0.
+    filter_tau : float
+        Time constant of the residual's low-pass [s], >= 0 (0: none; :class:`ResidualFilter`
+        at the env's control step).
     """
 
-    def __init__(self, env: gym.Env, controller: Any, scale: float = 0.5) -> None:
+    def __init__(self, env: gym.Env, controller: Any, scale: float = 0.5,
+                 filter_tau: float = 0.0) -> None:
         super().__init__(env)
         if not (np.isfinite(scale) and scale > 0):
             raise ValueError(f"residual scale must be > 0, got {scale!r}")
         self.controller = controller
         self.scale = float(scale)
+        self.filter = ResidualFilter(filter_tau, float(env.unwrapped.control_dt))
         self._obs: Any = None
         self._state: Any = None
         self._start = True
@@ -63,6 +108,7 @@ class ResidualWrapper(gym.Wrapper):
               options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(seed=seed, options=options)
         _reset_controller(self.controller, self.env)
+        self.filter.reset()
         self._obs, self._state, self._start = obs, None, True
         return obs, info
 
@@ -73,7 +119,7 @@ class ResidualWrapper(gym.Wrapper):
         self._start = False
         self.last_controller_action = np.asarray(a_ctrl, dtype=np.float32)
         obs, reward, terminated, truncated, info = self.env.step(
-            combine(a_ctrl, np.reshape(action, np.shape(a_ctrl)), self.scale))
+            combine(a_ctrl, self.filter(np.reshape(action, np.shape(a_ctrl))), self.scale))
         self._obs = obs
         return obs, reward, terminated, truncated, info
 
@@ -91,15 +137,23 @@ class ResidualPolicy:
         ``residual_scale`` of the training.
     name : str
         Name in tables and recordings.
+    filter_tau : float
+        ``residual_filter`` of the training [s] (0: none).
+    control_dt : float
+        The env's control step [s] (the filter's step).
     """
 
     deployable = True
 
-    def __init__(self, agent: Any, controller: Any, scale: float, name: str = "agent") -> None:
+    def __init__(self, agent: Any, controller: Any, scale: float, name: str = "agent", *,
+                 filter_tau: float = 0.0, control_dt: float = 1.0) -> None:
         self.agent, self.controller, self.scale, self.name = agent, controller, float(scale), name
+        self.filter = ResidualFilter(filter_tau, control_dt)
 
     def reset(self, env: Any) -> None:
-        """Restart the controller's (and the agent's, if it has one) per-episode state."""
+        """Restart the controller's (and the agent's, if it has one) per-episode state and
+        the residual filter."""
+        self.filter.reset()
         for p in (self.controller, self.agent):
             reset = getattr(p, "reset", None)
             if callable(reset):
@@ -107,7 +161,11 @@ class ResidualPolicy:
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
-        """``(combine(a_ctrl, a_agent, scale), (agent_state, controller_state))``."""
+        """``(combine(a_ctrl, filter(a_agent), scale), (agent_state, controller_state))``.
+
+        The filter's state advances on every call: call it once per control step, and
+        :meth:`reset` at every episode start (as :func:`agents.evaluate.run_episode` does).
+        """
         s_agent, s_ctrl = state if state is not None else (None, None)
         a_ctrl, s_ctrl = self.controller.predict(observation, state=s_ctrl,
                                                  episode_start=episode_start,
@@ -115,5 +173,8 @@ class ResidualPolicy:
         a_agent, s_agent = self.agent.predict(observation, state=s_agent,
                                               episode_start=episode_start,
                                               deterministic=deterministic)
-        return combine(a_ctrl, np.reshape(a_agent, np.shape(a_ctrl)), self.scale), \
+        if episode_start is not None and bool(np.any(episode_start)):
+            self.filter.reset()
+        return combine(a_ctrl, self.filter(np.reshape(a_agent, np.shape(a_ctrl))),
+                       self.scale), \
             (s_agent, s_ctrl)

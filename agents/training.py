@@ -116,7 +116,7 @@ class SeaStateCycle(gym.Wrapper):
 
 
 def _make_env(env_id: str, env_kwargs: dict[str, Any], sea_states: Sequence[Any] | None,
-              subprocess: bool, residual: tuple[str, float] | None = None) -> gym.Env:
+              subprocess: bool, residual: tuple[str, float, float] | None = None) -> gym.Env:
     if subprocess:  # a worker: Ctrl-C is the parent's business, and one torch thread
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         try:
@@ -132,9 +132,9 @@ def _make_env(env_id: str, env_kwargs: dict[str, Any], sea_states: Sequence[Any]
         from .policy_sets import controller
         from .residual import ResidualWrapper
 
-        name, scale = residual
+        name, scale, tau = residual
         env = ResidualWrapper(env, controller(name, float(env_kwargs.get("control_dt", 1.0))),
-                              scale)
+                              scale, filter_tau=tau)
     if sea_states is not None:
         env = SeaStateCycle(env, sea_states)
     return env
@@ -142,7 +142,7 @@ def _make_env(env_id: str, env_kwargs: dict[str, Any], sea_states: Sequence[Any]
 
 def make_env(env_id: str = "tlp_env/StationKeeping-v0", env_kwargs: dict[str, Any] | None = None,
              sea_states: Sequence[Any] | None = None, subprocess: bool = False,
-             residual: tuple[str, float] | None = None) -> Any:
+             residual: tuple[str, float] | tuple[str, float, float] | None = None) -> Any:
     """A picklable factory of the environment (for ``make_vec_env``).
 
     :param env_id: Gymnasium id.
@@ -150,13 +150,14 @@ def make_env(env_id: str = "tlp_env/StationKeeping-v0", env_kwargs: dict[str, An
     :param sea_states: if given, every reset pins the next of these (:class:`SeaStateCycle`).
     :param subprocess: the factory runs in a ``SubprocVecEnv`` worker (ignore SIGINT, one
         torch thread).
-    :param residual: ``(controller name, scale)``: the agent's action is a residual on top
-        of that controller (:class:`agents.residual.ResidualWrapper`).
+    :param residual: ``(controller name, scale[, filter time constant [s]])``: the agent's
+        action is a residual on top of that controller (:class:`agents.residual.ResidualWrapper`).
     """
     return functools.partial(_make_env, env_id, dict(env_kwargs or {}),
                              None if sea_states is None else list(sea_states), subprocess,
-                             None if residual is None else (str(residual[0]),
-                                                            float(residual[1])))
+                             None if residual is None else (
+                                 str(residual[0]), float(residual[1]),
+                                 float(residual[2]) if len(residual) > 2 else 0.0))
 
 
 @dataclass(frozen=True)
@@ -305,7 +306,7 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
     residual = None
     if config.residual is not None:
         residual = (check_residual(config.residual, flag="TrainConfig.residual"),
-                    config.residual_scale)
+                    config.residual_scale, config.residual_filter)
     out.mkdir(parents=True, exist_ok=True)
     if force:
         for pattern in _OUTPUT_GLOBS:

@@ -92,6 +92,42 @@ def test_residual_arithmetic_and_controller_state():
     env.close()
 
 
+def test_residual_filter_is_the_first_order_low_pass():
+    # closed form: the step response of r' = (a - r) / tau sampled exactly at dt,
+    # r_k = 1 - exp(-(k + 1) dt / tau); 1e-12: a few roundings of the recursion
+    f = residual.ResidualFilter(tau=20.0, dt=2.0)
+    got = [float(f(np.array([1.0]))[0]) for _ in range(50)]
+    np.testing.assert_allclose(got, 1.0 - np.exp(-2.0 * np.arange(1, 51) / 20.0), rtol=1e-12)
+    f.reset()
+    np.testing.assert_allclose(f(np.array([0.5])), [0.5 * -np.expm1(-0.1)], rtol=1e-15)
+    same = residual.ResidualFilter(0.0, 1.0)  # tau 0: the residual passes unchanged
+    assert same(np.array([0.3]))[0] == 0.3
+    for bad in (-1.0, float("nan")):
+        with pytest.raises(ValueError, match="time constant"):
+            residual.ResidualFilter(bad)
+    # the training wrapper and the evaluation policy filter alike, restarting at each reset
+    class Probe(gym.Wrapper):
+        def step(self, action):
+            self.sent = np.asarray(action).copy()
+            return self.env.step(action)
+
+    env = residual.ResidualWrapper(Probe(gym.make("tlp_env/StationKeeping-v0", **SHORT)),
+                                   _Const(0.0), scale=0.5, filter_tau=20.0)
+    pol = residual.ResidualPolicy(_Const(1.0), _Const(0.0), 0.5, filter_tau=20.0,
+                                  control_dt=env.unwrapped.control_dt)
+    g = -np.expm1(-env.unwrapped.control_dt / 20.0)
+    for episode in range(2):
+        obs, _ = env.reset(seed=episode)
+        pol.reset(env.unwrapped)
+        for k in range(3):
+            a, _ = pol.predict(obs, episode_start=np.array([k == 0]))
+            env.step(np.array([1.0], dtype=np.float32))
+            expect = 0.5 * (1.0 - (1.0 - g) ** (k + 1))
+            np.testing.assert_allclose(env.env.sent, [expect], rtol=1e-6)
+            np.testing.assert_allclose(a, [expect], rtol=1e-6)
+    env.close()
+
+
 @pytest.mark.parametrize("algo", CONTRIB_ALGORITHMS)
 def test_contrib_algo_kwargs_are_keywords_of_their_constructor(algo):
     from agents.algorithms import algorithm_class
@@ -138,6 +174,8 @@ def test_cli_refuses_passive_ids_and_unwritable_outputs(tmp_path, capsys):
                     "--json")
     _one_line_error(capsys, ["train", "--residual", "nope", "--out", tmp_path / "run"],
                     "--residual", "baseline")
+    _one_line_error(capsys, ["train", "--residual", "lqg", "--residual-filter", "-1", "--out",
+                             tmp_path / "run"], "residual_filter", "[0, 600]")
     if not evaluate.DEFAULT_MODEL_V1.is_file():
         _one_line_error(capsys, ["evaluate", "default", "--env", V1], "default",
                         "no committed model")
@@ -149,7 +187,7 @@ def test_cli_train_v1_residual_writes_the_curve_and_a_model_that_acts(tmp_path, 
     conf.write_text(json.dumps({"env_kwargs": SHORT}))
     run = tmp_path / "run"
     code = main(["train", "--env", V1, "--algo", "sac", "--timesteps", "120", "--residual",
-                 "baseline", "--eval-freq", "60", "--eval-episodes", "1",
+                 "baseline", "--residual-filter", "10", "--eval-freq", "60", "--eval-episodes", "1",
                  "--checkpoint-freq", "0", "--no-progress", "--config", str(conf),
                  "--algo-kwarg", "learning_starts=30", "--algo-kwarg", "batch_size=16",
                  "--out", str(run)])
@@ -158,9 +196,10 @@ def test_cli_train_v1_residual_writes_the_curve_and_a_model_that_acts(tmp_path, 
     record = json.loads((run / "run.json").read_text())
     assert record["config"]["residual"] == "baseline"
     assert record["config"]["residual_scale"] == 0.5
+    assert record["config"]["residual_filter"] == 10.0
     assert {"passive", "baseline"} <= set(record["validation_references"])
     agent = evaluate.load_agent(run)
-    assert isinstance(agent, residual.ResidualPolicy)
+    assert isinstance(agent, residual.ResidualPolicy) and agent.filter.tau == 10.0
     res = evaluate.compare({"passive": PassiveController(), "agent": agent}, episodes=1,
                            seed=10_000_000, env_id=V1, env_kwargs=SHORT)
     assert res["agent"][0].steps == 60 and res["agent"][0].regime is not None

@@ -51,7 +51,7 @@ def run_train(args: argparse.Namespace) -> int:
              "eval_episodes": args.eval_episodes, "checkpoint_freq": args.checkpoint_freq,
              "tensorboard": args.tensorboard, "progress_bar": args.progress,
              "env_id": args.env, "residual": args.residual,
-             "residual_scale": args.residual_scale}
+             "residual_scale": args.residual_scale, "residual_filter": args.residual_filter}
     data.update({k: v for k, v in flags.items() if v is not None})
     if args.env is not None:
         check_env_id(args.env)
@@ -73,7 +73,8 @@ def run_train(args: argparse.Namespace) -> int:
     command = "tlp " + " ".join(sys.argv[1:]) if args.command_line is None else args.command_line
     if cfg.algo in ("tqc", "recurrent_ppo"):
         import sb3_contrib  # noqa: F401  optional extra: rl
-    residual = (f", residual on {cfg.residual} (scale {cfg.residual_scale:g})"
+    residual = (f", residual on {cfg.residual} (scale {cfg.residual_scale:g}"
+                + (f", filter {cfg.residual_filter:g} s" if cfg.residual_filter else "") + ")"
                 if cfg.residual else "")
     print(f"tlp train: {cfg.algo}, {cfg.timesteps:,} steps, seed {cfg.seed}, {cfg.n_envs} "
           f"env(s) ({cfg.vec_env}) on {cfg.env_id}{residual} -> {out}", flush=True)
@@ -125,6 +126,9 @@ def build_train(sub: Any) -> None:
                         "recorded in run.json so that evaluation rebuilds it")
     p.add_argument("--residual-scale", type=float, default=None, metavar="S",
                    help="weight of the agent's residual, in (0, 2] (default: 0.5)")
+    p.add_argument("--residual-filter", type=float, default=None, metavar="TAU",
+                   help="time constant [s] of a first-order low-pass of the agent's residual, "
+                        "in [0, 600] (default: 0, none)")
     p.add_argument("--timesteps", type=int, default=None,
                    help="environment steps, all sub-envs together (default: 100000)")
     p.add_argument("--seed", type=int, default=None,
