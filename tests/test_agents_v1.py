@@ -176,6 +176,17 @@ def test_cli_refuses_passive_ids_and_unwritable_outputs(tmp_path, capsys):
                     "--residual", "baseline")
     _one_line_error(capsys, ["train", "--residual", "lqg", "--residual-filter", "-1", "--out",
                              tmp_path / "run"], "residual_filter", "[0, 600]")
+    _one_line_error(capsys, ["evaluate", "none", "--env", V1, "--policies", "lqg,nope"],
+                    "--policies", "unknown nope", "lqg, oracle")
+    _one_line_error(capsys, ["evaluate", "none", "--env", V1, "--residual-filter", "30"],
+                    "--residual-filter", "residual MODEL")
+    _one_line_error(capsys, ["evaluate", "default", "--env", V1, "--residual-filter", "-1"],
+                    "--residual-filter", "[0, 600]")
+    # --policies runs only those named, in the table's order
+    assert main(["evaluate", "none", "--env", V1, "--episodes", "1", "--env-kwargs",
+                 json.dumps(SHORT), "--policies", "lqg,passive"]) == 0
+    rows = re.findall(r"^\| (\w+) +\|", capsys.readouterr().out, re.M)
+    assert rows[:3] == ["policy", "passive", "lqg"] and "baseline" not in rows
     if not evaluate.DEFAULT_MODEL_V1.is_file():
         _one_line_error(capsys, ["evaluate", "default", "--env", V1], "default",
                         "no committed model")

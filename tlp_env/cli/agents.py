@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -243,8 +244,19 @@ def run_evaluate(args: argparse.Namespace) -> int:
     env_kwargs = check_env_kwargs({**_env_kwargs_of(model), **given})
     control_dt = float(env_kwargs.get("control_dt", 1.0))
     policies: dict[str, Any] = policy_set(is_v1(env_id), control_dt)
+    if args.residual_filter is not None:
+        if model is None:
+            raise UsageError("--residual-filter applies to a residual MODEL (trained with "
+                             "--residual); none is evaluated")
+        if not (math.isfinite(args.residual_filter) and 0.0 <= args.residual_filter <= 600.0):
+            raise UsageError(f"--residual-filter must be in [0, 600] s, got "
+                             f"{args.residual_filter:g}")
     if model is not None:
         policies["agent"] = resolve_policy(str(model), env_kwargs=env_kwargs)
+        if args.residual_filter is not None:
+            _set_residual_filter(policies["agent"], args.residual_filter, control_dt,
+                                 args.model)
+    policies = _selected(policies, args.policies)
     sets = {seed_set(args.seed), seed_set(args.seed + args.episodes - 1)}
     on = "" if env_id == DEFAULT_ENV_ID else f" ({env_id})"
     print(f"tlp evaluate: {', '.join(policies)} on {args.episodes} sea states{on}, seeds "
@@ -269,6 +281,30 @@ def run_evaluate(args: argparse.Namespace) -> int:
         Path(args.json).write_text(json.dumps(results_to_json(results), indent=1) + "\n")
         print(f"wrote {args.json}")
     return 0
+
+
+def _selected(policies: dict[str, Any], text: str | None) -> dict[str, Any]:
+    """The policies named in ``--policies`` (in the table's order), all without it."""
+    if text is None:
+        return policies
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise UsageError("--policies must name at least one policy, e.g. lqg,agent")
+    unknown = [n for n in names if n not in policies]
+    if unknown:
+        raise UsageError(f"--policies: unknown {', '.join(unknown)}; this evaluation has "
+                         f"{', '.join(policies)}")
+    return {n: p for n, p in policies.items() if n in names}
+
+
+def _set_residual_filter(policy: Any, tau: float, control_dt: float, model: str) -> None:
+    """``--residual-filter``: the residual model's filter time constant [s], replaced."""
+    from agents.residual import ResidualFilter, ResidualPolicy
+
+    if not isinstance(policy, ResidualPolicy):
+        raise UsageError(f"--residual-filter: MODEL {model!r} is not a residual model "
+                         "(trained with --residual)")
+    policy.filter = ResidualFilter(tau, control_dt)
 
 
 def _plots(samples: dict[str, Any], out: Path, env_id: str, env_kwargs: dict[str, Any],
@@ -315,6 +351,12 @@ def build_evaluate(sub: Any) -> None:
                         "Passive twin)")
     p.add_argument("--no-agent", action="store_true",
                    help="evaluate only passive and the controllers (as MODEL none)")
+    p.add_argument("--policies", default=None, metavar="NAMES",
+                   help="evaluate only these, comma-separated (e.g. lqg,agent; default: all)")
+    p.add_argument("--residual-filter", type=float, default=None, metavar="TAU",
+                   help="for a residual MODEL: the time constant [s] of its residual's "
+                        "low-pass, in [0, 600] (default: the one it was trained or "
+                        "committed with)")
     p.add_argument("--episodes", type=int, default=20, help="sea states")
     p.add_argument("--seed", type=int, default=TEST_SEED_START,
                    help="seed of the first sea state")
