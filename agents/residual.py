@@ -58,6 +58,18 @@ class ResidualFilter:
         """Back to ``r = 0`` (every episode start)."""
         self.value = None
 
+    def restart(self, episode_start: Any) -> None:
+        """Back to ``r = 0`` where ``episode_start`` is true: all of it for one env, the
+        rows of the envs that start an episode for a batch ``(n_envs, 1)``."""
+        starts = np.asarray(episode_start, dtype=bool).reshape(-1)
+        if self.value is None or not starts.any():
+            return
+        if starts.all() or self.value.ndim < 2 or self.value.shape[0] != starts.size:
+            self.value = None
+        else:
+            self.value = self.value.copy()
+            self.value[starts] = 0.0
+
     def __call__(self, a_agent: Any) -> np.ndarray:
         """The filtered residual after this step's ``a_agent``."""
         a = np.asarray(a_agent, dtype=np.float64)
@@ -173,8 +185,8 @@ class ResidualPolicy:
         a_agent, s_agent = self.agent.predict(observation, state=s_agent,
                                               episode_start=episode_start,
                                               deterministic=deterministic)
-        if episode_start is not None and bool(np.any(episode_start)):
-            self.filter.reset()
+        if episode_start is not None:
+            self.filter.restart(episode_start)
         return combine(a_ctrl, self.filter(np.reshape(a_agent, np.shape(a_ctrl))),
                        self.scale), \
             (s_agent, s_ctrl)

@@ -100,6 +100,12 @@ def test_residual_filter_is_the_first_order_low_pass():
     np.testing.assert_allclose(got, 1.0 - np.exp(-2.0 * np.arange(1, 51) / 20.0), rtol=1e-12)
     f.reset()
     np.testing.assert_allclose(f(np.array([0.5])), [0.5 * -np.expm1(-0.1)], rtol=1e-15)
+    # a batch of two envs: only the one that starts an episode restarts
+    f.reset()
+    f(np.array([[1.0], [1.0]]))
+    f.restart(np.array([True, False]))
+    np.testing.assert_allclose(f(np.array([[1.0], [1.0]])),
+                               [[f.gain], [1.0 - (1.0 - f.gain) ** 2]], rtol=1e-15)
     same = residual.ResidualFilter(0.0, 1.0)  # tau 0: the residual passes unchanged
     assert same(np.array([0.3]))[0] == 0.3
     for bad in (-1.0, float("nan")):
