@@ -446,7 +446,8 @@ def validation_references(config: TrainConfig) -> dict[str, float]:
     """Mean return of passive and of every deployable classical controller
     (:func:`agents.policy_sets.policy_set`) on the validation sea states of ``config``
     (the ``EvalCallback``'s episodes: seeds ``9_000_000 + k``, ``k < eval_episodes``)."""
-    from .evaluate import compare, summarise
+    from .evaluate import compare
+    from .metrics import summarise
     from .policy_sets import policy_set
 
     control_dt = float(config.env_kwargs.get("control_dt", 1.0))

@@ -23,7 +23,8 @@ import gymnasium as gym
 
 from tlp_env.env import ENV_ID_STATION_KEEPING_V1
 
-from .evaluate import run_episode, summarise
+from .evaluate import run_episode
+from .metrics import summarise
 from .sea_states import TUNING_SEEDS, Distribution, draw_episodes
 
 __all__ = ["hard_seeds", "tune_grid"]

@@ -220,11 +220,10 @@ def run_evaluate(args: argparse.Namespace) -> int:
 
     from agents.evaluate import (  # optional extra: rl (imports gymnasium)
         compare,
-        format_table,
         model_env_id,
         resolve_policy,
-        results_to_json,
     )
+    from agents.metrics import format_table, results_to_json
     from agents.policy_sets import is_deployable, policy_set
 
     env_id = check_env_id(args.env)
