@@ -90,28 +90,43 @@ def plot_distributions(samples: Mapping[str, Sequence[tuple[np.ndarray, np.ndarr
 def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
                         references: Mapping[str, float], path: str | os.PathLike[str], *,
                         title: str = "") -> Path:
-    """Write the learning curve: mean validation return (band: +- one standard deviation
-    over the validation episodes) against the timesteps, and a horizontal line per
-    reference (e.g. ``{"passive": ..., "best classical (lqg)": ...}``).
+    """Write the learning curve: mean validation return against the timesteps, with a
+    horizontal line per reference (e.g. ``{"passive": ..., "best classical (lqg)": ...}``),
+    and below it the agent's mean return minus the best reference's on the same sea states
+    (the differences that matter are a few per episode, invisible on the scale of the
+    spread between sea states).
 
     :param evaluations: the ``EvalCallback``'s ``evaluations.npz`` (None or missing: the
         references only).
     """
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7.0, 4.0))
+    fig, (ax, ax_d) = plt.subplots(2, 1, figsize=(7.0, 5.6), sharex=True,
+                                   gridspec_kw={"height_ratios": (3, 2)})
+    best = max(references.items(), key=lambda kv: kv[1]) if references else None
+    steps = mean = None
     if evaluations is not None and Path(evaluations).is_file():
         with np.load(evaluations) as data:
             steps, returns = data["timesteps"], np.asarray(data["results"], dtype=float)
         if steps.size:
-            mean, std = returns.mean(axis=1), returns.std(axis=1)
-            ax.plot(steps, mean, marker="o", ms=3, color="C0", label="agent (validation)")
-            ax.fill_between(steps, mean - std, mean + std, color="C0", alpha=0.2, lw=0)
+            mean = returns.mean(axis=1)
+            n = returns.shape[1]
+            ax.plot(steps, mean, marker="o", ms=3, color="C0",
+                    label=f"agent (validation, mean of {n})")
     for k, (name, value) in enumerate(references.items()):
         ax.axhline(value, color=f"C{k + 1}", ls="--", lw=1.2, label=f"{name}: {value:.1f}")
-    ax.set_xlabel("timesteps")
     ax.set_ylabel("return per validation episode")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
+    if best is not None:
+        k_best = list(references).index(best[0]) + 1
+        ax_d.axhline(0.0, color=f"C{k_best}", ls="--", lw=1.2, label=best[0])
+        if mean is not None:
+            ax_d.plot(steps, mean - best[1], marker="o", ms=3, color="C0",
+                      label=f"agent - {best[0]}")
+        ax_d.legend(fontsize=8, loc="lower right")
+    ax_d.set_ylabel("return - best reference")
+    ax_d.set_xlabel("timesteps")
+    ax_d.grid(alpha=0.3)
     if title:
         ax.set_title(title, fontsize=9)
     fig.tight_layout()

@@ -263,6 +263,10 @@ def test_committed_v1_model_loads_and_acts():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         agent = evaluate.load_agent(evaluate.DEFAULT_MODEL_V1)
+    # a residual on the LQG through the low-pass it was trained with (its sidecar's config)
+    config = json.loads(evaluate.DEFAULT_MODEL_V1.with_suffix(".json").read_text())["config"]
+    assert isinstance(agent, residual.ResidualPolicy) and config["residual"] == "lqg"
+    assert agent.filter.tau == config["residual_filter"] > 0.0
     env = gym.make(V1, episode_seconds=30.0)
     obs, _ = env.reset(seed=3)
     state, start = None, np.ones(1, dtype=bool)
