@@ -48,9 +48,10 @@ DEFAULT_CURRENT = 1.0
 DEFAULT_SEED = 1
 DEFAULT_DURATION = 600.0
 #: Cold compile of the simulator and the recorder on an idle 2-core machine [s]: measured,
-#: 4 cold `tlp run`s (``NUMBA_CACHE_DIR`` a new directory each): compile 20-31 s, end to end
-#: 25-37 s (the code before: 51-71 s and 56-77 s).
-COMPILE_SECONDS = 30
+#: cold `tlp run`s (``NUMBA_CACHE_DIR`` a new directory each): compile 20-31 s, end to end
+#: 25-37 s (4 runs; the code before: 51-71 s and 56-77 s); on another day, the same code:
+#: compile 34.0-35.3 s, end to end 40.6-41.9 s (3 runs). The machine's speed varies.
+COMPILE_SECONDS = 35
 _ENV_PREFIX = "tlp_env/"
 
 
