@@ -37,6 +37,7 @@ __all__ = [
     "ALL_ALGORITHMS",
     "CONTRIB_ALGORITHMS",
     "NOISE_KWARGS",
+    "RESIDUAL_FILTER_MAX",
     "TrainConfig",
     "algo_kwarg_keys",
     "check_algo_kwargs",
@@ -89,6 +90,20 @@ ALGO_DEFAULTS: Mapping[str, Mapping[str, Any]] = {
 """Default SB3 constructor keywords per algorithm (``TrainConfig.algo_kwargs`` overrides)."""
 
 _VEC_ENVS = ("dummy", "subproc")
+
+RESIDUAL_FILTER_MAX = 600.0
+"""Largest time constant of the residual filter [s] (``residual_filter``,
+``--residual-filter``): 600 s is five surge periods of 117 s and a sixth of a v1 episode;
+a longer low-pass leaves the residual a constant offset."""
+
+
+def residual_filter_error(tau: Any) -> str | None:
+    """Why ``tau`` is not a residual filter time constant (None: it is one): a real number
+    of seconds in ``[0, RESIDUAL_FILTER_MAX]``."""
+    if (isinstance(tau, (int, float)) and not isinstance(tau, bool) and math.isfinite(tau)
+            and 0.0 <= tau <= RESIDUAL_FILTER_MAX):
+        return None
+    return f"must be in [0, {RESIDUAL_FILTER_MAX:g}] s, got {tau!r}"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -151,8 +166,8 @@ class TrainConfig:
     residual_scale : float
         Weight of the agent's residual, in (0, 2].
     residual_filter : float
-        Time constant of the residual's first-order low-pass [s], in [0, 600] (0: none;
-        :class:`agents.residual.ResidualFilter`).
+        Time constant of the residual's first-order low-pass [s], in
+        ``[0, RESIDUAL_FILTER_MAX]`` = [0, 600] (0: none; :class:`agents.residual.ResidualFilter`).
     """
 
     algo: str = "td3"
@@ -192,11 +207,9 @@ class TrainConfig:
                 and math.isfinite(self.residual_scale) and 0.0 < self.residual_scale <= 2.0):
             raise ValueError(f"TrainConfig.residual_scale must be in (0, 2], "
                              f"got {self.residual_scale!r}")
-        if not (isinstance(self.residual_filter, (int, float))
-                and not isinstance(self.residual_filter, bool)
-                and math.isfinite(self.residual_filter) and 0.0 <= self.residual_filter <= 600.0):
-            raise ValueError(f"TrainConfig.residual_filter must be in [0, 600] s, "
-                             f"got {self.residual_filter!r}")
+        why = residual_filter_error(self.residual_filter)
+        if why:
+            raise ValueError(f"TrainConfig.residual_filter {why}")
         if self.vec_env not in _VEC_ENVS:
             raise ValueError(f"TrainConfig.vec_env must be one of {_VEC_ENVS}, "
                              f"got {self.vec_env!r}")

@@ -257,7 +257,7 @@ def resolve_policy(spec: str, *, env_kwargs: Mapping[str, Any] | None = None) ->
     return load_agent(spec, env_kwargs=env_kwargs)
 
 
-# ---------------------------------------------------------------------------- metrics
+# ---------------------------------------------------------------------------- episodes
 def run_episode(env: gym.Env, policy: Any, sea_state: Any, seed: int, *,
                 regime: Mapping[str, Any] | None = None,
                 samples: list[tuple[np.ndarray, np.ndarray]] | None = None

@@ -9,13 +9,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
-from agents.config import ALL_ALGORITHMS, TrainConfig, read_config_file
+from agents.config import (
+    ALL_ALGORITHMS,
+    RESIDUAL_FILTER_MAX,
+    TrainConfig,
+    read_config_file,
+    residual_filter_error,
+)
 from agents.env_ids import ACTIVE_IDS, DEFAULT_ENV_ID, check_env_id, is_v1
 from agents.sea_states import TEST_SEED_START, TRAIN_SEED_END, seed_set
 from agents.trust import TRUST_NOTE
@@ -129,7 +134,7 @@ def build_train(sub: Any) -> None:
                    help="weight of the agent's residual, in (0, 2] (default: 0.5)")
     p.add_argument("--residual-filter", type=float, default=None, metavar="TAU",
                    help="time constant [s] of a first-order low-pass of the agent's residual, "
-                        "in [0, 600] (default: 0, none)")
+                        f"in [0, {RESIDUAL_FILTER_MAX:g}] (default: 0, none)")
     p.add_argument("--timesteps", type=int, default=None,
                    help="environment steps, all sub-envs together (default: 100000)")
     p.add_argument("--seed", type=int, default=None,
@@ -247,9 +252,9 @@ def run_evaluate(args: argparse.Namespace) -> int:
         if model is None:
             raise UsageError("--residual-filter applies to a residual MODEL (trained with "
                              "--residual); none is evaluated")
-        if not (math.isfinite(args.residual_filter) and 0.0 <= args.residual_filter <= 600.0):
-            raise UsageError(f"--residual-filter must be in [0, 600] s, got "
-                             f"{args.residual_filter:g}")
+        why = residual_filter_error(args.residual_filter)
+        if why:
+            raise UsageError(f"--residual-filter {why}")
     if model is not None:
         policies["agent"] = resolve_policy(str(model), env_kwargs=env_kwargs)
         if args.residual_filter is not None:
@@ -354,8 +359,8 @@ def build_evaluate(sub: Any) -> None:
                    help="evaluate only these, comma-separated (e.g. lqg,agent; default: all)")
     p.add_argument("--residual-filter", type=float, default=None, metavar="TAU",
                    help="for a residual MODEL: the time constant [s] of its residual's "
-                        "low-pass, in [0, 600] (default: the one it was trained or "
-                        "committed with)")
+                        f"low-pass, in [0, {RESIDUAL_FILTER_MAX:g}] (default: the one it was "
+                        "trained or committed with)")
     p.add_argument("--episodes", type=int, default=20, help="sea states")
     p.add_argument("--seed", type=int, default=TEST_SEED_START,
                    help="seed of the first sea state")
