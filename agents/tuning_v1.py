@@ -7,9 +7,10 @@ The sea states are those of the first ``--seeds`` *hard* seeds of
 drawn by :func:`agents.sea_states.draw_episodes` and pinned in
 ``tlp_env/StationKeeping-v1``. Every point of a grid runs one episode per sea state
 (:func:`agents.evaluate.run_episode`) and is scored by its mean return
-(:func:`agents.evaluate.summarise`'s ``reward``).
+(:func:`agents.metrics.summarise`'s ``reward``).
 
-This module imports numpy, gymnasium, :mod:`tlp_env` and :mod:`agents.evaluate`.
+This module imports numpy, gymnasium, :mod:`tlp_env`, :mod:`agents.evaluate` and
+:mod:`agents.metrics`.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ each policy took (after a short untimed warm-up: the numba compilation).
     PYTHONPATH=. python benchmarks/headroom_v1.py --episodes 20 --seed 10000000 [--no-oracle]
 
 The metrics and the table are :func:`agents.evaluate.compare` and
-:func:`agents.evaluate.format_table` (passive in ``tlp_env/Passive-v1``, the others in
+:func:`agents.metrics.format_table` (passive in ``tlp_env/Passive-v1``, the others in
 ``tlp_env/StationKeeping-v1``); the oracle (``agents.oracle.PreviewOracle``) is not
 deployable: an upper reference.
 """
@@ -16,7 +16,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from agents.evaluate import compare, format_table
+from agents.evaluate import compare
+from agents.metrics import format_table
 from agents.policy_sets import is_deployable, policy_set
 from agents.sea_states import TEST_SEED_START
 
