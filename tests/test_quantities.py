@@ -230,3 +230,40 @@ def test_integrate_takes_the_grouped_arrays_in_order():
     assert names[n_state:n_state + n_model] == list(ModelArrays._fields)
     assert names[n_state + n_model:] == ["n_steps", "out_every", *Output._fields, "row0",
                                          "with_energy"]
+
+
+def test_every_model_shares_one_compiled_integrate():
+    """v0, v1 (gusts, varying current, wave drift, tensioner) and the paper's presets pass
+    ``integrate`` arguments of one numba type each: one compile serves them all (a
+    read-only knots array once made v1 compile a second ``integrate``, seconds to tens of
+    seconds of JIT)."""
+    import gymnasium as gym
+    import numba
+
+    import tlp_env  # noqa: F401  (registers the environments)
+
+    def arg_types(state):
+        return tuple(numba.typeof(a) for a in state._kernel_args())
+
+    types = {}
+    varying = 0
+    for env_id in ("tlp_env/Passive-v0", "tlp_env/StationKeeping-v0",
+                   "tlp_env/Passive-v1", "tlp_env/StationKeeping-v1"):
+        env = gym.make(env_id)
+        for seed in (3, 5):  # v1: seed 3 draws a varying current, seed 5 a steady one
+            env.reset(seed=seed)
+            env.step(env.action_space.sample())
+            state = env.unwrapped.sim_state
+            varying += state.model.current_variation is not None
+            types[env_id, seed] = arg_types(state)
+        env.close()
+    assert varying >= 2  # both v1 environments drew an episode with a varying current
+    for name in ("quarter_issc", "tall_tlp", "light_hull"):
+        cfg = presets.by_name(name)
+        types[name] = arg_types(build_model(cfg, SeaState(hs=3.0)).new_state("static"))
+    reference = types["tlp_env/Passive-v0", 3]
+    for key, value in types.items():
+        assert len(value) == len(reference), key
+        differing = [(i, a, b) for i, (a, b) in enumerate(zip(reference, value, strict=True))
+                     if a != b]
+        assert not differing, (key, differing)

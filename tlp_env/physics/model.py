@@ -164,6 +164,12 @@ class Model:
                 knots=self.knots,
                 tfwp_node=np.ascontiguousarray(np.stack([self.tf_node, self.wp_node])),
                 tfwp_lev=np.ascontiguousarray(np.stack([self.tf_lev, self.wp_lev])))
+            # one compiled integrate for every model: numba types a read-only or strided
+            # array apart from a writable C-contiguous one (the current variation's knots
+            # come read-only), and each new type is a compile of its own
+            self._arrays = ModelArrays(*(np.require(a, requirements="CW")
+                                         if isinstance(a, np.ndarray) else a
+                                         for a in self._arrays))
         return self._arrays
 
     def group_rows(self) -> np.ndarray:
