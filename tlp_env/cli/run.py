@@ -47,11 +47,33 @@ DEFAULT_HS = 9.0
 DEFAULT_CURRENT = 1.0
 DEFAULT_SEED = 1
 DEFAULT_DURATION = 600.0
-#: Cold compile of the simulator and the recorder on an idle 2-core machine [s]: measured,
-#: cold `tlp run`s (``NUMBA_CACHE_DIR`` a new directory each): compile 20-31 s, end to end
-#: 25-37 s (4 runs; the code before: 51-71 s and 56-77 s); on another day, the same code:
-#: compile 34.0-35.3 s, end to end 40.6-41.9 s (3 runs). The machine's speed varies.
-COMPILE_SECONDS = 35
+#: Cold compile of the simulator and the recorder [s] per second of :func:`speed_probe`:
+#: numba's typing and lowering are CPython work, so the compile scales with the machine's
+#: CPython speed, which on the 2-core reference machine varies from day to day by a factor of
+#: about 4 (cold `tlp run`, ``NUMBA_CACHE_DIR`` a new directory each: compile 34-35 s on
+#: 2026-12-16, 7-8 s on 2026-12-18). Calibrated by ``benchmarks/bench_first_run.py`` on
+#: 2026-12-18: compile 7.9 s and probe 3.36 ms (medians of 5 cold runs), ratio 2321.
+COMPILE_PER_PROBE_SECOND = 2300.0
+
+
+def speed_probe() -> float:
+    """Seconds of a fixed small CPython workload (dictionary, tuple and string work, the kind
+    numba's compiler does), the best of 5: about 3.5 ms on the reference machine."""
+    best = math.inf
+    for _ in range(5):
+        t0 = time.perf_counter()
+        table: dict[tuple[str, int], int] = {}
+        for i in range(20_000):
+            key = ("v", i & 255)
+            table[key] = table.get(key, 0) + len(str(i))
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def compile_estimate(probe_seconds: float) -> int:
+    """The cold compile [s] to announce for a :func:`speed_probe` of ``probe_seconds``:
+    rounded to 5 s, at least 5 s."""
+    return max(5, 5 * round(COMPILE_PER_PROBE_SECOND * probe_seconds / 5.0))
 _ENV_PREFIX = "tlp_env/"
 
 
@@ -199,8 +221,8 @@ def run_run(args: argparse.Namespace) -> int:
     print(f"tlp run: {env_id}, Hs {sea.hs:g} m, current {sea.current_tidal:g} m/s, "
           f"seed {sea.seed}, {duration:g} s, agent {args.agent}", flush=True)
     if cold:
-        print(f"compiling the simulator once (about {COMPILE_SECONDS} s on an idle machine; "
-              "later runs use numba's cache)...", flush=True)
+        print(f"compiling the simulator once (about {compile_estimate(speed_probe())} s on "
+              "this machine; later runs use numba's cache)...", flush=True)
     t0 = time.perf_counter()
     with simulator_errors(args):  # the sea state and the static equilibrium, no file yet
         env.reset(seed=sea.seed, options=options)
