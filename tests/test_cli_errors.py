@@ -53,6 +53,9 @@ def a_file(tmp_path):
     (["--cutoff", "1e300"], ["--cutoff"]),
     (["--current", "50"], ["--current 50", "beyond what the platform can hold"]),
     (["--current", "1", "--set", "hydro.cd=1e300"], ["--set hydro.cd=1e300"]),
+    # a finite but tiny drag time step (1e30: 3e-30 s; it once overflowed the kernels' ints)
+    (["--set", "hydro.cd=1e30"], ["--set hydro.cd=1e30", "stable time step of these inputs",
+                                  "time steps; the limit is 2e+09"]),
     (["--duration", "1e9"], ["--duration", "memory", "limit"]),
     (["--output-dt", "1e-9"], ["--output-dt", "memory", "limit"]),
     (["--set", "numerics.dt=1e-12"], ["numerics.dt", "time steps", "limit of 2e+09"]),

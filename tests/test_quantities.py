@@ -191,6 +191,8 @@ def test_simulate_refuses_runs_too_large_up_front():
         simulate(cfg, SeaState(), 100.0, output_dt=1e-300)
     with pytest.raises(ValueError, match=r"time steps; the limit"):
         simulate(cfg.replace(**{"numerics.dt": 1e-12}), SeaState(), 1200.0)
+    with pytest.raises(ValueError, match=r"^the stable time step of these inputs is 3.\d+e-30 s"):
+        simulate(cfg.replace(**{"hydro.cd": 1e30}), SeaState(hs=5.0), 100.0)
     with pytest.raises(ValueError, match=r"^duration must be > 0 s, got True"):
         simulate(cfg, SeaState(), True)
     assert simulate(cfg, SeaState(), np.int64(2)).time[-1] == 2.0

@@ -311,6 +311,12 @@ def simulate(cfg: TLPConfig, sea: waves.SeaState | None = None, duration: float 
     model = build_model(cfg, sea, tendon_loads=tendon_loads, sync_dt=output_dt)
     steps = duration / model.dt
     if steps > MAX_TIME_STEPS:
+        if cfg.numerics.dt is None:  # the inputs made the stability limit tiny
+            raise ValueError(
+                f"the stable time step of these inputs is {model.dt:.3g} s (numerics.dt "
+                f"unset: the explicit stability limit, which large drag coefficients "
+                f"hydro.cd shorten): duration {duration:g} s would be {steps:.3g} time "
+                f"steps; the limit is {MAX_TIME_STEPS:.3g}")
         raise ValueError(
             f"duration {duration:g} s at the time step {model.dt:.3g} s is {steps:.3g} time "
             f"steps; the limit is {MAX_TIME_STEPS:.3g} (numerics.dt or the run too long)")

@@ -185,8 +185,8 @@ def simulator_errors(args: argparse.Namespace) -> Iterator[None]:
         raise
     except EquilibriumError as exc:
         loads = given_flags(args, _LOAD_FLAGS) or "the default current and wind"
-        raise UsageError(f"the mean loads of {loads} are beyond what the platform can hold: "
-                         f"{_one_line(exc)}") from None
+        # the error's text already says the loads are beyond what the platform can hold
+        raise UsageError(f"the mean loads of {loads}: {_one_line(exc)}") from None
     except np.linalg.LinAlgError as exc:
         raise UsageError(f"the model cannot be solved for these inputs "
                          f"({given_flags(args) or 'the defaults'}): {_one_line(exc)}; "

@@ -198,6 +198,19 @@ def _stable_dt(cfg: TLPConfig, sea: waves.SeaState, actuator: Actuator, mbar: fl
     return dt_undamped, dt_drag
 
 
+#: Cap of the steps per kinematics or gust interval [-]: more than any run may take
+#: (``tlp_env.simulate.MAX_TIME_STEPS``), and within the kernels' int64 parameters (a time
+#: step made tiny by extreme inputs, e.g. ``hydro.cd = 1e30``, would overflow them before
+#: the run-size check could say so).
+MAX_STEPS_PER_INTERVAL = 2**31
+
+
+def _steps_per_interval(interval: float, dt: float) -> int:
+    """Whole time steps ``dt`` [s] in an interpolation interval of about ``interval`` [s]:
+    at least 1, at most :data:`MAX_STEPS_PER_INTERVAL`."""
+    return max(1, min(int(interval / dt), MAX_STEPS_PER_INTERVAL))
+
+
 def _lowest_keel(length: float, keel_static: float, surge_static: float,
                  actuator: Actuator) -> float:
     """Lowest keel height [m] a run can reach: the static keel ``L_s`` less the full
@@ -267,7 +280,7 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
     if ncomp:
         omega_max = float(np.max(comps.omega))
         dt_kin = (384.0 * num.kinematics_tolerance) ** 0.25 / omega_max
-        kin_every = max(1, int(dt_kin / dt))
+        kin_every = _steps_per_interval(dt_kin, dt)
     else:
         kin_every = 1_000_000
     fp = np.zeros(FP_SIZE)
@@ -338,7 +351,7 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
     n_gust = gust.omega.shape[0]
     if n_gust:  # exact at the ends of intervals, cubic Hermite in between (as the waves)
         dt_gust = (384.0 * num.kinematics_tolerance) ** 0.25 / float(np.max(gust.omega))
-        gust_every = max(1, int(dt_gust / dt))
+        gust_every = _steps_per_interval(dt_gust, dt)
     else:
         gust_every = 1_000_000
     fp[FP_GUST_DT] = gust_every * dt
