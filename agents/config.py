@@ -106,6 +106,20 @@ def residual_filter_error(tau: Any) -> str | None:
     return f"must be in [0, {RESIDUAL_FILTER_MAX:g}] s, got {tau!r}"
 
 
+#: Most sea states drawn at once (an evaluation's episodes) [-]: at some 0.3 s per
+#: episode and policy, 100,000 episodes of the six v1 policies are two days of one core;
+#: more is a campaign (``tlp campaign``), not one evaluation (1e8 ran for ever before).
+MAX_EPISODES = 100_000
+
+#: Upper bounds of TrainConfig's counts, refused up front (a typo's extra zeros would
+#: otherwise start a training that cannot end or fit): ``timesteps`` 1e9 (some 400 steps/s
+#: here: a month); ``n_envs`` 256 environments (each holds its model and buffers, and SB3
+#: steps them in one process or one process each); ``eval_episodes`` as many sea states as
+#: one evaluation draws (:data:`MAX_EPISODES`); ``torch_threads`` 256.
+_INT_MAX = {"timesteps": 1_000_000_000, "n_envs": 256, "eval_episodes": MAX_EPISODES,
+            "torch_threads": 256}
+
+
 @dataclass(frozen=True, kw_only=True)
 class TrainConfig:
     """What ``tlp train`` trains (every field has a default).
@@ -217,8 +231,10 @@ class TrainConfig:
                          ("eval_episodes", 1), ("checkpoint_freq", 0), ("torch_threads", 1),
                          ("verbose", 0)):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
-                raise ValueError(f"TrainConfig.{name} must be an int >= {lo}, got {v!r}")
+            hi = _INT_MAX.get(name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo or (hi and v > hi):
+                allowed = f"in [{lo}, {hi:_}]" if hi else f">= {lo}"
+                raise ValueError(f"TrainConfig.{name} must be an int {allowed}, got {v!r}")
         for name in ("normalize_obs", "normalize_reward", "tensorboard", "progress_bar"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"TrainConfig.{name} must be true or false, "

@@ -50,7 +50,7 @@ from .metrics import (  # noqa: F401 - re-exported: the evaluation's metrics and
 )
 from .sea_states import draw_episodes
 from .trust import verify_model_files
-from .validation import check_record_dir
+from .validation import check_output_dir
 
 __all__ = [
     "DEFAULT_MODEL",
@@ -354,7 +354,7 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
     import tlp_env  # noqa: F401 - registers the ids
 
     if record is not None:
-        check_record_dir(record)
+        check_output_dir(record, "--record")
     kwargs = dict(env_kwargs or {})
     passive = passive_id(env_id)
     probe = gym.make(env_id, **kwargs)

@@ -29,7 +29,10 @@ from tlp_env.sea_distribution import SeaStateDistribution
 from tlp_env.site_climate import SiteClimate, distribution_from
 from tlp_env.waves import SeaState
 
+from .config import MAX_EPISODES
+
 __all__ = [
+    "MAX_EPISODES",
     "TEST_SEED_START",
     "TRAIN_SEED_END",
     "TUNING_SEEDS",
@@ -70,8 +73,9 @@ def _distribution(distribution: Distribution) -> SeaStateDistribution | SiteClim
 
 
 def _check(n: Any, seed: Any) -> None:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"n must be an int >= 1, got {n!r}")
+    if (isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1
+            or n > MAX_EPISODES):
+        raise ValueError(f"n must be an int in [1, {MAX_EPISODES}], got {n!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be an int >= 0, got {seed!r}")
 

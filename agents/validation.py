@@ -9,9 +9,9 @@ and before any output directory, model or environment exists:
 :func:`check_train_out`     ``--out`` of training: not a file, not a used directory (or force)
 :func:`parse_env_kwargs`    ``--env-kwargs JSON`` -> dict of ``TLPEnv`` keyword arguments
 :func:`check_env_kwargs`    the same check of a dict (e.g. merged with the model's run.json)
-:func:`check_output_file`   ``--json FILE``: a file that can be written
-:func:`check_record_dir`    ``--record DIR`` / ``--plots DIR``: a directory that exists or
-                            can be created
+:func:`check_output_file`   ``--json FILE``: a file that can be written (:mod:`tlp_env.paths`)
+:func:`check_output_dir`    ``--record DIR`` / ``--plots DIR``: a directory that exists or
+                            can be created (:mod:`tlp_env.paths`)
 :func:`check_residual`      ``--residual NAME``: a deployable controller
 ==========================  ==================================================================
 
@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from tlp_env.env import TLPEnv
+from tlp_env.paths import check_output_dir, check_output_file
 from tlp_env.validation import ValidationError, parse_value
 
 from .config import check_algo_kwargs
@@ -35,8 +36,8 @@ from .config import check_algo_kwargs
 __all__ = [
     "ENV_KWARGS",
     "check_env_kwargs",
+    "check_output_dir",
     "check_output_file",
-    "check_record_dir",
     "check_residual",
     "check_train_out",
     "parse_algo_kwargs",
@@ -77,24 +78,6 @@ def parse_algo_kwargs(items: Sequence[str] | None, algo: str, *,
     return out
 
 
-def _nearest_existing(path: Path) -> Path:
-    for p in (path, *path.parents):
-        if p.exists():
-            return p
-    return Path(os.sep)  # pragma: no cover - the root always exists
-
-
-def _check_creatable(path: Path, flag: str) -> None:
-    """``path`` does not exist: its nearest existing ancestor must be a writable directory."""
-    base = _nearest_existing(path)
-    if not base.is_dir():
-        raise ValidationError(flag, f"{flag} {str(path)!r} cannot be created: {str(base)!r} "
-                                    f"is a file, not a directory")
-    if not os.access(base, os.W_OK | os.X_OK):
-        raise ValidationError(flag, f"{flag} {str(path)!r} cannot be created: {str(base)!r} "
-                                    f"is not writable")
-
-
 def check_train_out(out: str | os.PathLike[str], *, force: bool = False,
                     flag: str = "--out") -> Path:
     """Check the run directory of training before anything is written to it.
@@ -104,21 +87,13 @@ def check_train_out(out: str | os.PathLike[str], *, force: bool = False,
         run there are then replaced).
     :param flag: the flag's name in messages.
     :return: ``out`` as a :class:`~pathlib.Path`.
-    :raises ValueError: ``out`` is an existing file; a non-empty directory without
-        ``force``; not writable, or cannot be created.
+    :raises ValueError: ``out`` is a file; a non-empty directory without ``force``;
+        not writable, or cannot be created.
     """
-    p = Path(out)
-    if p.exists() and not p.is_dir():
-        raise ValidationError(flag, f"{flag} {str(p)!r} is an existing file; give a directory")
-    if p.is_dir():
-        if not os.access(p, os.W_OK | os.X_OK):
-            raise ValidationError(flag, f"{flag} {str(p)!r} is not writable")
-        if not force and any(p.iterdir()):
-            raise ValidationError(flag, f"{flag} {str(p)!r} already holds files (a previous "
-                                        "run?); choose a new directory or pass --force to "
-                                        "replace it")
-    else:
-        _check_creatable(p, flag)
+    p = check_output_dir(out, flag)
+    if p.is_dir() and not force and any(p.iterdir()):
+        raise ValidationError(flag, f"{flag} {str(p)!r} already holds files (a previous run?); "
+                                    "choose a new directory or pass --force to replace it")
     return p
 
 
@@ -161,42 +136,6 @@ def parse_env_kwargs(text: str | None, *, flag: str = "--env-kwargs") -> dict[st
         raise ValidationError(flag, f"{flag} must be a JSON object such as "
                                     f"'{{\"episode_seconds\": 60}}': {exc}") from None
     return check_env_kwargs(data, flag=flag)
-
-
-def check_output_file(path: str | os.PathLike[str], *, flag: str = "--json") -> Path:
-    """Check that a result file can be written (before the work that fills it starts).
-
-    :param path: the file (replaced if it exists); its directory must exist.
-    :param flag: the flag's name in messages.
-    :raises ValueError: ``path`` is a directory, its directory does not exist or is not
-        writable, or it exists and is not writable.
-    """
-    p = Path(path)
-    if p.is_dir():
-        raise ValidationError(flag, f"{flag} {str(p)!r} is a directory; give a file name")
-    parent = p.parent
-    if not parent.is_dir():
-        raise ValidationError(flag, f"{flag} {str(p)!r}: directory {str(parent)!r} does not "
-                                    f"exist")
-    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        raise ValidationError(flag, f"{flag} {str(p)!r} is not writable")
-    return p
-
-
-def check_record_dir(path: str | os.PathLike[str], *, flag: str = "--record") -> Path:
-    """Check that recordings can be written to ``path`` (created if missing).
-
-    :raises ValueError: ``path`` is a file, is not writable, or cannot be created.
-    """
-    p = Path(path)
-    if p.exists():
-        if not p.is_dir():
-            raise ValidationError(flag, f"{flag} {str(p)!r} is a file; give a directory")
-        if not os.access(p, os.W_OK | os.X_OK):
-            raise ValidationError(flag, f"{flag} {str(p)!r} is not writable")
-    else:
-        _check_creatable(p, flag)
-    return p
 
 
 def check_residual(name: str, *, flag: str = "--residual") -> str:

@@ -30,6 +30,8 @@ import gymnasium as gym
 import numpy as np
 from numba.core.errors import NumbaError
 
+from tlp_env.paths import check_file_name
+
 from . import schemas, signals, wire
 from .episode_file import EpisodeFile
 from .fastpath import CRC_AT, HEAD, STATE_KEYS, FastFrames
@@ -44,17 +46,6 @@ __all__ = ["McapRecorder", "json_safe", "make_recording_vec_env", "package_versi
 _COMPRESSION = ("zstd", "lz4", "none")
 _instance_counter = itertools.count()
 _points3 = wire.points3  # (an old import of the tests)
-
-
-def check_file_name(name: str, parameter: str = "name") -> str:
-    """``name`` if it is a plain file name (no directory part); a ValueError naming
-    ``parameter`` otherwise (empty, ``.``, ``..``, a separator, an absolute path, a NUL)."""
-    if not isinstance(name, str) or not name or name in (".", "..") or "\0" in name or \
-            "/" in name or (os.sep != "/" and os.sep in name) or \
-            (os.altsep is not None and os.altsep in name) or os.path.isabs(name):
-        raise ValueError(f"{parameter} must be a file name without a directory part "
-                         f"(no '/', '..' or absolute path, not empty), got {name!r}")
-    return name
 
 
 # ============================================================================ the wrapper

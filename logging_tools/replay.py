@@ -25,6 +25,8 @@ from typing import Any
 
 import numpy as np
 
+from tlp_env.paths import check_output_file
+
 from . import geometry
 from .reader import Recording, read_recording
 from .topics import TOPIC_TELEMETRY, TOPIC_TENDON
@@ -133,12 +135,7 @@ def to_rerun(path: str | os.PathLike[str] | Recording, *, save: str | os.PathLik
         any work).
     """
     if save is not None and recording is None:
-        target = Path(save)
-        if target.is_dir():
-            raise ValueError(f"save: {target} is a directory; name an .rrd file in it")
-        if not target.parent.is_dir():
-            raise ValueError(f"save: the directory {target.parent} does not exist "
-                             f"(for {target})")
+        check_output_file(save, "save")
     rr = _rerun()
     rec_file = path if isinstance(path, Recording) else read_recording(path)
     meta = rec_file.metadata

@@ -76,7 +76,7 @@ def test_training_out_is_checked_before_anything_is_created(tmp_path):
     cfg = TrainConfig(timesteps=10, progress_bar=False, eval_freq=0, checkpoint_freq=0)
     afile = tmp_path / "afile"
     afile.write_text("x")
-    with pytest.raises(ValueError, match=r"^--out .*afile' is an existing file"):
+    with pytest.raises(ValueError, match=r"^--out .*afile' is a file, not a directory"):
         train(cfg, afile)
     with pytest.raises(ValueError, match=r"^--out .* cannot be created: .*afile' is a file"):
         train(cfg, afile / "run")
@@ -123,20 +123,22 @@ def test_json_and_record_destinations_are_checked_without_creating_them(tmp_path
     afile = tmp_path / "afile"
     afile.write_text("x")
     ok = tmp_path / "out.json"
-    assert validation.check_output_file(ok) == ok and not ok.exists()
-    assert validation.check_output_file(afile) == afile  # replaced
+    assert validation.check_output_file(ok, "--json") == ok and not ok.exists()
+    assert validation.check_output_file(afile, "--json") == afile  # replaced
     for path, pattern in ((tmp_path, r"^--json .* is a directory"),
-                          (tmp_path / "missing" / "r.json", r"^--json .* does not exist"),
-                          (afile / "r.json", r"^--json .* does not exist")):
+                          (tmp_path / "missing" / "r.json", r"^--json .*missing' does not exist"),
+                          (afile / "r.json", r"^--json .*afile' is a file, not a directory"),
+                          ("", r"^--json must name a path")):
         with pytest.raises(ValueError, match=pattern):
-            validation.check_output_file(path)
+            validation.check_output_file(path, "--json")
     rec = tmp_path / "rec" / "deeper"
-    assert validation.check_record_dir(rec) == rec and not (tmp_path / "rec").exists()
-    validation.check_record_dir(tmp_path)
+    assert validation.check_output_dir(rec, "--record") == rec
+    assert not (tmp_path / "rec").exists()
+    validation.check_output_dir(tmp_path, "--record")
     with pytest.raises(ValueError, match=r"^--record .*afile' is a file"):
-        validation.check_record_dir(afile)
+        validation.check_output_dir(afile, "--record")
     with pytest.raises(ValueError, match=r"^--record .* cannot be created: .*afile' is a"):
-        validation.check_record_dir(afile / "rec")
+        validation.check_output_dir(afile / "rec", "--record")
 
 
 # ---------------------------------------------------------------------------- outputs

@@ -56,6 +56,8 @@ def a_file(tmp_path):
     # a finite but tiny drag time step (1e30: 3e-30 s; it once overflowed the kernels' ints)
     (["--set", "hydro.cd=1e30"], ["--set hydro.cd=1e30", "stable time step of these inputs",
                                   "time steps; the limit is 2e+09"]),
+    (["--current-wind", "1e300"], ["--current-wind", "relative speeds up to 1.2e+300 m/s"]),
+    (["--set", "hydro.cm=1e300"], ["--set hydro.cm", "mass matrix beyond floating point"]),
     (["--duration", "1e9"], ["--duration", "memory", "limit"]),
     (["--output-dt", "1e-9"], ["--output-dt", "memory", "limit"]),
     (["--set", "numerics.dt=1e-12"], ["numerics.dt", "time steps", "limit of 2e+09"]),
@@ -116,6 +118,8 @@ RUN = ["run", "--duration", "5", "--no-rrd"]
     (["--name", "../../escape"], ["--name", "'../../escape'"]),
     (["--name", "sub/run"], ["--name"]),
     (["--name", ".."], ["--name"]),
+    # an eddy that would start or end after the episode would never be seen (as simulate)
+    (["--eddy-to", "1.5"], ["--eddy-start", "must be <= the run duration 5 s"]),
 ])
 def test_run_mistakes_leave_no_file(capsys, tmp_path, flags, words):
     pytest.importorskip("mcap")
@@ -130,6 +134,24 @@ def test_run_out_must_be_a_writable_directory(capsys, a_file):
     usage_error(capsys, [*RUN, "--out", a_file], "--out", "is a file")
     # under a file: no directory can be made there (tests run as root: no chmod case)
     usage_error(capsys, [*RUN, "--out", a_file / "sub"], "--out", "not a directory")
+    usage_error(capsys, [*RUN, "--out", ""], "--out must name a path")  # not the cwd
+
+
+def test_run_longer_than_the_default_episode_runs_to_its_duration(capsys, tmp_path):
+    """--duration beyond the env's 600 s episode: the whole duration is recorded (the
+    run once stopped at 600 s, the env's own time limit, in a file named ...-900s), and the
+    recording re-simulates identically (its metadata carries the longer episode)."""
+    pytest.importorskip("mcap")
+    from logging_tools.reader import read_recording
+    from logging_tools.resimulation import resimulate
+
+    assert main(["run", "--duration", "900", "--no-rrd", "--out", str(tmp_path)]) == 0
+    assert "900 steps to t = 900.0 s" in capsys.readouterr().out
+    path = tmp_path / "passive-zero-hs9-u1-seed1-900s.mcap"
+    rec = read_recording(path)
+    assert rec.n_steps == 900 and float(rec.telemetry["time"][-1]) == 900.0
+    report = resimulate(path)
+    assert report.identical and report.steps == 900, report
 
 
 def test_run_names_say_what_ran_and_are_not_overwritten(capsys, tmp_path):
@@ -219,7 +241,12 @@ def test_train_mistakes(capsys, tmp_path, a_file):
                 "--algo-kwarg learning_rate", "must be > 0", "'abc'", absent=[out])
     usage_error(capsys, ["train", "--out", out, "--algo-kwarg", "noequals"],
                 "--algo-kwarg", "KEY=VALUE", absent=[out])
-    usage_error(capsys, ["train", "--out", a_file], "--out", "is an existing file")
+    usage_error(capsys, ["train", "--out", a_file], "--out", "is a file, not a directory")
+    for flag, value in (("--timesteps", "10000000000000"), ("--n-envs", "100000"),
+                        ("--eval-episodes", "100000000")):  # extra zeros: refused, no dir
+        usage_error(capsys, ["train", "--out", out, flag, value],
+                    f"TrainConfig.{flag[2:].replace('-', '_')} must be an int in [1, ",
+                    absent=[out])
     usage_error(capsys, ["train", "--out", out, "--config", tmp_path / "none.toml"],
                 "--config", "does not exist", absent=[out])
     out.mkdir()
@@ -233,6 +260,8 @@ def test_train_mistakes(capsys, tmp_path, a_file):
     (["--env-kwargs", "[1,2]"], ["--env-kwargs", "JSON object"]),
     (["--env-kwargs", "{nope"], ["--env-kwargs", "JSON object"]),
     (["--episodes", "0"], ["--episodes"]),
+    (["--episodes", "100000000"], ["--episodes must be in [1, 100000]"]),  # ran for ever
+    (["--seed", "-1"], ["--seed must be >= 0"]),
 ])
 def test_evaluate_mistakes(capsys, flags, words):
     pytest.importorskip("stable_baselines3")

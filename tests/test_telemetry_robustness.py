@@ -312,7 +312,7 @@ def test_recorder_name_must_be_a_file_name(tmp_path, name):
 
 def test_to_rerun_refuses_a_missing_directory_before_any_work(tmp_path):
     missing = tmp_path / "missing" / "out.rrd"
-    with pytest.raises(ValueError, match=r"directory .*missing does not exist"):
+    with pytest.raises(ValueError, match=r"^save .*: the directory .*missing' does not exist"):
         to_rerun(tmp_path / "not-even-read.mcap", save=missing)
     with pytest.raises(ValueError, match="is a directory"):
         to_rerun(tmp_path / "not-even-read.mcap", save=tmp_path)

@@ -22,12 +22,12 @@ from agents.config import (
     residual_filter_error,
 )
 from agents.env_ids import ACTIVE_IDS, DEFAULT_ENV_ID, check_env_id, is_v1
-from agents.sea_states import TEST_SEED_START, TRAIN_SEED_END, seed_set
+from agents.sea_states import MAX_EPISODES, TEST_SEED_START, TRAIN_SEED_END, seed_set
 from agents.trust import TRUST_NOTE
 from agents.validation import (
     check_env_kwargs,
+    check_output_dir,
     check_output_file,
-    check_record_dir,
     check_residual,
     check_train_out,
     parse_algo_kwargs,
@@ -201,7 +201,7 @@ def _check_outputs(args: argparse.Namespace) -> Path | None:
     if args.json:
         check_output_file(args.json, flag="--json")
     if args.record:
-        check_record_dir(args.record, flag="--record")
+        check_output_dir(args.record, "--record")
         import mcap  # noqa: F401  optional extra: telemetry (the recordings)
     plots = args.plots
     if plots is None and args.json and is_v1(args.env):
@@ -209,7 +209,7 @@ def _check_outputs(args: argparse.Namespace) -> Path | None:
     if plots is None:
         return None
     flag = "--plots" if args.plots else "--json (its plots)"
-    check_record_dir(plots, flag=flag)
+    check_output_dir(plots, flag)
     import matplotlib  # noqa: F401  optional extra: viz (the plots)
 
     try:  # made now: a directory that cannot be made fails before the run
@@ -232,8 +232,11 @@ def run_evaluate(args: argparse.Namespace) -> int:
     from agents.policy_sets import is_deployable, policy_set
 
     env_id = check_env_id(args.env)
-    if args.episodes < 1:
-        raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
+    if not 1 <= args.episodes <= MAX_EPISODES:
+        raise UsageError(f"--episodes must be in [1, {MAX_EPISODES}], got {args.episodes}")
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0 (test sea states from {TEST_SEED_START}), got "
+                         f"{args.seed}")
     given = check_env_kwargs(parse_env_kwargs(args.env_kwargs)) if args.env_kwargs else {}
     plots = _check_outputs(args)
     agent = not (args.no_agent or args.model in _NO_AGENT)

@@ -23,6 +23,13 @@ from typing import Any
 
 from .. import presets
 from ..config import TLPConfig
+from ..paths import (
+    check_file_name,
+    check_input_file,
+    check_output_dir,
+    check_output_file,
+    nearest_existing,
+)
 from ..simulate import MAX_TIME_STEPS, check_run_size
 from ..validation import check_real, parse_value
 from ..waves import SeaState
@@ -40,8 +47,8 @@ __all__ = [
     "check_positive",
     "check_simulation_size",
     "config_from_args",
-    "existing_parent",
     "format_size",
+    "nearest_existing",
     "numba_cache_is_cold",
     "parse_overrides",
     "parse_value",
@@ -165,85 +172,7 @@ def sea_state_from_args(args: argparse.Namespace) -> SeaState:
 
 
 # ============================================================================ paths
-def existing_parent(path: Path) -> Path:
-    """``path`` itself if it exists, else its nearest existing parent (absolute)."""
-    path = path.absolute()
-    while not path.exists() and path != path.parent:
-        path = path.parent
-    return path
-
-
-def check_input_file(path: str | os.PathLike[str], what: str) -> Path:
-    """``path`` if it is an existing file, else a :class:`UsageError` naming ``what``."""
-    p = Path(path)
-    if not p.exists():
-        raise UsageError(f"{what} {str(p)!r} does not exist")
-    if not p.is_file():
-        raise UsageError(f"{what} {str(p)!r} is a directory, not a file")
-    return p
-
-
-def check_output_file(path: str | os.PathLike[str], flag: str, *,
-                      force: bool | None = None) -> Path:
-    """Check, before any work, that a file can be written at ``path``.
-
-    Parameters
-    ----------
-    path : path
-        The file to write.
-    flag : str
-        The flag that named it (for the message).
-    force : bool, optional
-        If given, an existing file is refused unless ``force`` is True (``--force``).
-
-    Raises
-    ------
-    UsageError
-        If ``path`` is a directory, its directory does not exist or is not writable, or
-        it exists and ``force`` is False.
-    """
-    p = Path(path)
-    if p.is_dir():
-        raise UsageError(f"{flag} {str(p)!r} is a directory; give a file name")
-    parent = p.absolute().parent
-    if not parent.is_dir():
-        what = "is not a directory" if parent.exists() else "does not exist"
-        raise UsageError(f"{flag} {str(p)!r}: the directory {str(parent)!r} {what}")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise UsageError(f"{flag} {str(p)!r}: the directory {str(parent)!r} is not writable")
-    if force is False and p.exists():
-        raise UsageError(f"{flag} {str(p)!r} exists; give another name or --force to "
-                         "overwrite it")
-    return p
-
-
-def check_output_dir(path: str | os.PathLike[str], flag: str) -> Path:
-    """Check, before any work, that ``path`` is (or can be made) a writable directory.
-
-    Raises
-    ------
-    UsageError
-        If ``path`` is a file, or the directory (or its nearest existing parent) is not
-        writable.
-    """
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise UsageError(f"{flag} {str(p)!r} is a file, not a directory")
-    base = existing_parent(p)
-    if not base.is_dir():
-        raise UsageError(f"{flag} {str(p)!r}: {str(base)!r} is a file, not a directory")
-    if not os.access(base, os.W_OK | os.X_OK):
-        raise UsageError(f"{flag} {str(p)!r}: {str(base)!r} is not writable")
-    return p
-
-
-def check_file_name(name: str, flag: str) -> str:
-    """``name`` if it is a plain file name (no directory part, not ``.`` or ``..``)."""
-    if (not name or name in (".", "..") or "/" in name or "\\" in name
-            or (os.altsep and os.altsep in name) or name != name.strip() or "\0" in name):
-        raise UsageError(f"{flag} must be a file name without directories or '..' (the "
-                         f"directory is --out), got {name!r}")
-    return name
+# check_file_name, check_input_file, check_output_file, check_output_dir: tlp_env.paths
 
 
 def format_size(n_bytes: float) -> str:

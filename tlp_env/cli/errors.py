@@ -153,6 +153,8 @@ def named_value_error(exc: ValueError, args: argparse.Namespace) -> str:
     """The line for a library ``ValueError``: the flag of the field it names first."""
     text = _one_line(exc)
     field = exc.field if isinstance(exc, ValidationError) else None
+    if field is not None and field.startswith("-") and text.startswith(field):
+        return text  # a check of the command line's own (tlp_env.paths, agents.validation)
     if field is None:
         match = _FIELD.match(text) or _SEA_FIELD.search(text)
         field = match.group(1) if match else None

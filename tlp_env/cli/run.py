@@ -23,6 +23,7 @@ import numpy as np
 from agents.baselines import ScheduledController
 
 from ..physics import kernels
+from ..sea.current_variation import check_ramp_within
 from .common import (
     MAX_TIME_STEPS,
     HelpFormatter,
@@ -30,13 +31,13 @@ from .common import (
     check_file_name,
     check_output_dir,
     check_positive,
-    existing_parent,
     format_size,
+    nearest_existing,
     numba_cache_is_cold,
     sea_state_from_args,
     warn,
 )
-from .errors import UsageError, simulator_errors
+from .errors import UsageError, named_value_error, simulator_errors
 from .summary import format_summary, ramp_note, recording_statistics
 
 __all__ = ["DEFAULT_CURRENT", "DEFAULT_DURATION", "DEFAULT_ENV", "DEFAULT_HS", "DEFAULT_SEED",
@@ -107,10 +108,14 @@ def _make_env(gym: Any, env_id: str, duration: float) -> Any:
         known = sorted(k for k in gym.registry if k.startswith(_ENV_PREFIX))
         raise UsageError(f"--env {env_id!r}: {exc} (known: {', '.join(known)})") from None
     steps = _control_steps(env, duration)
-    limit = env.spec.max_episode_steps if env.spec is not None else None
-    if steps is not None and limit is not None and limit < steps:  # a longer time limit
+    base = env.unwrapped
+    limit = getattr(base, "max_episode_steps", None)
+    if steps is not None and limit is not None and limit < steps:  # a longer episode
+        # the entry point's own TimeLimit follows episode_seconds (an outer, longer
+        # max_episode_steps would never be reached: the run stopped at the default 600 s)
+        seconds = steps * float(base.control_dt)
         env.close()
-        env = gym.make(env_id, max_episode_steps=steps, disable_env_checker=True)
+        env = gym.make(env_id, episode_seconds=seconds, disable_env_checker=True)
     return env
 
 
@@ -140,7 +145,7 @@ def check_episode_size(base: Any, duration: float, out_dir: Path, rrd: bool) -> 
                          "shorten --duration")
     per_step = 8.0 * (3 * (model.n + 1) + 40) * (3.0 if rrd else 1.0)  # measured ~2.8 kB MCAP
     need = math.ceil(duration / control_dt - 1e-9) * per_step
-    free = shutil.disk_usage(existing_parent(out_dir)).free
+    free = shutil.disk_usage(nearest_existing(out_dir)).free
     if need > free:
         raise UsageError(f"--duration {duration:g} s would record about {format_size(need)}, "
                          f"more than the {format_size(free)} free under --out {out_dir}")
@@ -200,6 +205,10 @@ def run_run(args: argparse.Namespace) -> int:
         import rerun  # noqa: F401  optional extra: telemetry (the .rrd file)
     duration = check_positive("--duration", args.duration, "s")
     sea = sea_state_from_args(args)
+    try:  # an eddy that would start or end after the episode (as tlp simulate)
+        check_ramp_within(sea, duration)
+    except ValueError as exc:
+        raise UsageError(named_value_error(exc, args)) from None
     env_id = args.env or ("tlp_env/StationKeeping-v0" if args.agent == "baseline"
                           else DEFAULT_ENV)
     name = check_file_name(args.name, "--name") if args.name is not None else \

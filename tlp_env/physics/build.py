@@ -20,6 +20,7 @@ import scipy.linalg
 from .. import drift, waves
 from ..config import TLPConfig
 from ..sea import current_variation, gusts
+from ..validation import ValidationError
 from .layout import (
     FP_ACT_MAX,
     FP_ACT_MIN,
@@ -191,8 +192,10 @@ def _stable_dt(cfg: TLPConfig, sea: waves.SeaState, actuator: Actuator, mbar: fl
             block_c[0, 0] += 0.5 * h * mbar * lam_t
         if not (np.all(np.isfinite(block_c)) and math.isfinite(lam_t)):
             raise EquilibriumError(
-                f"hydro.cd (tendon {hydro.tendon_cd:g}, hull {hydro.hull_cd:g}) is beyond what "
-                "the platform can hold: its drag has no finite stable time step")
+                f"the drag of hydro.cd (tendon {hydro.tendon_cd:g}, hull {hydro.hull_cd:g}) at "
+                f"relative speeds up to {u_t:.3g} m/s (tendon) and {u_h:.3g} m/s (hull: "
+                "current, wind-driven current and waves) has no finite stable time step: the "
+                "coefficients or the loads are beyond what the platform can hold")
         block_k0 = np.array([[2.0 * v0 / h, 0.0], [0.0, max(cfg.pitch_restoring, 1.0)]])
         dt_drag = min(dt_drag, block_drag_dt(block_m, block_k0, block_c))
     return dt_undamped, dt_drag
@@ -258,6 +261,12 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
     comps = waves.wave_components(sea, depth, g) if sea.has_waves else None
     mbar = cfg.tendon_mass_per_length + cfg.tendon_added_mass_per_length
     hull_block = _hull_mass_matrix(cfg)
+    if not (math.isfinite(mbar) and all(math.isfinite(x) for x in hull_block)):
+        hy = cfg.hydro
+        raise ValidationError("hydro.cm", (
+            f"hydro.cm (added-mass coefficients: tendon {hy.tendon_ca:g}, hull {hy.hull_ca:g}) "
+            "and the masses give a mass matrix beyond floating point; C_A = C_M - 1 of a "
+            "cylinder is about 1"))
     dt_undamped, dt_drag = _stable_dt(cfg, sea, actuator, mbar, h, hull_block, comps)
     dt_stable = min(dt_undamped, dt_drag)
     if num.dt is None:
