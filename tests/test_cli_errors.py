@@ -305,6 +305,25 @@ def test_campaign_mistakes(capsys, tmp_path, a_file):
     assert time.perf_counter() - t0 < 10.0  # not the 30 s of Dask's connection timeout
     usage_error(capsys, ["campaign", spec, "--out", out, "--scheduler", "nonsense"],
                 "--scheduler", absent=[out])
+    for flag in ("--workers", "--dask-local"):  # once started 100,000 processes
+        usage_error(capsys, ["campaign", spec, "--out", out, flag, "100000"],
+                    f"{flag} must be in [1, ", "per core", absent=[out])
+
+
+def test_campaign_with_failed_runs_exits_3_and_keeps_the_results(capsys, tmp_path):
+    """Runs whose samples the model rejects fail one by one; the campaign finishes, writes
+    its results and report, names the failures, and says so in its status (3, as tlp
+    simulate stopped early): a script no longer reads 'all failed' as success."""
+    pytest.importorskip("xarray")
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC.replace('values = ["all", "hull"]', 'values = ["all"]')
+                    + '[[vary]]\npath = "hydro.cd"\nvalues = [1.0, -1.0]\n')
+    out = tmp_path / "out"
+    assert main(["campaign", str(spec), "--out", str(out), "--workers", "1", "--no-plots"]) == 3
+    text = capsys.readouterr().out
+    assert "2 runs" in text and "1 failed" in text
+    assert "run 1 failed: invalid sample: hydro.cd must be >= 0, got -1.0" in text
+    assert (out / "campaign.nc").exists() and (out / "report.md").exists()
 
 
 # ============================================================================ missing extras

@@ -74,7 +74,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     -------
     int
         The exit status: 0 on success, 2 for a user mistake (one line on stderr), others
-        as each command documents (e.g. 3: ``tlp simulate`` stopped early).
+        as each command documents (3: ``tlp simulate`` stopped early, ``tlp campaign``
+        had failed runs).
     """
     parser = build_parser()
     args = parser.parse_args(argv)

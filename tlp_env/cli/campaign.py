@@ -6,6 +6,7 @@ The specs, the output directory and the Dask scheduler are checked before any ru
 from __future__ import annotations
 
 import argparse
+import os
 import socket
 import sys
 from pathlib import Path
@@ -26,8 +27,15 @@ configuration fields, sea states and load cases), their statistics (mean, std, m
 mean of the highest third, spectral peak; SI units, after the wave ramp), one NetCDF file,
 figures and a report.md in DIR. Finished runs are written to DIR/runs as they finish;
 running the same command again skips them. With several specs, each goes to DIR/NAME.
-Needs the campaign extra.
+Exit status 0 if every run succeeded, 3 if some failed (a diverged integration, a sample
+the model rejects: the results and the report are written all the same and name them),
+2 for a mistake in the command or the spec. Needs the campaign extra.
 """
+
+#: Most local worker processes per core: each is a Python process with the simulator
+#: (about 220 MB), and beyond a few per core they only add memory and contention
+#: (--workers 100000 once tried to start 100,000 processes).
+MAX_WORKERS_PER_CORE = 4
 
 #: Seconds to wait for a Dask scheduler to accept a connection before refusing it.
 SCHEDULER_TIMEOUT = 5.0
@@ -64,7 +72,8 @@ def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT) -> None:
 
 
 def run_campaign(args: argparse.Namespace) -> int:
-    """Run ``tlp campaign``; status 2 if a campaign directory holds another spec's runs."""
+    """Run ``tlp campaign``: status 0; 3 if runs failed (all results written); 2 if a
+    campaign directory holds another spec's runs."""
     import xarray  # noqa: F401  optional extra: campaign (the result file)
 
     if not args.no_plots:
@@ -83,10 +92,11 @@ def run_campaign(args: argparse.Namespace) -> int:
     if len(set(names)) != len(names):
         raise UsageError(f"campaign names must differ to share --out, got {names}")
     out = check_output_dir(args.out, "--out")
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers must be >= 1, got {args.workers}")
-    if args.dask_local is not None and args.dask_local < 1:
-        raise UsageError(f"--dask-local must be >= 1, got {args.dask_local}")
+    most = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+    for flag, n in (("--workers", args.workers), ("--dask-local", args.dask_local)):
+        if n is not None and not 1 <= n <= most:
+            raise UsageError(f"{flag} must be in [1, {most}] ({MAX_WORKERS_PER_CORE} per core "
+                             f"of this machine's {os.cpu_count() or 1}), got {n}")
     if args.scheduler is not None:
         check_scheduler(args.scheduler)
     try:
@@ -111,6 +121,8 @@ def run_campaign(args: argparse.Namespace) -> int:
                   f"{res.wall_time:.1f} s wall")
             for i, reason in res.failures()[:10]:
                 print(f"  run {i} failed: {reason}")
+            if res.n_failed:
+                status = max(status, 3)
             print(f"  results {res.result_file}" + (f", report {res.report}" if res.report
                                                      else ""))
     finally:
