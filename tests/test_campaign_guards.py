@@ -235,3 +235,17 @@ def test_workers_exit_when_the_campaign_is_killed(tmp_path):
             proc.kill()
             proc.wait()
     assert 1 <= len(list((out / RUNS).glob("run_*.npz"))) < 60
+
+
+def test_make_backend_refuses_more_workers_than_four_per_core():
+    """The library refuses what the command line refuses (workers=100000 once tried to
+    start 100,000 processes), before any process starts."""
+    import os
+
+    from tlp_env.campaign.backends import MAX_WORKERS_PER_CORE, make_backend
+
+    most = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+    for kwargs in ({"workers": most + 1}, {"workers": 0}, {"dask_local": 100_000}):
+        with pytest.raises(ValueError, match=rf"must be in \[1, {most}\]"):
+            make_backend(**kwargs)
+    make_backend(workers=1).close()

@@ -49,6 +49,7 @@ from .worker import warm_up
 
 __all__ = [
     "CONNECT_TIMEOUT",
+    "MAX_WORKERS_PER_CORE",
     "PARENT_POLL",
     "Backend",
     "DaskBackend",
@@ -363,6 +364,12 @@ def _quiet_warm_up() -> None:
         pass
 
 
+#: Most local worker processes (or Dask LocalCluster workers) per core: each is a Python
+#: process with the simulator (about 220 MB), and beyond a few per core they only add memory
+#: and contention (``workers=100000`` once tried to start 100,000 processes).
+MAX_WORKERS_PER_CORE = 4
+
+
 def make_backend(workers: int | None = None, scheduler: str | None = None,
                  dask_local: int | None = None, *, context: str = "spawn",
                  connect_timeout: float = CONNECT_TIMEOUT) -> Backend:
@@ -374,13 +381,16 @@ def make_backend(workers: int | None = None, scheduler: str | None = None,
     """
     if scheduler is not None and dask_local is not None:
         raise ValueError("give at most one of scheduler and dask_local")
+    most = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+    for name, count in (("workers", workers), ("dask_local", dask_local)):
+        if count is not None and not 1 <= int(count) <= most:
+            raise ValueError(f"{name} must be in [1, {most}] ({MAX_WORKERS_PER_CORE} per core), "
+                             f"got {count!r}")
     if scheduler is not None:
         return DaskBackend(address=scheduler, connect_timeout=connect_timeout).connect()
     if dask_local is not None:
         return DaskBackend(n_local=dask_local)
     n = default_workers() if workers is None else int(workers)
-    if n < 1:
-        raise ValueError(f"workers must be >= 1, got {workers!r}")
     return SerialBackend() if n == 1 else ProcessBackend(n, context=context)
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
 
-from ..campaign.backends import make_backend
+from ..campaign.backends import MAX_WORKERS_PER_CORE, make_backend
 from ..campaign.spec import load_spec
 from ..campaign.store import ResumeError
 from .common import DescriptionHelpFormatter, check_input_file, check_output_dir
@@ -32,10 +32,6 @@ the model rejects: the results and the report are written all the same and name 
 2 for a mistake in the command or the spec. Needs the campaign extra.
 """
 
-#: Most local worker processes per core: each is a Python process with the simulator
-#: (about 220 MB), and beyond a few per core they only add memory and contention
-#: (--workers 100000 once tried to start 100,000 processes).
-MAX_WORKERS_PER_CORE = 4
 
 #: Seconds to wait for a Dask scheduler to accept a connection before refusing it.
 SCHEDULER_TIMEOUT = 5.0
