@@ -269,3 +269,18 @@ def test_every_model_shares_one_compiled_integrate():
         differing = [(i, a, b) for i, (a, b) in enumerate(zip(reference, value, strict=True))
                      if a != b]
         assert not differing, (key, differing)
+
+
+def test_api_inputs_of_the_wrong_kind_are_value_errors_naming_them():
+    """A dict for simulate's sea (AttributeError deep in the current code before), no modes,
+    and an episode longer than the varying current's horizon (116 days)."""
+    import gymnasium as gym
+
+    import tlp_env  # noqa: F401
+
+    with pytest.raises(ValueError, match=r"^sea must be a SeaState or None .*got dict"):
+        simulate(presets.quarter_issc(), {"hs": 3.0}, 5.0)
+    with pytest.raises(ValueError, match=r"^n_modes must be an int >= 1, got 0"):
+        tlp_env.linear_modes(presets.quarter_issc(), n_modes=0)
+    with pytest.raises(ValueError, match=r"^episode_seconds must be in \[control_dt"):
+        gym.make("tlp_env/StationKeeping-v0", episode_seconds=1e300)

@@ -305,6 +305,9 @@ def simulate(cfg: TLPConfig, sea: waves.SeaState | None = None, duration: float 
         output_dt = cfg.numerics.output_dt
     output_dt = check_real("output_dt", output_dt, gt=0.0, unit="s")
     check_run_size(cfg, duration, output_dt)
+    if sea is not None and not isinstance(sea, waves.SeaState):
+        raise ValueError(f"sea must be a SeaState or None (still water), got "
+                         f"{type(sea).__name__} (SeaState.from_dict makes one of a dict)")
     if sea is not None:
         current_variation.check_ramp_within(sea, duration)
     t0 = _time.perf_counter()

@@ -16,6 +16,7 @@ from typing import Any
 from .. import presets
 from ..config import TLPConfig
 from ..physics.model import Actuator, parse_tendon_loads
+from ..sea.current_variation import MAX_HORIZON
 from ..sea_distribution import SeaStateDistribution
 from ..site_climate import SiteClimate, distribution_from
 from ..validation import check_bool, check_choice, check_real
@@ -166,7 +167,9 @@ class EnvSettings:
             raise ValueError(f"config must be a TLPConfig, got {type(config).__name__}")
         control_dt = check_real("control_dt", control_dt, gt=0.0, le=60.0, unit="s")
         episode_seconds = check_real("episode_seconds", episode_seconds, ge=control_dt,
-                                     unit="s", rule=f">= control_dt ({control_dt:g} s)")
+                                     le=MAX_HORIZON, unit="s",
+                                     rule=f"in [control_dt ({control_dt:g} s), {MAX_HORIZON:g}] s "
+                                          "(116 days: the varying current's horizon)")
         actuation = check_bool("actuation", actuation)
         tensioner = _tensioner(actuation, tensioner)
         task = check_choice("task", task, TASKS)

@@ -17,6 +17,7 @@ import numpy as np
 import scipy.linalg
 
 from ..config import TLPConfig
+from ..validation import check_int
 from ..waves import SeaState
 from .build import build_model
 from .statics import static_residual
@@ -72,12 +73,14 @@ def linear_modes(cfg: TLPConfig, sea: SeaState | None = None, *, fixed_hull: boo
         Hold the hull still (keel pin and pitch fixed): the tendon's own transverse modes,
         pinned at both ends.
     n_modes : int
-        How many modes to return (slowest first).
+        How many modes to return (slowest first), >= 1; at most the model's degrees of
+        freedom are returned.
 
     Returns
     -------
     Modes
     """
+    n_modes = check_int("n_modes", n_modes, lo=1)
     still = None if sea is None else sea.replace(hs=0.0)
     model = build_model(cfg, still, tendon_loads=tendon_loads)
     z0 = model.z_static
