@@ -114,7 +114,7 @@ RUN = ["run", "--duration", "5", "--no-rrd"]
     (["--tp", "1e300"], ["--tp"]),
     (["--duration", "0"], ["--duration", "> 0 s"]),
     (["--duration", "-5"], ["--duration", "> 0 s"]),
-    (["--duration", "1e9"], ["--duration", "time steps", "limit"]),
+    (["--duration", "1e9"], ["--duration must be <= 1e+07 s", "116 days"]),
     (["--name", "../../escape"], ["--name", "'../../escape'"]),
     (["--name", "sub/run"], ["--name"]),
     (["--name", ".."], ["--name"]),
@@ -135,6 +135,25 @@ def test_run_out_must_be_a_writable_directory(capsys, a_file):
     # under a file: no directory can be made there (tests run as root: no chmod case)
     usage_error(capsys, [*RUN, "--out", a_file / "sub"], "--out", "not a directory")
     usage_error(capsys, [*RUN, "--out", ""], "--out must name a path")  # not the cwd
+
+
+def test_run_episode_size_is_checked_before_recording(tmp_path):
+    """Too many physics steps, or more recording than the free disk space: refused before
+    the episode (the steps check is unreachable from tlp run's flags at the default time
+    step, so it is called directly, with a stand-in env)."""
+    from types import SimpleNamespace
+
+    from tlp_env.cli.common import UsageError
+    from tlp_env.cli.run import check_episode_size
+
+    base = SimpleNamespace(model=SimpleNamespace(dt=1e-6, n=49), control_dt=1.0)
+    with pytest.raises(UsageError, match=r"needs 1e\+13 time steps of 1e-06 s, more than the"):
+        check_episode_size(base, 1e7, tmp_path, rrd=False)
+    base.model.dt = 0.05
+    check_episode_size(base, 600.0, tmp_path, rrd=True)  # 1.5 MB: fits
+    base.control_dt = 1e-4  # 9e11 control steps of ~4.6 kB: petabytes, beyond any disk
+    with pytest.raises(UsageError, match=r"would record about .* free under --out"):
+        check_episode_size(base, 9e7, tmp_path, rrd=True)
 
 
 def test_run_longer_than_the_default_episode_runs_to_its_duration(capsys, tmp_path):

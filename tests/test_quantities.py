@@ -276,7 +276,7 @@ def test_api_inputs_of_the_wrong_kind_are_value_errors_naming_them():
     and an episode longer than the varying current's horizon (116 days)."""
     import gymnasium as gym
 
-    import tlp_env  # noqa: F401
+    import tlp_env
 
     with pytest.raises(ValueError, match=r"^sea must be a SeaState or None .*got dict"):
         simulate(presets.quarter_issc(), {"hs": 3.0}, 5.0)

@@ -23,7 +23,7 @@ import numpy as np
 from agents.baselines import ScheduledController
 
 from ..physics import kernels
-from ..sea.current_variation import check_ramp_within
+from ..sea.current_variation import MAX_HORIZON, check_ramp_within
 from .common import (
     MAX_TIME_STEPS,
     HelpFormatter,
@@ -204,6 +204,9 @@ def run_run(args: argparse.Namespace) -> int:
     if not args.no_rrd:
         import rerun  # noqa: F401  optional extra: telemetry (the .rrd file)
     duration = check_positive("--duration", args.duration, "s")
+    if duration > MAX_HORIZON:
+        raise UsageError(f"--duration must be <= {MAX_HORIZON:g} s (116 days: an episode's "
+                         f"longest, the varying current's horizon), got {duration:g}")
     sea = sea_state_from_args(args)
     try:  # an eddy that would start or end after the episode (as tlp simulate)
         check_ramp_within(sea, duration)
