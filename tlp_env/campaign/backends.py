@@ -57,6 +57,7 @@ __all__ = [
     "Progress",
     "SchedulerError",
     "SerialBackend",
+    "check_worker_count",
     "connect_scheduler",
     "default_workers",
     "make_backend",
@@ -370,6 +371,16 @@ def _quiet_warm_up() -> None:
 MAX_WORKERS_PER_CORE = 4
 
 
+def check_worker_count(name: str, count: int | None) -> None:
+    """Refuse a worker count outside ``[1, MAX_WORKERS_PER_CORE x cores]`` (None: the
+    default), in a ValueError naming ``name`` (a parameter or a flag)."""
+    cores = os.cpu_count() or 1
+    most = MAX_WORKERS_PER_CORE * cores
+    if count is not None and not 1 <= int(count) <= most:
+        raise ValueError(f"{name} must be in [1, {most}] ({MAX_WORKERS_PER_CORE} per core of "
+                         f"this machine's {cores}), got {count!r}")
+
+
 def make_backend(workers: int | None = None, scheduler: str | None = None,
                  dask_local: int | None = None, *, context: str = "spawn",
                  connect_timeout: float = CONNECT_TIMEOUT) -> Backend:
@@ -381,11 +392,8 @@ def make_backend(workers: int | None = None, scheduler: str | None = None,
     """
     if scheduler is not None and dask_local is not None:
         raise ValueError("give at most one of scheduler and dask_local")
-    most = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
-    for name, count in (("workers", workers), ("dask_local", dask_local)):
-        if count is not None and not 1 <= int(count) <= most:
-            raise ValueError(f"{name} must be in [1, {most}] ({MAX_WORKERS_PER_CORE} per core), "
-                             f"got {count!r}")
+    check_worker_count("workers", workers)
+    check_worker_count("dask_local", dask_local)
     if scheduler is not None:
         return DaskBackend(address=scheduler, connect_timeout=connect_timeout).connect()
     if dask_local is not None:

@@ -6,14 +6,13 @@ The specs, the output directory and the Dask scheduler are checked before any ru
 from __future__ import annotations
 
 import argparse
-import os
 import socket
 import sys
 from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
 
-from ..campaign.backends import MAX_WORKERS_PER_CORE, make_backend
+from ..campaign.backends import check_worker_count, make_backend
 from ..campaign.spec import load_spec
 from ..campaign.store import ResumeError
 from .common import DescriptionHelpFormatter, check_input_file, check_output_dir
@@ -31,7 +30,6 @@ Exit status 0 if every run succeeded, 3 if some failed (a diverged integration, 
 the model rejects: the results and the report are written all the same and name them),
 2 for a mistake in the command or the spec. Needs the campaign extra.
 """
-
 
 #: Seconds to wait for a Dask scheduler to accept a connection before refusing it.
 SCHEDULER_TIMEOUT = 5.0
@@ -88,11 +86,11 @@ def run_campaign(args: argparse.Namespace) -> int:
     if len(set(names)) != len(names):
         raise UsageError(f"campaign names must differ to share --out, got {names}")
     out = check_output_dir(args.out, "--out")
-    most = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
     for flag, n in (("--workers", args.workers), ("--dask-local", args.dask_local)):
-        if n is not None and not 1 <= n <= most:
-            raise UsageError(f"{flag} must be in [1, {most}] ({MAX_WORKERS_PER_CORE} per core "
-                             f"of this machine's {os.cpu_count() or 1}), got {n}")
+        try:
+            check_worker_count(flag, n)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
     if args.scheduler is not None:
         check_scheduler(args.scheduler)
     try:

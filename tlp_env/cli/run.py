@@ -75,6 +75,8 @@ def compile_estimate(probe_seconds: float) -> int:
     """The cold compile [s] to announce for a :func:`speed_probe` of ``probe_seconds``:
     rounded to 5 s, at least 5 s."""
     return max(5, 5 * round(COMPILE_PER_PROBE_SECOND * probe_seconds / 5.0))
+
+
 _ENV_PREFIX = "tlp_env/"
 
 
