@@ -165,7 +165,8 @@ class TrainConfig:
     tensorboard : bool
         Write TensorBoard logs to ``OUT/tb``.
     progress_bar : bool
-        Show a progress bar (needs tqdm and rich).
+        Report progress on stderr: the set-up, the validation references and the
+        timesteps (a bar on a terminal, a line every 10 s elsewhere; tqdm).
     torch_threads : int
         ``torch.set_num_threads`` of the training process (>= 1).
     device : str

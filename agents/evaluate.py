@@ -36,6 +36,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from tlp_env.progress import Progress
+
 from .algorithms import ON_POLICY, algo_of_policy_module, algorithm_class
 from .baselines import PassiveController, ScheduledController
 from .env_ids import DEFAULT_ENV_ID, passive_id
@@ -332,7 +334,8 @@ def run_episode(env: gym.Env, policy: Any, sea_state: Any, seed: int, *,
 def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
             env_kwargs: Mapping[str, Any] | None = None, record: str | Path | None = None,
             sea_states: Sequence[Any] | None = None, env_id: str = DEFAULT_ENV_ID,
-            samples: dict[str, list[tuple[np.ndarray, np.ndarray]]] | None = None
+            samples: dict[str, list[tuple[np.ndarray, np.ndarray]]] | None = None,
+            progress: bool = False, label: str = "tlp evaluate"
             ) -> dict[str, list[EpisodeMetrics]]:
     """Run every policy on the same sea states (seeds ``seed .. seed + episodes - 1``).
 
@@ -349,6 +352,8 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
         the sea states are drawn from its ``sea_distribution`` (v1: with their regimes).
     :param samples: a dict filled with name -> per-episode ``(|surge|, T_top)`` arrays of
         every step (the distributions of :mod:`agents.plots`).
+    :param progress: report the episodes done on stderr (:class:`tlp_env.progress.Progress`:
+        a bar on a terminal, a line every 10 s elsewhere), headed ``label``.
     :return: name -> per-episode metrics, in the order of the sea states.
     """
     import tlp_env  # noqa: F401 - registers the ids
@@ -373,15 +378,18 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
                              f"'tlp-env[telemetry]'): {exc}") from None
         Path(record).mkdir(parents=True, exist_ok=True)
     results: dict[str, list[EpisodeMetrics]] = {}
-    for name, policy in policies.items():
-        env = gym.make(passive if name == "passive" else env_id, **kwargs)
-        if record is not None:
-            env = McapRecorder(env, record, name=name)
-        trace = samples.setdefault(name, []) if samples is not None else None
-        try:
-            results[name] = [run_episode(env, policy, sea, seed + k, regime=regime,
-                                         samples=trace)
-                             for k, (sea, regime) in enumerate(drawn)]
-        finally:
-            env.close()
+    with Progress(label, len(policies) * episodes, "episode", enabled=progress) as bar:
+        for name, policy in policies.items():
+            env = gym.make(passive if name == "passive" else env_id, **kwargs)
+            if record is not None:
+                env = McapRecorder(env, record, name=name)
+            trace = samples.setdefault(name, []) if samples is not None else None
+            results[name] = []
+            try:
+                for k, (sea, regime) in enumerate(drawn):
+                    results[name].append(run_episode(env, policy, sea, seed + k,
+                                                     regime=regime, samples=trace))
+                    bar.update(1, policy=name)
+            finally:
+                env.close()
     return results

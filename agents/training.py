@@ -57,6 +57,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from tlp_env.progress import Progress
+
 from .algorithms import ON_POLICY, algorithm_class, policy_name
 from .config import NOISE_KWARGS, TrainConfig
 from .env_ids import ACTIVE_IDS, check_env_id, is_v1
@@ -291,7 +293,6 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
         CallbackList,
         CheckpointCallback,
         EvalCallback,
-        ProgressBarCallback,
     )
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.monitor import Monitor
@@ -315,6 +316,9 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
     torch.set_num_threads(config.torch_threads)
     subproc = config.vec_env == "subproc" and config.n_envs > 1
     t_start = time.perf_counter()
+    if config.progress_bar:
+        print(f"tlp train: setting up {config.n_envs} env(s) and the {config.algo} model "
+              "(the first run also compiles the simulator)", file=sys.stderr, flush=True)
 
     venv = make_vec_env(make_env(config.env_id, config.env_kwargs, subprocess=subproc,
                                  residual=residual),
@@ -337,6 +341,27 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
                 vn.save(str(out / "best" / VECNORMALIZE_FILE))
             return True
 
+    class _Progress(BaseCallback):
+        """Timesteps done on stderr (:class:`tlp_env.progress.Progress`: a bar on a
+        terminal, a line every 10 s elsewhere), in place of SB3's rich bar."""
+
+        def __init__(self, total: int) -> None:
+            super().__init__()
+            self.total = total
+            self.bar: Progress | None = None
+
+        def _on_training_start(self) -> None:
+            self.bar = Progress("tlp train", self.total, "step", done=self.num_timesteps)
+
+        def _on_step(self) -> bool:
+            if self.bar is not None:
+                self.bar.update(self.training_env.num_envs)
+            return True
+
+        def _on_training_end(self) -> None:
+            if self.bar is not None:
+                self.bar.close()
+
     class _HeldOutEval(EvalCallback):
         """EvalCallback that starts the validation sea states afresh at each evaluation."""
 
@@ -354,7 +379,7 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
         probe.close()
         seas = draw_sea_states(config.eval_episodes, VALIDATION_SEED_START, dist)
         if is_v1(config.env_id):
-            references = validation_references(config)
+            references = validation_references(config, progress=config.progress_bar)
         factory = make_env(config.env_id, config.env_kwargs, sea_states=seas, residual=residual)
         eval_env = DummyVecEnv([lambda: Monitor(factory())])
         if isinstance(venv, VecNormalize):
@@ -375,13 +400,7 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
             save_path=str(out / "checkpoints"), name_prefix="model",
             save_vecnormalize=True))
     if config.progress_bar:
-        try:
-            import rich  # noqa: F401
-            import tqdm  # noqa: F401
-        except ImportError:
-            print("tlp train: no progress bar (pip install tqdm rich)", file=sys.stderr)
-        else:
-            cbs.append(ProgressBarCallback())
+        cbs.append(_Progress(config.timesteps))
     cbs.extend(callbacks)
 
     interrupted = False
@@ -442,10 +461,11 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
                        wall_time=wall, interrupted=interrupted)
 
 
-def validation_references(config: TrainConfig) -> dict[str, float]:
+def validation_references(config: TrainConfig, *, progress: bool = False) -> dict[str, float]:
     """Mean return of passive and of every deployable classical controller
     (:func:`agents.policy_sets.policy_set`) on the validation sea states of ``config``
-    (the ``EvalCallback``'s episodes: seeds ``9_000_000 + k``, ``k < eval_episodes``)."""
+    (the ``EvalCallback``'s episodes: seeds ``9_000_000 + k``, ``k < eval_episodes``);
+    ``progress`` reports the episodes on stderr."""
     from .evaluate import compare
     from .metrics import summarise
     from .policy_sets import policy_set
@@ -453,8 +473,10 @@ def validation_references(config: TrainConfig) -> dict[str, float]:
     control_dt = float(config.env_kwargs.get("control_dt", 1.0))
     res = compare(policy_set(is_v1(config.env_id), control_dt, oracle=False),
                   episodes=config.eval_episodes, seed=VALIDATION_SEED_START,
-                  env_id=config.env_id, env_kwargs=config.env_kwargs)
+                  env_id=config.env_id, env_kwargs=config.env_kwargs, progress=progress,
+                  label="tlp train: validation references")
     return {name: float(summarise(eps)["reward"]) for name, eps in res.items()}
+
 
 
 def _learning_curve(config: TrainConfig, out: Path, references: dict[str, float]) -> str | None:

@@ -247,7 +247,7 @@ def test_run_resume_and_result_file(tmp_path, capsys):
     out = tmp_path / "c"
     res = campaign.run(small_spec(), out, workers=1, plots=False, progress=True)
     assert (res.n_runs, res.n_new, res.n_skipped, res.n_failed) == (4, 4, 0, 0)
-    assert "4/4 runs [" in capsys.readouterr().err
+    assert "campaign small: 4/4 runs (100 %)" in capsys.readouterr().err  # the last line
     ds = res.dataset
     assert ds["surge"].dims == ("run", "statistic")
     assert ds["surge_series"].shape == (4, 401)

@@ -355,13 +355,44 @@ def test_campaign_with_failed_runs_exits_3_and_keeps_the_results(capsys, tmp_pat
     (["train", "--out", "{tmp}/run"], "stable_baselines3", "rl"),
     (["evaluate", "baseline"], "gymnasium", "rl"),
     (["campaign", "{tmp}/spec.toml", "--out", "{tmp}/c"], "xarray", "campaign"),
+    (["simulate", "--duration", "10", "--out", "{tmp}/r.nc"], "netCDF4", "io"),
+    (["run", "--duration", "5", "--out", "{tmp}"], "rerun", "telemetry"),
+    (["run", "--duration", "5", "--out", "{tmp}"], "foxglove_schemas_protobuf", "telemetry"),
+    (["run", "--duration", "5", "--out", "{tmp}"], "google.protobuf", "telemetry"),
+    (["replay", "{tmp}/r.mcap"], "rerun", "telemetry"),
+    (["replay", "{tmp}/r.mcap", "--resimulate"], "gymnasium", "telemetry"),
+    (["train", "--out", "{tmp}/run"], "torch", "rl"),
+    (["train", "--algo", "tqc", "--out", "{tmp}/run"], "sb3_contrib", "rl"),
+    (["train", "--config", "agents/configs/td3_v1.toml", "--out", "{tmp}/run"], "control",
+     "control"),
+    (["train", "--env", "tlp_env/StationKeeping-v1", "--out", "{tmp}/run"], "control",
+     "control"),
+    (["evaluate", "default", "--env", "tlp_env/StationKeeping-v1"], "control", "control"),
+    (["evaluate", "none", "--env", "tlp_env/StationKeeping-v1", "--policies", "oracle"],
+     "casadi", "control"),
+    (["evaluate", "none", "--record", "{tmp}/rec"], "mcap", "telemetry"),
+    (["evaluate", "none", "--plots", "{tmp}/plots"], "matplotlib", "viz"),
+    (["campaign", "{tmp}/spec.toml", "--out", "{tmp}/c"], "netCDF4", "campaign"),
+    (["campaign", "{tmp}/spec.toml", "--out", "{tmp}/c"], "matplotlib", "campaign"),
+    (["campaign", "{tmp}/spec.toml", "--out", "{tmp}/c", "--dask-local", "1"], "distributed",
+     "campaign"),
+    (["campaign", "{tmp}/spec.toml", "--out", "{tmp}/c", "--dask-local", "1"], "dask",
+     "campaign"),
 ])
 def test_missing_extra_names_what_to_install(capsys, tmp_path, monkeypatch, argv, module,
                                              extra):
+    """Each optional package hidden in turn: every command that needs it ends in one line
+    naming the package and its extra (torch: how to get its CPU build), before any work:
+    nothing is created. Checked up front (``tlp_env.cli.extras``), not when the import
+    happens minutes later."""
     monkeypatch.setitem(sys.modules, module, None)  # "import module" now fails
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
-    usage_error(capsys, argv, f"pip install 'tlp-env[{extra}]'", module,
-                absent=[tmp_path / "r.nc", tmp_path / "run", tmp_path / "c"])
+    package = "protobuf" if module == "google.protobuf" else module
+    words = ([package, "download.pytorch.org/whl/cpu", "tlp-env[rl]"] if module == "torch"
+             else [f"pip install 'tlp-env[{extra}]'", package])
+    usage_error(capsys, argv, *words,
+                absent=[tmp_path / "r.nc", tmp_path / "run", tmp_path / "c",
+                        tmp_path / "rec", tmp_path / "plots"])
     assert not list(tmp_path.iterdir())
 
 

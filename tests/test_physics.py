@@ -389,7 +389,9 @@ def test_dt_above_stability_limit_is_refused(issc):
 # drag limit was added by /tmp/h7/dt_today.py:
 #   for p in presets.NAMES: for hs in (0, 9, 15): for uc in (0, 1, 2):
 #       build_model(getattr(presets, p)(), SeaState(hs=hs, current_tidal=uc, seed=1)).dt
-# The drag limit must not bind for any default preset: these stay bit for bit.
+# The drag limit must not bind for any default preset: these stay the same to rounding. They
+# come from eigenvalues (LAPACK), whose last bits differ between numpy/scipy builds and CPUs
+# (seen: 0.05159882263696984 vs ...983, 2e-16 relative), so they are compared within 1e-12.
 _DT_TODAY = {
     "quarter_issc": (0.06972482815331282, 0.05162406568135777, 0.045256278617214395),
     "tall_tlp": (0.14011867715476, 0.10385355945825994, 0.09107046685468863),
@@ -404,7 +406,7 @@ def test_default_presets_time_step_unchanged_by_drag_limit(preset, current):
     cfg = getattr(presets, preset)()
     for hs, dt in zip((0.0, 9.0, 15.0), _DT_TODAY[preset], strict=True):
         model = build_model(cfg, SeaState(hs=hs, current_tidal=current, seed=1))
-        assert model.dt == dt, (preset, hs, current)
+        assert model.dt == pytest.approx(dt, rel=1e-12, abs=0.0), (preset, hs, current)
 
 
 def test_explicit_drag_stability_bound_of_the_scheme():
@@ -479,7 +481,9 @@ def test_legacy_options_reproduce_previous_results_bit_for_bit(preset):
     res = simulate(cfg, SeaState(hs=9.0, current_tidal=1.0, seed=1), 200.0)
     got = (float(res.surge[-1]), float(np.sum(res.surge)), float(np.max(res.tension_top)),
            float(res.pitch[-1]))
-    assert got == _LEGACY[preset]
+    # numbers made under other library versions: within 1e-10 relative (seen 1.5e-13 between
+    # numpy 2.x / scipy 1.1x builds: rounding, not physics); the same build gives them exactly
+    assert got == pytest.approx(_LEGACY[preset], rel=1e-10, abs=1e-15)
 
 
 @pytest.mark.parametrize("where", ["static", "instantaneous"])

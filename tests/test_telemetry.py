@@ -897,14 +897,16 @@ def test_example_recording_is_small_finished_and_readable():
     assert (ROOT / "recordings" / "README.md").exists()
 
 
-def test_a_recording_of_an_earlier_version_re_simulates_identically():
+def test_a_recording_of_an_earlier_version_re_simulates():
     """The committed example was recorded before the low-frequency loads and the hull-level
     option existed: its config has no ``numerics.hull_level_span`` (so the earlier
     placement is restored) and its schema no fields 31-34 (read with the file's own
-    schema, so no field appears with protobuf's default value)."""
+    schema, so no field appears with protobuf's default value). It was recorded under other
+    library versions, on another CPU: it must re-simulate within ``REPRODUCE_RTOL`` (seen:
+    5e-12 relative with numpy 2.4 / scipy 1.17), not bit for bit."""
     path = ROOT / "recordings" / "example-passive-hs9.mcap"
     rec = read_recording(path)
     assert "hull_level_span" not in rec.metadata["config"]["numerics"]
     assert "current_surface" not in rec.telemetry and "surge" in rec.telemetry
     report = resimulate(path)
-    assert report.identical, report.summary()
+    assert report.reproduced and report.steps == report.recorded_steps, report.summary()

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 import time as _time
 import warnings
 from dataclasses import dataclass, field
@@ -22,6 +21,7 @@ from .physics import layout as lay
 from .physics.build import build_model
 from .physics.model import Model
 from .physics.quantities import INDEX, QUANTITIES, RESPONSE
+from .progress import Progress
 from .sea import current_variation
 from .validation import check_real
 
@@ -341,24 +341,16 @@ def run_model(model: Model, state: Any, duration: float, output_dt: float, *,
     done = 0
     chunk = max(out_every, out_every * max(1, int(200.0 / output_dt)))
     status = lay.STATUS_OK
-    last_print = 0.0
-    while done < total_steps:
-        n = min(chunk, total_steps - done)
-        status, wrote, did = state.step(n, out_every, out_sc, out_shape, rows, True)
-        rows += wrote
-        done += did
-        if status != lay.STATUS_OK:
-            break
-        if progress:
-            now = _time.perf_counter()
-            if now - last_print > 0.5 or done >= total_steps:
-                last_print = now
-                frac = done / max(total_steps, 1)
-                sys.stderr.write(f"\rsimulating {state.time:9.1f} / {duration:.1f} s "
-                                 f"[{'#' * int(30 * frac):<30}] {100 * frac:5.1f} %")
-                sys.stderr.flush()
-    if progress:
-        sys.stderr.write("\n")
+    with Progress("simulating", round(duration), "s", enabled=progress) as bar:
+        while done < total_steps:
+            n = min(chunk, total_steps - done)
+            status, wrote, did = state.step(n, out_every, out_sc, out_shape, rows, True)
+            rows += wrote
+            done += did
+            if status != lay.STATUS_OK:
+                break
+            # simulated seconds done (the bar counts whole seconds of the duration)
+            bar.update(round(duration * done / max(total_steps, 1)) - bar.done)
     out_sc = out_sc[:rows]
     out_shape = out_shape[:rows]
     events = []

@@ -14,7 +14,7 @@ Modules (a newcomer finds each idea in the file named after it):
   largest run and campaign accepted; :mod:`.sampling` — grids, random / Latin-hypercube
   samples, seeds.
 * :mod:`.worker` — one run: sample, simulate, statistics (all backends call it).
-* :mod:`.backends` — serial, local process pool, Dask; the progress bar.
+* :mod:`.backends` — serial, local process pool, Dask.
 * :mod:`.store` — the campaign directory: checks, atomic run files, resuming, the NetCDF
   result; :mod:`.lock` — one campaign at a time per directory.
 * :mod:`.stats` — statistics and PSDs; :mod:`.plots` (matplotlib) and :mod:`.report`.

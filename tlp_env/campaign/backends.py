@@ -54,7 +54,6 @@ __all__ = [
     "Backend",
     "DaskBackend",
     "ProcessBackend",
-    "Progress",
     "SchedulerError",
     "SerialBackend",
     "check_worker_count",
@@ -400,54 +399,3 @@ def make_backend(workers: int | None = None, scheduler: str | None = None,
         return DaskBackend(n_local=dask_local)
     n = default_workers() if workers is None else int(workers)
     return SerialBackend() if n == 1 else ProcessBackend(n, context=context)
-
-
-class Progress:
-    """A one-line progress bar on stderr: runs done, failures, elapsed time and ETA."""
-
-    def __init__(self, name: str, total: int, done: int = 0, *, enabled: bool | None = None,
-                 stream: Any = None) -> None:
-        self.stream = sys.stderr if stream is None else stream
-        self.enabled = (getattr(self.stream, "isatty", lambda: False)()
-                        if enabled is None else enabled)
-        self.name = name
-        self.total = total
-        self.done = done
-        self.start_done = done
-        self.failed = 0
-        self.t0 = time.perf_counter()
-        self._last = 0.0
-        if self.enabled and done:
-            self.stream.write(f"{name}: {done} of {total} runs already done, resuming\n")
-        self._draw(force=True)
-
-    def update(self, result: dict[str, Any]) -> None:
-        """Count one finished run."""
-        self.done += 1
-        if result["meta"]["status"] != "ok":
-            self.failed += 1
-        self._draw(force=self.done == self.total)
-
-    def _draw(self, force: bool = False) -> None:
-        if not self.enabled:
-            return
-        now = time.perf_counter()
-        if not force and now - self._last < 0.1:
-            return
-        self._last = now
-        elapsed = now - self.t0
-        frac = self.done / self.total if self.total else 1.0
-        new = self.done - self.start_done
-        left = self.total - self.done
-        eta = f"ETA {elapsed / new * left:5.1f} s" if new and left else " " * 9
-        bar = "#" * int(30 * frac)
-        self.stream.write(f"\r{self.name}: {self.done}/{self.total} runs [{bar:<30}] "
-                          f"{100 * frac:5.1f} %  {self.failed} failed  {elapsed:6.1f} s  {eta}")
-        self.stream.flush()
-
-    def close(self) -> None:
-        """End the line."""
-        if self.enabled:
-            self._draw(force=True)
-            self.stream.write("\n")
-            self.stream.flush()

@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..progress import Progress
 from . import report as _report
 from . import store
-from .backends import CONNECT_TIMEOUT, Backend, Progress, SerialBackend, make_backend
+from .backends import CONNECT_TIMEOUT, Backend, SerialBackend, make_backend
 from .lock import campaign_lock
 from .spec import CampaignSpec, load_spec
 from .worker import execute
@@ -89,7 +91,9 @@ def run(spec: str | Path | dict[str, Any] | CampaignSpec, out_dir: str | Path, *
         An existing backend (then ``workers``, ``scheduler`` and ``dask_local`` are ignored;
         it is not closed), to share one pool between campaigns.
     progress : bool, optional
-        Progress bar on stderr (default: when stderr is a terminal).
+        Runs done on stderr (:class:`tlp_env.progress.Progress`: a bar on a terminal, a
+        line every 10 s elsewhere); default: only when stderr is a terminal (``tlp
+        campaign`` shows it always, ``--no-progress`` hides it).
     restart : bool
         Discard the finished runs in ``out_dir`` (needed when its spec differs).
     plots, report : bool
@@ -141,12 +145,18 @@ def _run_locked(spec: CampaignSpec, out: Path, t0: float, *, workers: int | None
                    make_backend(workers, scheduler, dask_local, context=context,
                                 connect_timeout=connect_timeout))
     assert backend is not None
-    bar = Progress(spec.name, spec.n_runs, len(done), enabled=progress)
+    shown = sys.stderr.isatty() if progress is None else progress
+    bar = Progress(f"campaign {spec.name}", spec.n_runs, "run", done=len(done), enabled=shown)
+    if done:
+        bar.write(f"campaign {spec.name}: {len(done)} of {spec.n_runs} runs already done, "
+                  "resuming")
     t_run = time.perf_counter()
+    failed = 0
     try:
         for result in backend.map_unordered(execute, tasks):
             store.write_run(out, result)
-            bar.update(result)
+            failed += result["meta"]["status"] != "ok"
+            bar.update(1, failed=failed)
     finally:
         bar.close()
         if own:

@@ -26,7 +26,8 @@ from typing import Any
 
 from .. import __version__
 from . import agents, campaign, replay, run, simulate
-from .errors import UsageError, missing_extra_message, named_value_error
+from .errors import UsageError, named_value_error
+from .extras import check_extras, missing_extra_message
 
 __all__ = ["COMMANDS", "UsageError", "build_parser", "main"]
 
@@ -83,11 +84,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
+        check_extras(args)  # every optional package it needs, before any work
         return int(args.func(args) or 0)
     except UsageError as exc:
         return _error(str(exc))
     except ImportError as exc:  # a missing optional extra
-        message = missing_extra_message(exc, args.command, getattr(args, "extra", None))
+        message = missing_extra_message(exc, args.command)
         if message is None:
             raise
         return _error(message)

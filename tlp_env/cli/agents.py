@@ -160,9 +160,9 @@ def build_train(sub: Any) -> None:
     p.add_argument("--tensorboard", action=argparse.BooleanOptionalAction, default=None,
                    help="TensorBoard logs in OUT/tb (default: agents/config.py)")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                   help="progress bar (needs tqdm and rich; default: on)")
+                   help="progress on stderr: set-up, references, timesteps (default: on)")
     p.add_argument("--command-line", default=None, help=argparse.SUPPRESS)
-    p.set_defaults(func=run_train, extra="rl")
+    p.set_defaults(func=run_train)
     p.set_defaults(_parser=p)
 
 
@@ -273,7 +273,8 @@ def run_evaluate(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     samples: dict[str, Any] | None = {} if plots is not None else None
     results = compare(policies, episodes=args.episodes, seed=args.seed, env_kwargs=env_kwargs,
-                      record=args.record, env_id=env_id, samples=samples)
+                      record=args.record, env_id=env_id, samples=samples,
+                      progress=args.progress)
     hidden = [n for n, p in policies.items() if not is_deployable(p)]
     print()
     print(format_table(results, seed=args.seed, not_deployable=hidden))
@@ -378,5 +379,8 @@ def build_evaluate(sub: Any) -> None:
     p.add_argument("--plots", default=None, metavar="DIR",
                    help="write PNGs of the distributions of |offset| and of the top tension "
                         "per policy to DIR (v1 default: beside --json, when given)")
-    p.set_defaults(func=run_evaluate, extra="rl")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
+                   help="episodes done on stderr: a bar on a terminal, a line every 10 s "
+                        "elsewhere")
+    p.set_defaults(func=run_evaluate)
     p.set_defaults(_parser=p)

@@ -145,9 +145,10 @@ def build(sub: Any) -> None:
                    help="discard finished runs in DIR (needed when the spec changed)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.add_argument("--no-report", action="store_true", help="skip report.md")
-    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                   help="progress bar on stderr (default: on a terminal)")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
+                   help="runs done on stderr: a bar on a terminal, a line every 10 s "
+                        "elsewhere")
     p.add_argument("--start-method", choices=("spawn", "forkserver"), default="spawn",
                    help="start method of local worker processes")
-    p.set_defaults(func=run_campaign, extra="campaign")
+    p.set_defaults(func=run_campaign)
     p.set_defaults(_parser=p)

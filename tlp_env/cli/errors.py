@@ -1,10 +1,9 @@
 """User mistakes of the ``tlp`` commands: one exception, one wording, one line.
 
 Every command turns a bad input into :class:`UsageError`; :func:`tlp_env.cli.main` prints it
-as ``tlp: error: ...`` and exits with status 2. This module also names the optional extra to
-install when a heavy package is missing, and translates the simulator's failures on extreme
-inputs (no static equilibrium, an arithmetic overflow, a singular matrix) into a line that
-names the flags the user gave.
+as ``tlp: error: ...`` and exits with status 2. This module also translates the
+simulator's failures on extreme inputs (no static equilibrium, an arithmetic overflow, a
+singular matrix) into a line that names the flags the user gave.
 """
 
 from __future__ import annotations
@@ -20,11 +19,9 @@ from ..physics.statics import EquilibriumError
 from ..validation import ValidationError
 
 __all__ = [
-    "EXTRA_MODULES",
     "UsageError",
     "flag_of_field",
     "given_flags",
-    "missing_extra_message",
     "simulator_errors",
 ]
 
@@ -38,17 +35,6 @@ class UsageError(Exception):
         One line that names the flag or input and says what is allowed.
     """
 
-
-#: The optional extras of pyproject.toml and the top-level modules each one installs.
-EXTRA_MODULES: dict[str, tuple[str, ...]] = {
-    "io": ("xarray", "netCDF4"),
-    "telemetry": ("gymnasium", "mcap", "mcap_protobuf", "google", "foxglove_schemas_protobuf",
-                  "rerun"),
-    "rl": ("stable_baselines3", "gymnasium", "tqdm", "rich"),
-    "campaign": ("xarray", "netCDF4", "matplotlib", "dask", "distributed"),
-    "viz": ("matplotlib",),
-    "env": ("gymnasium",),
-}
 
 #: SeaState field -> the flag that sets it (tlp_env.cli.common.add_sea_state_arguments).
 SEA_FLAGS = {"hs": "--hs", "tp": "--tp", "spectrum": "--spectrum", "gamma": "--gamma",
@@ -68,33 +54,6 @@ ARGUMENT_FLAGS = {"duration": "--duration", "output_dt": "--output-dt",
 _CONFIG_GROUPS = ("tendon", "hull", "site", "hydro", "numerics")
 _FIELD = re.compile(r"^([A-Za-z_][\w]*(?:\.[A-Za-z_]\w*)*)\b")
 _SEA_FIELD = re.compile(r"\b(SeaState\.[A-Za-z_]\w*)")
-
-
-def missing_extra_message(exc: ImportError, command: str, extra: str | None) -> str | None:
-    """The one line that says which extra to install, or None if ``exc`` is not about one.
-
-    Parameters
-    ----------
-    exc : ImportError
-        The failed import (``exc.name`` is the missing module).
-    command : str
-        The sub-command (``"run"``, ``"train"``...).
-    extra : str or None
-        The extra the command needs; used when it provides the missing module.
-    """
-    name = (exc.name or "").split(".")[0]
-    if not name:
-        return None
-    if name == "torch":
-        return (f"tlp {command} needs torch: pip install torch (the CPU wheel, e.g. "
-                "torch==2.13.0) and then pip install 'tlp-env[rl]'")
-    if extra is not None and name in EXTRA_MODULES.get(extra, ()):
-        chosen = extra
-    else:
-        chosen = next((k for k, mods in EXTRA_MODULES.items() if name in mods), None)
-    if chosen is None:
-        return None
-    return f"tlp {command} needs the optional package {name}: pip install 'tlp-env[{chosen}]'"
 
 
 def flag_of_field(field: str) -> str | None:

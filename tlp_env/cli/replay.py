@@ -70,7 +70,7 @@ def build_replay(sub: Any) -> None:
                    help="re-run the episode and compare (no viewer unless --save)")
     p.add_argument("--lateral-scale", type=float, default=10.0,
                    help="magnification of lateral displacements in the side view [-]")
-    p.set_defaults(func=run_replay, extra="telemetry")
+    p.set_defaults(func=run_replay)
     p.set_defaults(_parser=p)
 
 
@@ -103,5 +103,5 @@ def build_recover(sub: Any) -> None:
     p.add_argument("input", help="the damaged .mcap file")
     p.add_argument("--out", "-o", "--output", dest="out", required=True, metavar="OUT.mcap",
                    help="the salvaged .mcap file to write")
-    p.set_defaults(func=run_recover, extra="telemetry")
+    p.set_defaults(func=run_recover)
     p.set_defaults(_parser=p)

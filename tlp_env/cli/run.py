@@ -314,5 +314,5 @@ def build(sub: Any) -> None:
     p.add_argument("--flush-interval", type=float, default=1.0,
                    help="simulated seconds between flushes to disk [s]")
     p.add_argument("--no-rrd", action="store_true", help="do not write the rerun .rrd file")
-    p.set_defaults(func=run_run, extra="telemetry")
+    p.set_defaults(func=run_run)
     p.set_defaults(_parser=p)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from typing import Any
 
@@ -50,8 +49,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     note = ramp_note(duration, cfg.numerics.ramp_duration)
     if note:
         warn(note)
-    progress = args.progress if args.progress is not None else (
-        sys.stderr.isatty() and duration >= 3600.0)
+    progress = args.progress if args.progress is not None else duration >= 3600.0
     t0 = time.perf_counter()
     with simulator_errors(args):
         res = simulate(cfg, sea, duration, tendon_loads=loads, start=args.start,
@@ -101,6 +99,6 @@ def build(sub: Any) -> None:
                    help="write the response to this NetCDF file (needs the io extra)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                   help="show progress (default: on for runs of an hour or more on a terminal)")
-    p.set_defaults(func=run_simulate, extra="io")
+                   help="simulated time done on stderr (default: on for runs of an hour or more)")
+    p.set_defaults(func=run_simulate)
     p.set_defaults(_parser=p)
