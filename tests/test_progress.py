@@ -70,7 +70,7 @@ def test_campaign_shows_progress_with_its_output_redirected(tmp_path):
     pytest.importorskip("xarray")
     spec = tmp_path / "spec.toml"
     spec.write_text('[campaign]\nname = "tiny"\nseed = 1\n'
-                    '[simulation]\npreset = "quarter_issc"\nduration = 60.0\n'
+                    '[simulation]\npreset = "quarter_issc"\nduration = 120.0\n'
                     '[sea]\nhs = 3.0\n[sampling]\ncount = 2\n'
                     '[[vary]]\npath = "hydro.cd"\ndistribution = "uniform"\n'
                     'low = 0.6\nhigh = 2.0\n')
