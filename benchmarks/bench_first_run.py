@@ -35,7 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run from a ch
 from tlp_env.cli.run import COMPILE_PER_PROBE_SECOND, speed_probe
 
 _COMPILING = re.compile(r"compiling ([0-9.]+) s\)")
-_ESTIMATE = re.compile(r"compiling the simulator once \(about ([0-9]+) s")
+_ESTIMATE = re.compile(r"compiling the simulator once: about ([0-9]+) s")
 
 
 def _tlp_run(out: Path, cache: Path, no_rrd: bool) -> tuple[float, str]:
@@ -74,7 +74,7 @@ def main() -> None:
             rows.append((cold_wall, compiling, warm_wall, probe, estimate))
             print(f"round {k + 1}: end to end {cold_wall:6.2f} s, compile {compiling:6.2f} s, "
                   f"warm {warm_wall:5.2f} s, probe {probe * 1e3:5.2f} ms, "
-                  f"announced about {estimate} s", flush=True)
+                  f"announced about {estimate} s when idle", flush=True)
     cold, comp, warm, probe, est = (list(c) for c in zip(*rows, strict=True))
     med = statistics.median
     print(f"\nfirst `tlp run`{' --no-rrd' if args.no_rrd else ''}, medians of {args.rounds}:")

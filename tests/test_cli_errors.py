@@ -198,22 +198,26 @@ def test_run_says_when_it_compiles(capsys, tmp_path, monkeypatch):
     notice = next(i for i, line in enumerate(out) if line.startswith("compiling the simulator"))
     table = next(i for i, line in enumerate(out) if line.startswith("quantity"))
     assert notice < table
-    assert re.search(r"about \d+ s on this machine", out[notice])
+    assert re.search(r"about \d+ s on this machine when idle, up to \d+ s when it is busy",
+                     out[notice])
     assert "x real time after the first step; compiling" in out[-1]
 
 
-def test_compile_estimate_scales_with_the_speed_probe():
-    """The announced compile is the calibrated ratio times the probe, rounded to 5 s:
-    7.7 s at the reference machine's 3.36 ms (announced 10 s), 34.5 s at a machine four
-    times slower (35 s; measured 34-35 s on such a day), never below 5 s."""
-    from tlp_env.cli.run import COMPILE_PER_PROBE_SECOND, compile_estimate, speed_probe
+def test_compile_estimate_is_a_range_from_idle_to_busy():
+    """The announced compile: the calibrated ratio times the probe for an idle machine,
+    rounded to 5 s (7.7 s at the reference machine's 3.36 ms: 10 s; 34.5 s at a machine four
+    times slower: 35 s, measured 34-35 s on such a day; never below 5 s), and up to twelve
+    times that when the machine is busy (62.8 s was measured for an announced 5 s), never
+    below a minute."""
+    from tlp_env.cli.run import compile_estimate, speed_probe
 
-    assert compile_estimate(3.36e-3) == 10
-    assert compile_estimate(4 * 3.75e-3) == 35
-    assert compile_estimate(0.0) == 5
+    assert compile_estimate(3.36e-3) == (10, 120)
+    assert compile_estimate(4 * 3.75e-3) == (35, 420)
+    assert compile_estimate(0.0) == (5, 60)
     probe = speed_probe()
     assert 0.0 < probe < 1.0  # a few milliseconds of CPython work
-    assert compile_estimate(probe) == max(5, 5 * round(COMPILE_PER_PROBE_SECOND * probe / 5))
+    idle, busy = compile_estimate(probe)
+    assert 5 <= idle < busy and busy >= 60
 
 
 def test_numba_cache_is_cold_follows_the_index_files(tmp_path, monkeypatch):

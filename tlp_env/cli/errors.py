@@ -19,6 +19,7 @@ from ..physics.statics import EquilibriumError
 from ..validation import ValidationError
 
 __all__ = [
+    "LOAD_FLAGS",
     "UsageError",
     "flag_of_field",
     "given_flags",
@@ -128,7 +129,7 @@ def named_value_error(exc: ValueError, args: argparse.Namespace) -> str:
 
 
 #: Flags of the mean loads (current and wind) that the static equilibrium must hold.
-_LOAD_FLAGS = ("current", "current_wind", "wind", "profile", "eddy_to", "set", "preset")
+LOAD_FLAGS = ("current", "current_wind", "wind", "profile", "eddy_to", "set", "preset")
 
 
 @contextmanager
@@ -145,7 +146,7 @@ def simulator_errors(args: argparse.Namespace) -> Iterator[None]:
     except UsageError:
         raise
     except EquilibriumError as exc:
-        loads = given_flags(args, _LOAD_FLAGS) or "the default current and wind"
+        loads = given_flags(args, LOAD_FLAGS) or "the default current and wind"
         # the error's text already says the loads are beyond what the platform can hold
         raise UsageError(f"the mean loads of {loads}: {_one_line(exc)}") from None
     except np.linalg.LinAlgError as exc:

@@ -37,7 +37,7 @@ from .common import (
     sea_state_from_args,
     warn,
 )
-from .errors import UsageError, named_value_error, simulator_errors
+from .errors import LOAD_FLAGS, UsageError, given_flags, named_value_error, simulator_errors
 from .summary import format_summary, ramp_note, recording_statistics
 
 __all__ = ["DEFAULT_CURRENT", "DEFAULT_DURATION", "DEFAULT_ENV", "DEFAULT_HS", "DEFAULT_SEED",
@@ -71,10 +71,19 @@ def speed_probe() -> float:
     return best
 
 
-def compile_estimate(probe_seconds: float) -> int:
-    """The cold compile [s] to announce for a :func:`speed_probe` of ``probe_seconds``:
-    rounded to 5 s, at least 5 s."""
-    return max(5, 5 * round(COMPILE_PER_PROBE_SECOND * probe_seconds / 5.0))
+#: Slowest cold compile seen against the idle estimate: 62.8 s for an announced 5 s on a
+#: loaded 2-core machine (2026-12-22), so the notice gives a range up to this many times the
+#: idle figure, and never less than a minute.
+BUSY_FACTOR = 12.0
+
+
+def compile_estimate(probe_seconds: float) -> tuple[int, int]:
+    """The cold compile [s] to announce for a :func:`speed_probe` of ``probe_seconds``: the
+    idle machine's figure (rounded to 5 s, at least 5 s) and the figure when the machine is
+    busy (:data:`BUSY_FACTOR` times it, at least 60 s): the probe is too short to see the
+    load that a compile of several seconds meets."""
+    idle = max(5, 5 * round(COMPILE_PER_PROBE_SECOND * probe_seconds / 5.0))
+    return idle, max(60, 5 * round(BUSY_FACTOR * idle / 5.0))
 
 
 _ENV_PREFIX = "tlp_env/"
@@ -235,11 +244,18 @@ def run_run(args: argparse.Namespace) -> int:
     print(f"tlp run: {env_id}, Hs {sea.hs:g} m, current {sea.current_tidal:g} m/s, "
           f"seed {sea.seed}, {duration:g} s, agent {args.agent}", flush=True)
     if cold:
-        print(f"compiling the simulator once (about {compile_estimate(speed_probe())} s on "
-              "this machine; later runs use numba's cache)...", flush=True)
+        idle, busy = compile_estimate(speed_probe())
+        print(f"compiling the simulator once: about {idle} s on this machine when idle, up "
+              f"to {busy} s when it is busy (later runs use numba's cache)...", flush=True)
     t0 = time.perf_counter()
     with simulator_errors(args):  # the sea state and the static equilibrium, no file yet
         env.reset(seed=sea.seed, options=options)
+        failure, why = env.unwrapped.static_failure()
+        if failure:
+            loads = given_flags(args, LOAD_FLAGS) or "the default current and wind"
+            raise UsageError(f"{loads}: the static equilibrium already breaks the "
+                             f"{failure} limit ({why}): the episode would end at its first "
+                             "step; give a current the platform can hold")
         check_episode_size(env.unwrapped, duration, out_dir, not args.no_rrd)
         env.step(np.zeros(env.action_space.shape, dtype=env.action_space.dtype))
     warm = time.perf_counter() - t0
@@ -270,16 +286,21 @@ def run_run(args: argparse.Namespace) -> int:
     print(format_summary(recording_statistics(rec, ramp), ramp=ramp, duration=t_end,
                          notes=notes))
     per_step = t_end / max(steps, 1)
-    speed = (t_end - per_step) / rest if steps > 1 and rest > 0 else math.nan
+    speed = (f"{(t_end - per_step) / rest:,.0f} x real time after the first step"
+             if steps > 1 and rest > 0 else "one step")
     compiled = f"; compiling {warm + first:.1f} s" if cold else ""
-    print(f"wall time {warm + first + rest:.2f} s ({speed:,.0f} x real time after the first "
-          f"step{compiled}); wrote {mcap_path} ({format_size(mcap_path.stat().st_size)})")
+    print(f"wall time {warm + first + rest:.2f} s ({speed}{compiled}); wrote {mcap_path} "
+          f"({format_size(mcap_path.stat().st_size)})")
     if not args.no_rrd:
         from logging_tools.replay import to_rerun  # optional extra: telemetry (rerun)
 
         to_rerun(rec, save=rrd_path)
         print(f"wrote {rrd_path} ({format_size(rrd_path.stat().st_size)}); view it with "
               f"`rerun {rrd_path}` or `tlp replay {mcap_path}`")
+    if failure:
+        print(f"tlp run: the episode stopped early at t = {t_end:.1f} s of {duration:g} s: "
+              f"{failure} (the recording keeps every step up to it)", file=sys.stderr)
+        return 3
     return 0
 
 

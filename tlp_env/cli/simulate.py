@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+import warnings
 from typing import Any
 
 from ..simulate import simulate
@@ -51,10 +52,16 @@ def run_simulate(args: argparse.Namespace) -> int:
         warn(note)
     progress = args.progress if args.progress is not None else duration >= 3600.0
     t0 = time.perf_counter()
-    with simulator_errors(args):
+    with simulator_errors(args), warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RuntimeWarning)
         res = simulate(cfg, sea, duration, tendon_loads=loads, start=args.start,
                        initial_surge=args.initial_surge, output_dt=output_dt,
                        progress=progress)
+    for w in caught:  # the simulator's warnings (slack, an early stop) as one line each
+        if issubclass(w.category, RuntimeWarning):
+            warn(str(w.message).splitlines()[0])
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     wall = time.perf_counter() - t0
     if args.json:
         print(json.dumps({"summary": res.summary(), "wall_time": wall, "status": res.status,

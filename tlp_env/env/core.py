@@ -318,6 +318,26 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         """Why the current episode terminated (one of ``FAILURE_REASONS``), ``""`` if it did not."""
         return self._failure
 
+    def static_failure(self) -> tuple[str, str]:
+        """The termination that the reset state (the static equilibrium under the drawn
+        current and mean wind, before any wave) already meets, and why in words:
+        ``("", "")`` if none; e.g. ``("tension_max", "top tension 121.5 MN above the
+        allowable 69.2 MN (tension_limits[1] x T0)")`` in a current the platform cannot hold.
+        The first step of such an episode terminates; ``tlp run`` refuses it up front."""
+        state = self._state
+        if state is None:
+            raise gym.error.ResetNeeded("call reset() before static_failure()")
+        dg = state.dg
+        t_min, t_top = float(dg[lay.DG_V_MIN]), float(dg[lay.DG_T_TOP])
+        why = failure_of(lay.STATUS_OK, True, t_min, t_top, self._t_hi,
+                         dg[lay.DG_KEEL_DRY] > 0.5, dg[lay.DG_DECK_WET] > 0.5)
+        words = {"slack": f"smallest tendon tension {t_min / 1e6:.1f} MN, <= 0",
+                 "tension_max": f"top tension {t_top / 1e6:.1f} MN above the allowable "
+                                f"{self._t_hi / 1e6:.1f} MN (tension_limits[1] x T0)",
+                 "keel_out_of_water": "the set-down lifts the keel out of the water",
+                 "deck_under_water": "the set-down puts the deck under water"}
+        return why, words.get(why, why)
+
     @property
     def model(self) -> Model | None:
         """The physics model of the current episode (read-only use)."""
