@@ -431,3 +431,28 @@ def test_the_installed_command_exits_2_with_one_line(tmp_path):
         "tlp: error: --env must be a tlp_env/* environment id (e.g. tlp_env/Passive-v0, "
         "tlp_env/StationKeeping-v0), got 'CartPole-v1'"]
     assert not (tmp_path / "rec").exists()
+
+
+# ============================================================ loads the platform cannot hold
+def test_run_refuses_a_current_whose_static_equilibrium_breaks_the_tension_band(capsys,
+                                                                                tmp_path):
+    """--current 10: the static top tension (121 MN) is above the env's allowable band
+    (2 x T0 = 69 MN), so the first step would terminate: refused before any file."""
+    line = usage_error(capsys, ["run", "--current", "10", "--out", tmp_path / "rec"],
+                       "--current 10", "tension_max", "121.4 MN", "69.2 MN",
+                       absent=[tmp_path / "rec"])
+    assert "first step" in line
+
+
+def test_run_that_stops_early_exits_3_with_one_line_saying_when(capsys, tmp_path):
+    """--current 5.5 holds statically (top tension inside the band) but the first waves
+    pull the tension past it: the run keeps its recording and says why and when."""
+    code = main(["run", "--current", "5.5", "--duration", "60", "--no-rrd", "--out",
+                 str(tmp_path)])
+    captured = capsys.readouterr()
+    assert code == 3
+    stops = [ln for ln in captured.err.splitlines() if "stopped early" in ln]
+    assert len(stops) == 1 and "tension_max" in stops[0], captured.err
+    assert re.search(r"at t = \d+\.\d s of 60 s", stops[0])
+    assert "nan" not in captured.out
+    assert len(list(tmp_path.glob("*.mcap"))) == 1

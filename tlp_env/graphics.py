@@ -247,9 +247,14 @@ class RerunViewer:
             rec.log(f"telemetry/{key}", rr.Scalars(float(snap[key])))
 
     def close(self) -> None:
-        """Flush the stream (never raises: a viewer that went away loses the frames)."""
+        """Flush the stream (never raises: a viewer that went away loses the frames); a
+        headless stream's unsaved frames are discarded quietly (rerun would log "Dropping
+        data in MemorySink" when the process ends)."""
         try:
             self.rec.flush()
+            memory = getattr(self, "memory", None)
+            if memory is not None:
+                memory.drain_as_bytes()
         except Exception as exc:  # a closed viewer or a broken connection
             warnings.warn(f"rerun viewer: could not flush ({exc})", HeadlessViewerWarning,
                           stacklevel=2)
