@@ -39,8 +39,8 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
 }
 
 #: How to get the CPU build of torch (PyPI's default wheel on Linux is the CUDA build).
-TORCH_CPU_HINT = ("pip install torch --index-url https://download.pytorch.org/whl/cpu, "
-                  "then pip install 'tlp-env[rl]'")
+TORCH_CPU_INDEX = "https://download.pytorch.org/whl/cpu"
+TORCH_CPU_HINT = f"pip install torch --index-url {TORCH_CPU_INDEX}, then pip install 'tlp-env[rl]'"
 
 _V1_IDS = ("tlp_env/StationKeeping-v1", "tlp_env/Passive-v1")
 
@@ -179,8 +179,10 @@ def check_extras(args: argparse.Namespace) -> None:
         if module == "torch":
             raise UsageError(f"{where} needs torch ({purpose}); for the CPU build: "
                              f"{TORCH_CPU_HINT}")
+        torch_first = (f" (torch first, its CPU build: pip install torch --index-url "
+                       f"{TORCH_CPU_INDEX})" if extra == "rl" else "")
         raise UsageError(f"{where} needs the optional package {name} ({purpose}): "
-                         f"pip install 'tlp-env[{extra}]'")
+                         f"pip install 'tlp-env[{extra}]'{torch_first}")
 
 
 def missing_extra_message(exc: ImportError, command: str) -> str | None:

@@ -132,11 +132,16 @@ def observation_table(task: str) -> tuple[ObservationEntry, ...]:
 
 
 def markdown_table(entries: tuple[ObservationEntry, ...] = OBSERVATION) -> str:
-    """The observation table in Markdown (Num, Observation, Unit, Scaling)."""
+    """The observation table in Markdown (Num, Observation, Unit, Scaling, Noise: the
+    standard deviation in observation units at ``sensor_noise=1``, and the averaging window
+    of a running mean)."""
     lines = ["| Num | Observation | Unit | Scaling | Noise |",
              "|-----|-------------|------|---------|-------|"]
-    lines += [f"| {i} | {e.description} | {e.unit} | {e.scaling} |"
-              for i, e in enumerate(entries)]
+    for i, e in enumerate(entries):
+        noise = f"{e.noise:g}" if e.noise else "none"
+        if e.average:
+            noise += f"; mean over {e.average:g} s"
+        lines.append(f"| {i} | {e.description} | {e.unit} | {e.scaling} | {noise} |")
     return "\n".join(lines)
 
 
