@@ -44,7 +44,8 @@ def record(comps: G.GustComponents, t_end: float = RECORD) -> np.ndarray:
     t = np.arange(0.0, t_end, DT)
     u = np.empty_like(t)
     for k in range(0, t.size, 8000):
-        u[k:k + 8000] = np.cos(np.outer(t[k:k + 8000], comps.omega) + comps.phase) @ comps.amplitude
+        u[k:k + 8000] = (np.cos(np.outer(t[k:k + 8000], comps.omega) + comps.phase)
+                         @ comps.amplitude[0])
     return u
 
 
@@ -55,7 +56,7 @@ def sample_variance_rms(comps: G.GustComponents, t_end: float) -> float:
     of component pairs, a_i a_j <cos((w_i - w_j) t + dphi)>, whose time average has
     RMS |sinc((w_i - w_j) T / 2)| / sqrt(2) over random phases.
     """
-    a, w = comps.amplitude, comps.omega
+    a, w = comps.amplitude[0], comps.omega
     x = (w[:, None] - w[None, :]) * t_end / 2.0
     sinc = np.sinc(x / np.pi)
     iu = np.triu_indices(a.size, 1)
@@ -114,8 +115,6 @@ def test_mean_profile_passes_through_wind_speed(spectrum, h):
     sea = SeaState(wind_speed=20.0, wind_spectrum=spectrum, wind_reference_height=h)
     assert G.mean_wind_speed(sea, h) == pytest.approx(20.0, rel=1e-14)
     assert G.mean_wind_speed(sea, -1.0) == 0.0 and G.mean_wind_speed(sea, 0.0) == 0.0
-    if spectrum != "steady":
-        assert G.gust_scale(sea, h) == pytest.approx(1.0, rel=1e-14)
 
 
 def test_steady_profile_is_eq_101_bit_for_bit():
@@ -124,24 +123,17 @@ def test_steady_profile_is_eq_101_bit_for_bit():
     sea = SeaState(wind_speed=-17.0, wind_reference_height=12.0, wind_exponent=9.0)
     z = np.linspace(-3.0, 80.0, 57)
     assert np.array_equal(G.mean_wind_speed(sea, z), wind_velocity(sea, z))
-    assert np.all(G.gust_scale(sea, z) == 0.0)
 
 
 def test_profile_parameters_against_independent_formulas():
-    """The plain-float kernel parameters reproduce each standard's profile and sigma_u(z)."""
+    """The plain-float kernel parameters reproduce each standard's mean profile."""
     z = np.array([1.0, 5.0, 10.0, 20.0, 35.0, 70.0])
     npd = SeaState(wind_speed=20.0, wind_spectrum="npd", wind_reference_height=10.0)
     c = 0.0573 * math.sqrt(1 + 0.148 * 20.0)
     np.testing.assert_allclose(G.mean_wind_speed(npd, z), 20.0 * (1 + c * np.log(z / 10)),
                                rtol=1e-14)
-    np.testing.assert_allclose(G.gust_scale(npd, z), (z / 10) ** (-13 / 120), rtol=1e-14)
-    # sigma_u(z) / sigma_u(h) equals the ratio of the NPD variances over all frequencies
-    var = [quad(npd_ref, 0, np.inf, args=(20.0, zz), limit=400)[0] for zz in (10.0, 35.0)]
-    assert G.gust_scale(npd, 35.0) == pytest.approx(math.sqrt(var[1] / var[0]), rel=1e-6)
     api = SeaState(wind_speed=20.0, wind_spectrum="api")
     np.testing.assert_allclose(G.mean_wind_speed(api, z), 20.0 * (z / 10) ** 0.125, rtol=1e-14)
-    sigma = np.array([float(G.api_turbulence_intensity(zz)) for zz in z]) * 20 * (z / 10) ** 0.125
-    np.testing.assert_allclose(G.gust_scale(api, z), sigma / sigma[2], rtol=1e-13)
     p = G.wind_profile(api)
     assert all(isinstance(v, (int, float)) for v in p)
 
@@ -167,7 +159,7 @@ def test_npd_generated_wind_variance_spectrum_and_mean():
     assert comps.omega.size == sea.wind_components == 200
     f_lo, f_hi = sea.wind_frequency_min, sea.wind_frequency_max
     band = quad(npd_ref, f_lo, f_hi, args=(20.0, 10.0), limit=400, points=[1e-3, 1e-2, 1e-1])[0]
-    target = 0.5 * float(np.sum(comps.amplitude**2))
+    target = 0.5 * float(np.sum(comps.amplitude[0] ** 2))
     assert target == pytest.approx(band, rel=1e-3)
     u = record(comps)
     tol = 4.0 * sample_variance_rms(comps, RECORD)
@@ -184,12 +176,13 @@ def test_npd_generated_wind_variance_spectrum_and_mean():
         m = (f >= lo) & (f < 2 * lo)
         ref = quad(npd_ref, f[m][0] - df / 2, f[m][-1] + df / 2, args=(20.0, 10.0))[0]
         assert np.sum(p[m]) * df == pytest.approx(ref, rel=0.08), lo
-    a, w = comps.amplitude, comps.omega
+    a, w = comps.amplitude[0], comps.omega
     mean_rms = math.sqrt(np.sum(a**2 * np.sinc(w * RECORD / 2 / np.pi) ** 2 / 2))
     assert abs(u.mean()) <= 5 * mean_rms
-    # the full wind at the reference height is mean + gust
+    # the hull's wind at the reference height is mean + band gust
     t = np.arange(0.0, 200.0, DT)
-    np.testing.assert_allclose(G.wind_speed_at(sea, 10.0, t), 20.0 + record(comps, 200.0),
+    np.testing.assert_allclose(G.wind_speed_at(sea, 10.0, t, tail=False),
+                               20.0 + record(comps, 200.0),
                                rtol=0, atol=1e-12)
 
 
@@ -200,7 +193,7 @@ def test_api_generated_wind_variance():
     u10 = 25.0 * (10.0 / 30.0) ** 0.125
     band = quad(api_ref, sea.wind_frequency_min, sea.wind_frequency_max, args=(u10, 30.0),
                 limit=400, points=[1e-3, 1e-2, 1e-1])[0]
-    target = 0.5 * float(np.sum(comps.amplitude**2))
+    target = 0.5 * float(np.sum(comps.amplitude[0] ** 2))
     assert target == pytest.approx(band, rel=1e-3)
     u = record(comps)
     assert abs(u.var() - target) <= 4.0 * sample_variance_rms(comps, RECORD)

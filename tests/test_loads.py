@@ -27,14 +27,14 @@ def _ramp(res: object) -> np.ndarray:
 
 
 def test_wind_speed_follows_the_gust_series():
-    """Response.wind_speed = U_mean(h) + r(t) u'(t) of the numpy reference (Hermite error
+    """Response.wind_speed = U_mean(h) + r(t) u'(h, t) of the numpy reference, the band the
+    hull sees (the reference height is a gust level; Hermite error
     of (omega dt)^4 / 384 with the 1e-3 kinematics tolerance: 1e-3 of the gust std)."""
     sea = SeaState(wind_speed=20.0, wind_spectrum="npd", seed=4)
     res = simulate(presets.quarter_issc().replace(**DECK), sea, 600.0, output_dt=0.5)
-    comps = gusts.gust_components(sea)
     h = sea.wind_reference_height
     mean = float(gusts.mean_wind_speed(sea, h))
-    gust = np.asarray(gusts.wind_speed_at(sea, h, res.time, comps)) - mean
+    gust = np.asarray(gusts.wind_speed_at(sea, h, res.time, tail=False)) - mean
     expected = mean + _ramp(res) * gust
     assert np.max(np.abs(res.wind_speed - expected)) < 1e-3 * np.std(gust)
     assert abs(mean - 20.0) < 1e-9  # the 1-hour mean at the reference height

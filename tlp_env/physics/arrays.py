@@ -10,8 +10,8 @@ numba's dispatcher types every argument on every call (some 0.15 us an array, ab
 a tuple of arrays): a control step of the environment pays for each. Arrays of one kind are
 therefore packed: the four kinematics table groups (tendon nodes, hull levels, surface
 point, wave-drift sums) are consecutive rows of one array (``groups``: the first row of
-each, then the total), the gust components' five coefficient vectors are the rows of one
-array, and so on; the kernel takes the rows and row ranges apart (C-contiguous views, the
+each, then the total), the gust components' coefficient vectors (per gust level) are the rows
+of one array, and so on; the kernel takes the rows and row ranges apart (C-contiguous views, the
 types its callees always had).
 """
 
@@ -36,8 +36,9 @@ ModelArrays = namedtuple("ModelArrays", [
     "moff",  # hull surge-pitch mass coupling [kg m]
     "kband",  # bending stiffness band
     "chol",  # Cholesky factor of the Crank-Nicolson matrix (reciprocal diagonal)
-    "gust",  # (5, gust components): frequencies [rad/s], amplitudes times cos(phase) and
-    #          sin(phase) [m/s], cos and sin of omega dt_g (one interval's rotation)
+    "gust",  # (3 + 2 levels, gust components): frequencies [rad/s], amplitudes times
+    #          cos(phase) at each gust level [m/s], times sin(phase), cos and sin of
+    #          omega dt_g (one interval's rotation)
     "knots",  # Ornstein-Uhlenbeck current variation at FP_CUR_DT intervals [m/s]
     "tfwp_node",  # (2, nodes): tidal profile factor [-], wind-driven current [m/s]
     "tfwp_lev",  # (2, hull levels): the same at the hull levels
@@ -62,7 +63,9 @@ StateArrays = namedtuple("StateArrays", [
     "force",  # generalised forces (work array)
     "uc_node_now",  # current at the tendon nodes this step [m/s] (varying current)
     "uc_lev_now",  # current at the hull levels this step [m/s]
-    "gust_cs",  # (2, gust components): cos and sin of omega t at the held interval's end
+    "gust_cs",  # (7, max(gust components, levels)): cos and sin of omega t at the held
+    #             interval's end, then per gust level the gust [m/s] and its rate [m/s^2]
+    #             at the interval's start and end, and the ramped gust now [m/s]
 ])
 """The arrays of a :class:`~tlp_env.physics.model.SimState` that the kernels write."""
 

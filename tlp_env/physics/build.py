@@ -51,6 +51,10 @@ from .layout import (
     FP_FK,
     FP_G,
     FP_GUST_DT,
+    FP_GUST_LEVELS,
+    FP_GUST_LN_RATIO,
+    FP_GUST_REF_LEVEL,
+    FP_GUST_Z0,
     FP_IWP,
     FP_KIN_DT,
     FP_KPHI,
@@ -70,11 +74,7 @@ from .layout import (
     FP_WET_WEIGHT,
     FP_WIND_MEAN_REF,
     FP_WIND_REF,
-    FP_WP_BREAK,
-    FP_WP_HIGH,
     FP_WP_KIND,
-    FP_WP_LOW,
-    FP_WP_NORM,
     FP_WP_SHAPE,
     FP_WP_UREF,
     FP_WP_ZFLOOR,
@@ -345,18 +345,21 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
     tf_mid, wp_mid = current_variation.current_profile_parts(sea, np.array([mid]), depth)
     fp[FP_CUR_TF_MID], fp[FP_CUR_WP_MID] = float(tf_mid[0]), float(wp_mid[0])
     fp[FP_CUR_WIND] = sea.current_wind
-    # ---- the wind: mean profile and gust scale (tlp_env.sea.gusts), the topsides
+    # ---- the wind: mean profile, gusts at each level (tlp_env.sea.gusts), the topsides
     profile = gusts.wind_profile(sea)
     fp[FP_WP_KIND], fp[FP_WP_UREF], fp[FP_WP_ZREF] = profile.kind, profile.u_ref, profile.z_ref
     fp[FP_WP_SHAPE], fp[FP_WP_ZFLOOR] = profile.shape, profile.z_floor
-    fp[FP_WP_BREAK], fp[FP_WP_LOW] = profile.gust_break, profile.gust_low
-    fp[FP_WP_HIGH], fp[FP_WP_NORM] = profile.gust_high, profile.gust_norm
     fp[FP_WIND_REF] = sea.wind_reference_height
     fp[FP_WIND_MEAN_REF] = gusts.mean_wind_speed(sea, sea.wind_reference_height)
     hull = cfg.hull
     fp[FP_TOP_COEF] = 0.5 * site.air_density * hull.topsides_cd * hull.topsides_area
     fp[FP_TOP_ZETA] = hull.topsides_height + cfg.draft
-    gust = gusts.gust_components(sea)
+    deck = hull.topsides_height if fp[FP_TOP_COEF] > 0.0 else None
+    glev = gusts.gust_levels(sea, deck, max(hull.length - cfg.draft, deck or 0.0))
+    gust = gusts.gust_components(sea, glev.heights)
+    fp[FP_GUST_Z0], fp[FP_GUST_LN_RATIO] = glev.z0, np.log(glev.ratio)
+    fp[FP_GUST_LEVELS] = glev.count if gust.omega.shape[0] else 0
+    fp[FP_GUST_REF_LEVEL] = glev.reference
     n_gust = gust.omega.shape[0]
     if n_gust:  # exact at the ends of intervals, cubic Hermite in between (as the waves)
         dt_gust = (384.0 * num.kinematics_tolerance) ** 0.25 / float(np.max(gust.omega))
@@ -436,7 +439,7 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
         _wave_tables(model, comps, levels, float(info["L"]))
     if n_gust:
         model.gust_omega = np.ascontiguousarray(gust.omega)
-        model.gust_acos = np.ascontiguousarray(gust.amplitude * np.cos(gust.phase))
+        model.gust_acos = np.ascontiguousarray(gust.amplitude * np.cos(gust.phase))  # (L, N)
         model.gust_asin = np.ascontiguousarray(gust.amplitude * np.sin(gust.phase))
         model.gust_cstep = np.cos(gust.omega * fp[FP_GUST_DT])
         model.gust_sstep = np.sin(gust.omega * fp[FP_GUST_DT])

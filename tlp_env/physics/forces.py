@@ -44,6 +44,9 @@ from .layout import (
     FP_DO,
     FP_FK,
     FP_G,
+    FP_GUST_LEVELS,
+    FP_GUST_LN_RATIO,
+    FP_GUST_Z0,
     FP_IWP,
     FP_KPHI,
     FP_LENGTH,
@@ -57,11 +60,7 @@ from .layout import (
     FP_TOP_ZETA,
     FP_VP,
     FP_WET_WEIGHT,
-    FP_WP_BREAK,
-    FP_WP_HIGH,
     FP_WP_KIND,
-    FP_WP_LOW,
-    FP_WP_NORM,
     FP_WP_SHAPE,
     FP_WP_UREF,
     FP_WP_ZFLOOR,
@@ -73,7 +72,7 @@ from .layout import (
     STATUS_GEOMETRY,
     STATUS_OK,
 )
-from .loads import wind_gust_scale, wind_mean
+from .loads import gust_at, wind_mean
 
 __all__ = ["forces"]
 
@@ -144,8 +143,9 @@ def forces(z, zv, stroke, fp, ip, kin_t, kin_h, kin_s, kin_d, uc_node, uc_lev, m
         the two wave-drift sums (rows of ``(Re, ., Im, .)``; no rows: no drift force).
     uc_node, uc_lev : ndarray
         Current velocity [m/s] at tendon nodes and hull levels.
-    gust : float
-        Gust ``u'(t)`` [m/s] at the wind's reference height (ramped; 0: steady wind).
+    gust : ndarray
+        Gusts ``u'(z_l, t)`` [m/s] at the gust levels (ramped; the first
+        ``fp[FP_GUST_LEVELS]`` are used, none for steady wind).
     mask : ndarray (N + 1,)
         1.0 where the tendon node carries fluid loads.
     out_f : ndarray (N + 1,)
@@ -278,31 +278,28 @@ def forces(z, zv, stroke, fp, ip, kin_t, kin_h, kin_s, kin_d, uc_node, uc_lev, m
                      + (1.0 - wmid) * (kin_h[jmid2, 0] + uc_lev[jmid2]))
 
     # ---- wind on the column above the water line and on the topsides:
-    # U(z, t) = U_mean(z) + gust_scale(z) u'(t) (tlp_env.sea.gusts), relative to the hull
+    # U(z, t) = U_mean(z) + u'(z, t), the gust interpolated between the gust levels
+    # (tlp_env.sea.gusts), relative to the hull
     u_ref = fp[FP_WP_UREF]
+    n_lev = int(fp[FP_GUST_LEVELS])
     f_wind = 0.0
-    if u_ref != 0.0 or gust != 0.0:
+    if u_ref != 0.0 or n_lev > 0:
         kind = int(fp[FP_WP_KIND])
         z_ref = fp[FP_WP_ZREF]
         shape = fp[FP_WP_SHAPE]
         z_floor = fp[FP_WP_ZFLOOR]
+        z0, ln_ratio = fp[FP_GUST_Z0], fp[FP_GUST_LN_RATIO]
         x_s = depth + eta
         x_top = length + lh * cphi
         if x_top > x_s:
             span = x_top - x_s
             coef = 0.5 * fp[FP_RHO_AIR] * fp[FP_CD_WIND] * fp[FP_DH]
-            # the gust at the exposed column's mid-height (its scale varies slowly with z)
-            gust_col = 0.0
-            if gust != 0.0:
-                gust_col = gust * wind_gust_scale(x_s + 0.5 * span - depth, z_floor,
-                                                  fp[FP_WP_BREAK], fp[FP_WP_LOW],
-                                                  fp[FP_WP_HIGH], fp[FP_WP_NORM])
             for q in range(_GL_X.shape[0]):
                 x = x_s + _GL_X[q] * span
                 za_ = x - depth
                 uw = wind_mean(za_, kind, u_ref, z_ref, shape, z_floor)
-                if gust != 0.0:
-                    uw += gust_col
+                if n_lev > 0:
+                    uw += gust_at(za_, z_floor, z0, ln_ratio, n_lev, gust)
                 zeta = (x - length) / cphi
                 vn = (uw - vpin - zeta * phidot * cphi) * cphi
                 f = coef * abs(vn) * vn * _GL_W[q] * span
@@ -315,9 +312,8 @@ def forces(z, zv, stroke, fp, ip, kin_t, kin_h, kin_s, kin_d, uc_node, uc_lev, m
             zeta = fp[FP_TOP_ZETA]
             za_ = length + zeta * cphi - depth
             uw = wind_mean(za_, kind, u_ref, z_ref, shape, z_floor)
-            if gust != 0.0:
-                uw += gust * wind_gust_scale(za_, z_floor, fp[FP_WP_BREAK], fp[FP_WP_LOW],
-                                             fp[FP_WP_HIGH], fp[FP_WP_NORM])
+            if n_lev > 0:
+                uw += gust_at(za_, z_floor, z0, ln_ratio, n_lev, gust)
             vn = (uw - vpin - zeta * phidot * cphi) * cphi
             f = coef_t * abs(vn) * vn
             f_hull += f

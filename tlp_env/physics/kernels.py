@@ -53,6 +53,8 @@ from .layout import (
     FP_DT,
     FP_G,
     FP_GUST_DT,
+    FP_GUST_LEVELS,
+    FP_GUST_REF_LEVEL,
     FP_IWP,
     FP_KPHI,
     FP_LENGTH,
@@ -68,10 +70,6 @@ from .layout import (
     IP_GUST_EVERY,
     IP_N,
     IP_NGUST,
-    ST_GUST_A,
-    ST_GUST_B,
-    ST_GUST_DA,
-    ST_GUST_DB,
     ST_GUST_J,
     ST_STEP,
     ST_STROKE,
@@ -81,7 +79,7 @@ from .layout import (
     STATUS_NONFINITE,
     STATUS_OK,
 )
-from .loads import gust_advance, gust_exact, gust_start, hermite1, surface_current
+from .loads import gust_levels_sum, gust_phasors, gust_rotate, hermite1, surface_current
 from .quantities import read_state
 
 
@@ -228,43 +226,43 @@ def _events(dg, t, dt, ev_active, ev_count, ev_times, ev_duration):
 
 @njit(cache=True, inline="always")
 def environment(st, fp, ip, dg, gust_omega, gust_acos, gust_asin, gust_cstep, gust_sstep,
-                gust_c, gust_s, knots, uc_node, uc_lev, tf_node, wp_node, tf_lev, wp_lev, ucn,
-                ucl):
-    """The low-frequency environment at the state's time: the gust ``u'(t)`` [m/s] (exact
-    at the ends of gust intervals, cubic Hermite in between, ramped in with the waves) and
-    the current arrays of the step (the model's steady ``uc_node``, ``uc_lev``, or the
-    varying current ``tf u_t(t) + wp`` of the eddy ramp and the Ornstein-Uhlenbeck knots,
-    written into ``ucn``, ``ucl``); sets the wind and current diagnostics. Returns
-    ``(gust, uc_node, uc_lev)`` of the step."""
-    gust = 0.0
-    if ip[IP_NGUST] > 0:
+                gust_cs, knots, uc_node, uc_lev, tf_node, wp_node, tf_lev, wp_lev, ucn, ucl):
+    """The low-frequency environment at the state's time: the gust ``u'(z_l, t)`` [m/s] at
+    every gust level (exact at the ends of gust intervals, cubic Hermite in between, ramped
+    in with the waves; into ``gust_cs[6]``) and the current arrays of the step (the model's
+    steady ``uc_node``, ``uc_lev``, or the varying current ``tf u_t(t) + wp`` of the eddy
+    ramp and the Ornstein-Uhlenbeck knots, written into ``ucn``, ``ucl``); sets the wind and
+    current diagnostics. Returns ``(gust levels, uc_node, uc_lev)`` of the step."""
+    n_lev = int(fp[FP_GUST_LEVELS])
+    gust = gust_cs[6]
+    ref_gust = 0.0
+    if ip[IP_NGUST] > 0 and n_lev > 0:
         t = st[ST_TIME]
         every = ip[IP_GUST_EVERY]
         dtg = fp[FP_GUST_DT]
         step = int(st[ST_STEP])
         j = step // every
         held = int(st[ST_GUST_J])
+        gc, gs = gust_cs[0], gust_cs[1]
+        ua, dua, ub, dub = gust_cs[2], gust_cs[3], gust_cs[4], gust_cs[5]
         if j != held:
-            buf = np.empty(2)
             if held >= 0 and j == held + 1:  # the next interval: rotate the phasors
-                st[ST_GUST_A] = st[ST_GUST_B]
-                st[ST_GUST_DA] = st[ST_GUST_DB]
-                gust_advance(gust_omega, gust_acos, gust_asin, gust_c, gust_s, gust_cstep,
-                             gust_sstep, buf)
+                for lev in range(n_lev):
+                    ua[lev] = ub[lev]
+                    dua[lev] = dub[lev]
+                gust_rotate(gc, gs, gust_cstep, gust_sstep)
             else:
-                gust_exact(j * dtg, gust_omega, gust_acos, gust_asin, buf)
-                st[ST_GUST_A] = buf[0]
-                st[ST_GUST_DA] = buf[1]
-                gust_start((j + 1) * dtg, gust_omega, gust_acos, gust_asin, gust_c, gust_s,
-                           buf)
-            st[ST_GUST_B] = buf[0]
-            st[ST_GUST_DB] = buf[1]
+                gust_phasors(j * dtg, gust_omega, gc, gs)
+                gust_levels_sum(gust_omega, gust_acos, gust_asin, gc, gs, ua, dua)
+                gust_phasors((j + 1) * dtg, gust_omega, gc, gs)
+            gust_levels_sum(gust_omega, gust_acos, gust_asin, gc, gs, ub, dub)
             st[ST_GUST_J] = j
-        g = hermite1(st[ST_GUST_A], st[ST_GUST_DA], st[ST_GUST_B], st[ST_GUST_DB],
-                     (step - j * every) / every, dtg)
-        gust = ramp_factor(t, fp[FP_RAMP])[0] * g
-    # the gust scale is 1 at the reference height (gusts.wind_profile's normalisation)
-    dg[DG_WIND_SPEED] = fp[FP_WIND_MEAN_REF] + gust
+        ramp = ramp_factor(t, fp[FP_RAMP])[0]
+        tau = (step - j * every) / every
+        for lev in range(n_lev):
+            gust[lev] = ramp * hermite1(ua[lev], dua[lev], ub[lev], dub[lev], tau, dtg)
+        ref_gust = gust[int(fp[FP_GUST_REF_LEVEL])]
+    dg[DG_WIND_SPEED] = fp[FP_WIND_MEAN_REF] + ref_gust
     if ip[IP_CUR_VARIES] == 0:
         dg[DG_CURRENT_SURFACE] = fp[FP_CURRENT_SURFACE]
         dg[DG_CURRENT_HULL] = fp[FP_CURRENT_HULL]
@@ -321,8 +319,9 @@ def integrate(z, zv, acc, st, kin_a, kin_b, kin_now, ev_active, ev_count, ev_tim
     kas = (kin_a[g0:g1], kin_a[g1:g2], kin_a[g2:g3], kin_a[g3:g4])
     kbs = (kin_b[g0:g1], kin_b[g1:g2], kin_b[g2:g3], kin_b[g3:g4])
     nows = (kin_now[g0:g1], kin_now[g1:g2], kin_now[g2:g3], kin_now[g3:g4])
-    g_omega, g_acos, g_asin, g_cstep, g_sstep = gust[0], gust[1], gust[2], gust[3], gust[4]
-    g_c, g_s = gust_cs[0], gust_cs[1]
+    n_lev = (gust.shape[0] - 3) // 2  # rows: omega, a cos(phi), a sin(phi) per level, steps
+    g_omega, g_acos, g_asin = gust[0], gust[1:1 + n_lev], gust[1 + n_lev:1 + 2 * n_lev]
+    g_cstep, g_sstep = gust[1 + 2 * n_lev], gust[2 + 2 * n_lev]
     tf_node, wp_node, tf_lev, wp_lev = tfwp_node[0], tfwp_node[1], tfwp_lev[0], tfwp_lev[1]
     f, ucn, ucl = force, uc_node_now, uc_lev_now
     n = ip[IP_N]
@@ -369,7 +368,7 @@ def integrate(z, zv, acc, st, kin_a, kin_b, kin_now, ev_active, ev_count, ev_tim
         kinematics_at(st[ST_TIME], int(st[ST_STEP]), fp, ip, st, omega, tabs, nacts, kas, kbs,
                       nows, z[n - 1], w[n - 1])
         gust, uc_n, uc_l = environment(st, fp, ip, dg, g_omega, g_acos, g_asin, g_cstep,
-                                       g_sstep, g_c, g_s, knots, uc_node, uc_lev, tf_node,
+                                       g_sstep, gust_cs, knots, uc_node, uc_lev, tf_node,
                                        wp_node, tf_lev, wp_lev, ucn, ucl)
         status = forces(z, w, st[ST_STROKE], fp, ip, nows[0], nows[1], nows[2], nows[3], uc_n,
                         uc_l, mask, gust, f, dg, seg)

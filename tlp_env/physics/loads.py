@@ -1,6 +1,6 @@
 """Compiled low-frequency environmental loads: gusty wind, slowly varying current, wave drift.
 
-The closed forms of :mod:`tlp_env.sea.gusts` (mean wind profile and gust scale),
+The closed forms of :mod:`tlp_env.sea.gusts` (mean wind profile, gusts at levels),
 :mod:`tlp_env.sea.current_variation` (Ornstein-Uhlenbeck knots and the half-cosine eddy
 ramp) and :mod:`tlp_env.drift` (Newman's approximation), evaluated inside the time step.
 The numpy functions of those modules are the references the tests compare with.
@@ -17,11 +17,12 @@ from numba import njit
 __all__ = [
     "PROFILE_LOG",
     "PROFILE_POWER",
-    "gust_advance",
-    "gust_exact",
-    "gust_start",
+    "gust_at",
+    "gust_levels_sum",
+    "gust_phasors",
+    "gust_rotate",
+    "hermite1",
     "surface_current",
-    "wind_gust_scale",
     "wind_mean",
 ]
 
@@ -45,65 +46,56 @@ def wind_mean(z, kind, u_ref, z_ref, shape, z_floor):
 
 
 @njit(cache=True, inline="always")
-def wind_gust_scale(z, z_floor, brk, low, high, norm):
-    """Gust scale ``sigma_u(z) / sigma_u(h)`` [-] at height ``z`` [m] (0 below the water)."""
-    if z <= 0.0 or norm == 0.0:
+def gust_at(z, z_floor, z0, ln_ratio, n_levels, levels):
+    """Gust [m/s] at height ``z`` [m] (0 below the water): the gusts ``levels`` of the
+    geometric grid ``z0 e^(l ln_ratio)`` (:class:`tlp_env.sea.gusts.GustLevels`)
+    interpolated linearly in ``ln z``, held beyond the grid's ends."""
+    if z <= 0.0 or n_levels < 2:
         return 0.0
     zz = z if z > z_floor else z_floor
-    if zz < 1e-300:
-        zz = 1e-300
-    lo = zz if zz < brk else brk
-    hi = zz if zz > brk else brk
-    return norm * (lo / brk) ** low * (hi / brk) ** high
+    s = math.log(zz / z0) / ln_ratio
+    if s <= 0.0:
+        return levels[0]
+    lo = int(s)
+    if lo >= n_levels - 1:
+        return levels[n_levels - 1]
+    w = s - lo
+    return (1.0 - w) * levels[lo] + w * levels[lo + 1]
 
 
 @njit(cache=True, inline="always")
-def gust_exact(t, omega, a_cos, a_sin, out):
-    """Gust ``u'(t) = sum a cos(omega t + phi)`` [m/s] and its rate [m/s^2] into ``out[0:2]``,
-    from ``a_cos = a cos(phi)`` and ``a_sin = a sin(phi)``."""
-    u = 0.0
-    du = 0.0
-    for n in range(omega.shape[0]):
-        c = math.cos(omega[n] * t)
-        s = math.sin(omega[n] * t)
-        u += a_cos[n] * c - a_sin[n] * s
-        du -= omega[n] * (a_cos[n] * s + a_sin[n] * c)
-    out[0] = u
-    out[1] = du
-
-
-@njit(cache=True, inline="always")
-def gust_advance(omega, a_cos, a_sin, c, s, c_step, s_step, out):
-    """:func:`gust_exact` one interval later by rotating the phasors: ``c + i s =
-    e^{i omega t}`` of the last evaluation times ``c_step + i s_step = e^{i omega dt_g}``
-    (four products per component instead of a cosine and a sine; the phasors are kept in
-    ``c``, ``s``)."""
-    u = 0.0
-    du = 0.0
-    for n in range(omega.shape[0]):
-        cn = c[n] * c_step[n] - s[n] * s_step[n]
-        sn = s[n] * c_step[n] + c[n] * s_step[n]
-        c[n] = cn
-        s[n] = sn
-        u += a_cos[n] * cn - a_sin[n] * sn
-        du -= omega[n] * (a_cos[n] * sn + a_sin[n] * cn)
-    out[0] = u
-    out[1] = du
-
-
-@njit(cache=True, inline="always")
-def gust_start(t, omega, a_cos, a_sin, c, s, out):
-    """:func:`gust_exact` at ``t`` [s], keeping the phasors ``c + i s = e^{i omega t}`` for
-    :func:`gust_advance`."""
-    u = 0.0
-    du = 0.0
+def gust_phasors(t, omega, c, s):
+    """Phasors ``c + i s = e^{i omega t}`` of the gust components at time ``t`` [s]."""
     for n in range(omega.shape[0]):
         c[n] = math.cos(omega[n] * t)
         s[n] = math.sin(omega[n] * t)
-        u += a_cos[n] * c[n] - a_sin[n] * s[n]
-        du -= omega[n] * (a_cos[n] * s[n] + a_sin[n] * c[n])
-    out[0] = u
-    out[1] = du
+
+
+@njit(cache=True, inline="always")
+def gust_rotate(c, s, c_step, s_step):
+    """Phasors one gust interval later: times ``c_step + i s_step = e^{i omega dt_g}``
+    (four products per component instead of a cosine and a sine)."""
+    for n in range(c_step.shape[0]):
+        cn = c[n] * c_step[n] - s[n] * s_step[n]
+        s[n] = s[n] * c_step[n] + c[n] * s_step[n]
+        c[n] = cn
+
+
+@njit(cache=True, fastmath=True)
+def gust_levels_sum(omega, a_cos, a_sin, c, s, u, du):
+    """Gust ``u'_l = sum a cos(omega t + phi)`` [m/s] and its rate [m/s^2] at every level
+    ``l`` into ``u[l]``, ``du[l]`` from the phasors ``c + i s = e^{i omega t}`` and the rows
+    ``a_cos[l] = a_l cos(phi)``, ``a_sin[l] = a_l sin(phi)``. ``fastmath`` lets the sums
+    vectorise (a call of its own, so that the flag applies); repeatable bit for bit on
+    one machine and build."""
+    for lev in range(a_cos.shape[0]):
+        v = 0.0
+        dv = 0.0
+        for n in range(omega.shape[0]):
+            v += a_cos[lev, n] * c[n] - a_sin[lev, n] * s[n]
+            dv -= omega[n] * (a_cos[lev, n] * s[n] + a_sin[lev, n] * c[n])
+        u[lev] = v
+        du[lev] = dv
 
 
 @njit(cache=True, inline="always")

@@ -23,6 +23,7 @@ from .layout import (
     DG_T_TOP,
     DG_V_MIN,
     FP_CURRENT_HULL,
+    FP_GUST_LEVELS,
     ST_GUST_J,
     ST_KIN_INTERVAL,
     ST_SIZE,
@@ -158,9 +159,9 @@ class Model:
                 groups=self.group_rows(), uc_node=self.uc_node, uc_lev=self.uc_lev,
                 mask=self.mask, mdiag=self.mdiag, moff=float(self.moff), kband=self.kband,
                 chol=self.chol,
-                gust=np.ascontiguousarray(np.stack([self.gust_omega, self.gust_acos,
-                                                    self.gust_asin, self.gust_cstep,
-                                                    self.gust_sstep])),
+                gust=np.ascontiguousarray(np.vstack([self.gust_omega, self.gust_acos,
+                                                     self.gust_asin, self.gust_cstep,
+                                                     self.gust_sstep])),
                 knots=self.knots,
                 tfwp_node=np.ascontiguousarray(np.stack([self.tf_node, self.wp_node])),
                 tfwp_lev=np.ascontiguousarray(np.stack([self.tf_lev, self.wp_lev])))
@@ -272,7 +273,8 @@ class SimState:
             kin_now=kin_now, ev_active=self.ev_active, ev_count=self.ev_count,
             ev_times=self.ev_times, ev_duration=self.ev_duration, extremes=self.extremes,
             dg=self.dg, seg=self._seg, force=self._f, uc_node_now=model.uc_node.copy(),
-            uc_lev_now=model.uc_lev.copy(), gust_cs=np.zeros((2, model.gust_omega.shape[0])))
+            uc_lev_now=model.uc_lev.copy(), gust_cs=np.zeros((7, max(model.gust_omega.shape[0],
+                                            int(model.fp[FP_GUST_LEVELS])))))
         """The arrays the kernels write (:class:`~tlp_env.physics.arrays.StateArrays`)."""
         self._model_arrays: ModelArrays | None = None  # the model arrays of _args
         self._args: tuple = ()

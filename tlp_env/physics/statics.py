@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from . import kernels
-from .layout import DG_L, DG_P_TOP, DG_SIZE, DG_T_BOTTOM, DG_T_TOP, DG_V_MIN
+from .layout import DG_L, DG_P_TOP, DG_SIZE, DG_T_BOTTOM, DG_T_TOP, DG_V_MIN, FP_GUST_LEVELS
 
 #: A :class:`~tlp_env.physics.model.Model` (not imported: the model imports this module).
 Model = Any
@@ -34,8 +34,9 @@ def static_residual(model: Model, z: np.ndarray) -> tuple[np.ndarray, np.ndarray
     f = np.zeros(m)
     dg = np.zeros(DG_SIZE + 3)
     seg = np.zeros((2, m))
+    no_gust = np.zeros(int(model.fp[FP_GUST_LEVELS]))
     kernels.forces(z, zero_v, 0.0, model.fp, model.ip, kin[0], kin[1], kin[2], kin[3],
-                   model.uc_node, model.uc_lev, model.mask, 0.0, f, dg, seg)
+                   model.uc_node, model.uc_lev, model.mask, no_gust, f, dg, seg)
     kz = np.zeros(m)
     kernels.band_matvec(model.kband, z, kz)
     return f - kz, dg, seg
