@@ -114,6 +114,7 @@ __all__ = [
     "gust_components",
     "gust_levels",
     "gust_spectrum",
+    "level_components",
     "mean_wind_speed",
     "npd_averaging_factor",
     "npd_mean_profile",
@@ -437,6 +438,28 @@ def gust_components(sea: SeaState, heights: ArrayLike | None = None) -> GustComp
     amp = np.array([np.sqrt(2.0 * np.asarray(point_spectrum(sea, f, zz)) * df) if zz > 0.0
                     else np.zeros(f.size) for zz in z])
     return GustComponents(2.0 * math.pi * f, amp, _phases(sea), z)
+
+
+def level_components(sea: SeaState, levels: GustLevels) -> GustComponents:
+    """:func:`gust_components` at the gust levels, for the kernel's interpolation in
+    ``ln z``: a level below :data:`PROFILE_Z_FLOOR` gets the amplitudes extrapolated
+    linearly in ``ln z`` from the floor and the next level, so that the interpolated gust
+    is the standard's at the floor (and held below it).
+
+    Parameters
+    ----------
+    sea : SeaState
+        The sea state.
+    levels : GustLevels
+        The grid (:func:`gust_levels`).
+    """
+    z = levels.heights
+    comps = gust_components(sea, z)
+    if comps.omega.size and z[0] < PROFILE_Z_FLOOR < z[1]:
+        floor = gust_components(sea, PROFILE_Z_FLOOR).amplitude[0]
+        w = math.log(z[1] / z[0]) / math.log(z[1] / PROFILE_Z_FLOOR)
+        comps.amplitude[0] = comps.amplitude[1] + w * (floor - comps.amplitude[1])
+    return comps
 
 
 def tail_components(sea: SeaState, heights: ArrayLike | None = None) -> GustComponents:
