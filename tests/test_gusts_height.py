@@ -85,7 +85,7 @@ def test_interpolated_gust_between_levels_follows_the_standard(spectrum):
     frequency and column height (measured: 2.3 % API, 0.7 % NPD; docs/sea.md)."""
     u10 = 40.0
     sea = SeaState(wind_speed=u10, wind_spectrum=spectrum, seed=3)
-    model, heights, _ = _kernel_level_amplitudes(sea)
+    model, _, _ = _kernel_level_amplitudes(sea)
     fp = model.fp
     n = int(fp[FP_GUST_LEVELS])
     f = model.gust_omega / (2 * math.pi)

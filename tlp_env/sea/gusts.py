@@ -9,11 +9,10 @@ at that height. At a height ``z`` above the mean water level over the hull the w
 (:mod:`.wind_spectra`) and the same phases ``phi_k`` at every height: the gusts are fully
 coherent over the hull's height. The Froya coherence (ISO 19901-1 A.7, DNV-RP-C205
 2.3.2.13: ``exp(-A_z / U0)``, ``A_z = 13 f^1.25 dz^0.85 (sqrt(z1 z2)/10)^-0.5``) between 10 m
-and 40 m at 20 m/s is 0.979 at the surge frequency (0.0085 Hz) and 0.93 at 0.025 Hz: at
+and 40 m at 20 m/s is 0.979 at the surge frequency (0.0085 Hz) and 0.92 at 0.025 Hz: at
 the frequencies that drive the slow surge, full coherence over the short vertical span is
-what the standard gives. It falls to 0.5 at 0.07 Hz and to 0.005 at 0.7 Hz, so the
-faster gusts are overstated by the model (conservative for the force). Direction: along
-``+y`` with the waves and currents (no lateral or vertical components, no spreading).
+what the standard gives; it is 0.74 at 0.07 Hz and 0.005 at 0.7 Hz (faster gusts are
+overstated). Along ``+y`` with the waves and currents (no lateral components, no spreading).
 
 **Band and tail.** The gust series that loads the hull holds the band
 ``[wind_frequency_min, wind_frequency_max]`` (1/3600-0.5 Hz by default): above 0.5 Hz the
@@ -23,35 +22,9 @@ standard (an anemometer, :func:`wind_speed_at` with ``tail=True``) adds the tail
 band, ``TAIL_COMPONENTS`` components on log bins of ``[f_max, TAIL_SPAN f_max]`` with the
 variance above ``TAIL_SPAN f_max`` in the last one, so that its variance is the whole
 spectrum's: the standard deviation (API: ``I(z) U(z)``) and the 3-s gust factor are the
-standard's. The 0.5 Hz band alone holds 76-91 % of the API variance (10-40 m, 20-40 m/s).
+standard's (the 0.5 Hz band alone holds 76-91 % of the API variance at 10-40 m).
 
-Sources
--------
-* NPD / Froya: ISO 19901-1:2015 sec. 7 and A.7; DNV-RP-C205 (2021) sec. 2.3.2.11-2.3.2.12
-  (the constants were checked against two independent open implementations: OpenFAST
-  TurbSim ``TS_Profiles`` for the profile and ``ndspec`` for the spectrum and the
-  turbulence-intensity / averaging-time relation):
-
-  - mean profile (1-hour mean): ``U(z) = U0 [1 + C ln(z/10)]``,
-    ``C = 5.73e-2 sqrt(1 + 0.148 U0)``, ``U0`` [m/s] the 1-hour mean at 10 m;
-  - turbulence intensity: ``I_u(z) = 0.06 (1 + 0.043 U0) (z/10)^-0.22``;
-  - averaging time ``T < T0 = 3600 s``: ``U(T, z) = U(z) [1 - 0.41 I_u(z) ln(T/T0)]``;
-  - spectrum [m^2/s^2/Hz]: ``S(f) = 320 (U0/10)^2 (z/10)^0.45 / (1 + f~^n)^(5/(3n))``,
-    ``f~ = 172 f (z/10)^(2/3) (U0/10)^-0.75``, ``n = 0.468``.
-
-  The spectrum's variance (``320 (U0/10)^2.75 (z/10)^(-13/60) B_n / 172``,
-  ``B_n = (1/n) B(1/n, 2/(3n))``) is larger than ``(I_u U0)^2`` of the intensity relation
-  (at 10 m, 20 m/s: ``sigma / U0`` = 0.133 for the whole spectrum, 0.121 in the default
-  band, against ``I_u`` = 0.112): the two relations of the standard are not mutually
-  consistent. The gusts follow the spectrum as published (as OrcaFlex and SIMA do).
-* API: API RP 2A-WSD (20th ed., 1993) sec. 2.3.2 (spectrum form checked against its
-  normalisation, ``int S df = sigma^2``; the text of the standard was not available here):
-
-  - mean profile (1-hour): ``U(z) = U10 (z/10)^0.125``;
-  - turbulence intensity: ``I(z) = 0.15 (z/z_s)^-0.125`` for ``z <= z_s``,
-    ``0.15 (z/z_s)^-0.275`` above, ``z_s = 20 m``; ``sigma(z) = I(z) U(z)``;
-  - spectrum: ``S(f) = sigma^2 / f_p / (1 + 1.5 f / f_p)^(5/3)``, ``f_p = a U(z) / z``,
-    ``a = 0.025`` (the standard's value when no site data exist; range 0.01-0.1).
+The standards' formulas and their sources: :mod:`.wind_spectra`.
 
 Below ``PROFILE_Z_FLOOR`` (1 m) the profile and the spectrum take their values at 1 m.
 
@@ -376,8 +349,7 @@ def gust_levels(sea: SeaState, anchor: float | None = None, z_max: float = 0.0) 
 
 
 class GustComponents(NamedTuple):
-    """Gust components at some heights: ``u'(z_l, t) = sum_k a[l, k] cos(omega_k t +
-    phase_k)``."""
+    """Gust components at heights: ``u'(z_l, t) = sum_k a[l, k] cos(omega_k t + phi_k)``."""
 
     omega: NDArray[np.float64]
     """Angular frequencies [rad/s] (increasing)."""
@@ -410,8 +382,7 @@ def _heights(sea: SeaState, heights: ArrayLike | None) -> NDArray[np.float64]:
 
 
 def _empty(z: NDArray[np.float64]) -> GustComponents:
-    empty = np.zeros(0)
-    return GustComponents(empty, np.zeros((z.size, 0)), empty.copy(), z)
+    return GustComponents(np.zeros(0), np.zeros((z.size, 0)), np.zeros(0), z)
 
 
 def gust_components(sea: SeaState, heights: ArrayLike | None = None) -> GustComponents:
