@@ -248,8 +248,8 @@ def psd(ds: Any, outputs: Sequence[str], varied: Sequence[str], path: Path, *,
         for r, name in enumerate(outputs):
             ax = axes[r, c]
             s = ds[f"{name}_psd"].values[runs]
-            if s.size == 0:
-                continue
+            if s.size == 0 or not np.any(np.isfinite(s[:, 1:]) & (s[:, 1:] > 0.0)):
+                continue  # no run of the group has a spectrum (all failed): an empty panel
             if runs.size <= overlay_max:
                 for k, i in enumerate(runs):
                     ax.semilogy(w[1:], s[k, 1:], lw=0.8, color=f"C{k % 10}",
