@@ -144,7 +144,7 @@ def overlay(ds: Any, outputs: Sequence[str], varied: Sequence[str], path: Path, 
         if group_name:
             axes[0, c].set_title(group_name, fontsize=9)
         axes[-1, c].set_xlabel("time [s]")
-        if runs.size:
+        if axes[0, c].get_legend_handles_labels()[0]:
             axes[0, c].legend(fontsize=7, ncol=min(2 if m > 1 else 4, runs.size), loc="best")
     return _save(fig, path, dpi)
 
@@ -274,7 +274,7 @@ def psd(ds: Any, outputs: Sequence[str], varied: Sequence[str], path: Path, *,
         if group_name:
             axes[0, c].set_title(group_name, fontsize=9)
         axes[-1, c].set_xlabel("angular frequency [rad/s]")
-        if runs.size:
+        if axes[0, c].get_legend_handles_labels()[0]:
             axes[0, c].legend(fontsize=7, ncol=min(2 if m > 1 else 4, runs.size),
                               loc="upper right")
     return _save(fig, path, dpi)
