@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from tlp_env.files import atomic_path
+
 __all__ = ["OFFSET_PNG", "TENSION_PNG", "plot_distributions", "plot_learning_curve"]
 
 OFFSET_PNG = "offset_distribution.png"
@@ -81,7 +83,8 @@ def plot_distributions(samples: Mapping[str, Sequence[tuple[np.ndarray, np.ndarr
                      fontsize=9)
         fig.tight_layout()
         path = out / fname
-        fig.savefig(path, dpi=110)
+        with atomic_path(path, suffix=".png") as tmp:  # the one writer (tlp_env.files)
+            fig.savefig(tmp, dpi=110, format="png")
         plt.close(fig)
         paths.append(path)
     return paths
@@ -131,6 +134,7 @@ def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
         ax.set_title(title, fontsize=9)
     fig.tight_layout()
     out = Path(path)
-    fig.savefig(out, dpi=110)
+    with atomic_path(out, suffix=".png") as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
     plt.close(fig)
     return out

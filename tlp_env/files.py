@@ -17,6 +17,8 @@ a result never appears half-written under its final name, and a full disk ends i
 :func:`same_file`                whether two paths name one file (also through links)
 :func:`refuse_input_as_output`   refuse an output that is one of a command's inputs
 :func:`write_error_message`      one line for an ``OSError`` of a write (ENOSPC, EFBIG, ...)
+:func:`library_write_error`      the same for a library that hides the errno (NetCDF's
+                                 ``RuntimeError: NetCDF: HDF error``)
 ===============================  ============================================================
 
 A failed write raises :class:`WriteError`, an :class:`OSError` whose message is one line
@@ -37,7 +39,7 @@ from typing import IO, Any
 
 from .validation import ValidationError
 
-__all__ = ["WriteError", "atomic_path", "atomic_write", "open_stream",
+__all__ = ["WriteError", "atomic_path", "atomic_write", "library_write_error", "open_stream",
            "refuse_input_as_output", "same_file", "umask_mode", "write_error_message"]
 
 PathLike = str | os.PathLike[str]
@@ -199,3 +201,35 @@ def refuse_input_as_output(output: PathLike, inputs: dict[str, PathLike],
         if same_file(output, path):
             raise ValidationError(flag, f"{flag} {str(output)!r} is the same file as "
                                         f"{in_flag} {str(path)!r}: choose another output")
+
+
+#: Free bytes below which a failed write is put down to a full disk.
+_NEARLY_FULL = 1024 * 1024
+
+
+def library_write_error(path: PathLike, tmp: PathLike, exc: BaseException) -> WriteError:
+    """The :class:`WriteError` of a library's failed write of ``tmp`` (to become ``path``).
+
+    Some writers lose the ``errno`` (netCDF4/HDF5 raise ``RuntimeError: NetCDF: HDF
+    error`` for a full disk or a file-size limit). An ``OSError`` keeps its reason;
+    otherwise the reason is found from the state of the disk: less than 1 MiB free is
+    ENOSPC, ``tmp`` at the process's file-size limit (``RLIMIT_FSIZE``, ``ulimit -f``) is
+    EFBIG; else the library's one-line message.
+    """
+    if isinstance(exc, WriteError):
+        return exc
+    if isinstance(exc, OSError) and exc.errno is not None:
+        return _as_write_error(exc, path)
+    with contextlib.suppress(OSError):
+        import shutil
+
+        if shutil.disk_usage(Path(tmp).parent).free < _NEARLY_FULL:
+            return WriteError(path, _REASONS[errno.ENOSPC], errno.ENOSPC)
+    with contextlib.suppress(ImportError, OSError, ValueError):
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+        if soft != resource.RLIM_INFINITY and os.stat(tmp).st_size >= soft - _NEARLY_FULL:
+            return WriteError(path, _REASONS[errno.EFBIG], errno.EFBIG)
+    text = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+    return WriteError(path, f"the writer failed ({type(exc).__name__}: {text})")

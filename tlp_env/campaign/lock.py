@@ -10,14 +10,27 @@ The kernel releases a ``flock`` when its holder dies, so a lock file left by a k
 campaign (its pid dead) is stale and simply taken over. The lock file is opened
 close-on-exec, so worker processes never inherit it. It works on local file systems (and
 on NFS where ``flock`` is supported); without ``fcntl`` (Windows) there is no lock.
+
+The lock file is opened ``O_NOFOLLOW`` and must be a regular file with one link: a link
+(symbolic or hard) or anything else planted at ``DIR/.campaign.lock`` is refused with one
+line (:class:`LockFileError`) and never truncated or written through.
+
+Why not the ``filelock`` package (STYLE.md prefers well-kept libraries)? Its 3.x releases,
+still what many environments resolve, open the lock with ``O_RDWR | O_CREAT | O_TRUNC``
+and follow a planted link, truncating its target (the very bug this module had); only 4.x
+adds ``O_NOFOLLOW``. And the lock file here carries its holder (pid, host, start time) so
+that a refused campaign can name it, which ``filelock`` does not record. The flock itself is
+a dozen lines.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import socket
+import stat
 import sys
 import time
 from collections.abc import Iterator
@@ -32,7 +45,7 @@ try:
 except ImportError:  # pragma: no cover - not POSIX: campaigns are not locked
     fcntl = None  # type: ignore[assignment]
 
-__all__ = ["LOCK", "CampaignLockedError", "campaign_lock", "lock_holder"]
+__all__ = ["LOCK", "CampaignLockedError", "LockFileError", "campaign_lock", "lock_holder"]
 
 #: Name of the lock file in the campaign directory.
 LOCK = ".campaign.lock"
@@ -53,12 +66,25 @@ class CampaignLockedError(ResumeError):
         self.holder = holder
 
 
+class LockFileError(ResumeError):
+    """``DIR/.campaign.lock`` is a link or not a regular file: refused, never followed."""
+
+
+#: Bytes of the lock file read for its holder (a record is some 200 bytes).
+_HOLDER_BYTES = 64 * 1024
+
+
 def lock_holder(out_dir: str | Path) -> dict[str, Any]:
     """The holder recorded in ``DIR/.campaign.lock`` (``{}`` if none or unreadable)."""
     try:
-        text = (Path(out_dir) / LOCK).read_text(encoding="utf-8")
+        fd = os.open(Path(out_dir) / LOCK, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0)
+                     | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+        try:
+            text = os.read(fd, _HOLDER_BYTES).decode("utf-8")
+        finally:
+            os.close(fd)
         doc = json.loads(text) if text.strip() else {}
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):
         return {}
     return doc if isinstance(doc, dict) else {}
 
@@ -78,6 +104,27 @@ def _describe(holder: dict[str, Any]) -> str:
     return text
 
 
+def _open_lock_file(path: Path) -> int:
+    """Open (creating) the lock file without following a link; refuse anything but a
+    regular file with one link (a hard link's other name would be truncated too)."""
+    refuse = (f"{path} is a link or not a regular file; a campaign never writes through "
+              "it: remove it (or use another --out)")
+    flags = (os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0)
+             | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    try:
+        fd = os.open(path, flags, 0o666)  # the umask applies
+    except OSError as exc:
+        if exc.errno in (errno.ELOOP, errno.EISDIR) or os.path.islink(path):
+            raise LockFileError(refuse) from None
+        raise LockFileError(f"{path}: cannot open the lock file ({exc.strerror or exc})"
+                            ) from None
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode) or st.st_nlink != 1:
+        os.close(fd)
+        raise LockFileError(refuse)
+    return fd
+
+
 @contextlib.contextmanager
 def campaign_lock(out_dir: str | Path) -> Iterator[dict[str, Any]]:
     """Hold the exclusive lock of the campaign directory ``out_dir`` (which must exist).
@@ -91,6 +138,8 @@ def campaign_lock(out_dir: str | Path) -> Iterator[dict[str, Any]]:
     ------
     CampaignLockedError
         If another process holds the lock; the message names it (pid, host, start time).
+    LockFileError
+        If ``DIR/.campaign.lock`` is a link (or a FIFO, a directory, a hard link).
     """
     path = Path(out_dir) / LOCK
     me = {"pid": os.getpid(), "host": socket.gethostname(),
@@ -99,7 +148,7 @@ def campaign_lock(out_dir: str | Path) -> Iterator[dict[str, Any]]:
     if fcntl is None:  # pragma: no cover - not POSIX
         yield me
         return
-    fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o644)
+    fd = _open_lock_file(path)
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ..files import atomic_write
 from . import stats as _stats
 from .spec import STATISTICS, CampaignSpec
 
@@ -222,11 +223,12 @@ def write(ds: Any, spec: CampaignSpec, out_dir: Path, *, plots: bool = True,
     out_dir = Path(out_dir)
     if plots:  # figures of an earlier pass (another plot set) would be stale
         for old in (out_dir / "figures").glob("*.png"):
-            old.unlink()
+            old.unlink()  # a link is removed, its target untouched
     figures = _figures(ds, spec, out_dir / "figures", choose_plots(spec, ds.sizes["run"])
                        ) if plots else []
     path = None
     if report:
         path = out_dir / "report.md"
-        path.write_text(_markdown(ds, spec, figures) + "\n", encoding="utf-8")
+        with atomic_write(path, "w", encoding="utf-8") as f:  # a link there is replaced
+            f.write(_markdown(ds, spec, figures) + "\n")
     return figures, path

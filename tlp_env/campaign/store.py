@@ -9,9 +9,14 @@ Layout of ``DIR``::
     DIR/figures/*.png, DIR/report.md
 
 A run file holds the run's JSON metadata and its arrays (statistics, PSDs, tendon profiles,
-time series). It is written to a temporary name and moved into place with ``os.replace``, so
-a killed campaign leaves only complete run files; running the same spec again skips them. A
-directory whose spec hash differs refuses to resume (``restart=True`` discards its runs).
+time series). Every file here is written by :mod:`tlp_env.files` (an exclusive temporary
+file moved into place with ``os.replace``, the mode the umask gives, a link at the name
+replaced and never followed), so a killed campaign, a full disk or a file-size limit leaves
+only complete run files; running the same spec again skips them. A run file counts as done
+only when it reads back whole and matches the spec (:func:`verify_run`: every array read,
+so the zip's CRC is checked, with the shapes the spec implies); anything else (truncated,
+empty, a flipped bit, another shape) is run again. A directory whose spec hash differs
+refuses to resume (``restart=True`` discards its runs).
 
 Run files need only numpy; assembling :func:`assemble` needs xarray, writing it netCDF4.
 """
@@ -23,6 +28,7 @@ import json
 import os
 import platform
 import shutil
+import stat
 import sys
 import tempfile
 from datetime import UTC, datetime
@@ -32,21 +38,36 @@ from typing import Any
 import numpy as np
 
 from .. import __version__, presets
+from ..files import atomic_path, atomic_write, library_write_error
+from .runfiles import (
+    RUNS,
+    DamagedRunError,
+    ResumeError,
+    expected_shapes,
+    read_run,
+    run_path,
+    verify_run,
+    write_run,
+)
 from .spec import SERIES, STATISTICS, CampaignSpec
 
 __all__ = [
     "MANIFEST",
     "RESULT",
     "RUNS",
+    "DamagedRunError",
     "OutputDirError",
     "ResumeError",
     "assemble",
+    "check_entries",
     "check_output_dir",
+    "expected_shapes",
     "finished_runs",
     "open_result",
     "prepare",
     "read_run",
     "run_path",
+    "verify_run",
     "versions",
     "write_dataset",
     "write_run",
@@ -54,11 +75,6 @@ __all__ = [
 
 MANIFEST = "campaign.json"
 RESULT = "campaign.nc"
-RUNS = "runs"
-
-
-class ResumeError(ValueError):
-    """``DIR`` holds runs of a different spec (or is not a campaign directory)."""
 
 
 class OutputDirError(ValueError):
@@ -120,25 +136,44 @@ def versions() -> dict[str, str]:
     return out
 
 
-def _atomic_write(path: Path, write: Any) -> None:
-    """Call ``write(file)`` on a temporary file next to ``path``, then move it into place."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+#: Entries of a campaign directory and what each must be (or be absent).
+_ENTRIES = {RUNS: "directory", "figures": "directory", MANIFEST: "file", RESULT: "file",
+            "spec.toml": "file", "report.md": "file"}
 
 
-def run_path(out_dir: str | Path, index: int) -> Path:
-    """Path of the file of run ``index``."""
-    return Path(out_dir) / RUNS / f"run_{index:05d}.npz"
+def check_entries(out_dir: str | Path) -> None:
+    """Refuse a campaign directory whose entries are of the wrong kind, before any run.
+
+    ``runs`` and ``figures`` must be real directories (a link there would put the results
+    outside ``DIR``); ``campaign.json``, ``campaign.nc``, ``spec.toml`` and ``report.md``
+    regular files or links (a link is replaced, never followed).
+
+    Raises
+    ------
+    OutputDirError
+        Naming the entry and what it is.
+    """
+    out = Path(out_dir)
+    for name, kind in _ENTRIES.items():
+        try:
+            st = os.lstat(out / name)
+        except FileNotFoundError:
+            continue
+        except OSError as exc:
+            raise OutputDirError(f"--out {str(out)!r}: cannot inspect {name} "
+                                 f"({exc.strerror or exc})") from None
+        if kind == "directory" and stat.S_ISLNK(st.st_mode):
+            raise OutputDirError(f"--out {str(out)!r}: {name} is a link; results stay in the "
+                                 "campaign directory: remove it or use another --out")
+        if kind == "directory" and not stat.S_ISDIR(st.st_mode):
+            raise OutputDirError(f"--out {str(out)!r}: {name} is a file, not a directory: "
+                                 "remove it or use another --out")
+        if kind == "file" and stat.S_ISDIR(st.st_mode):
+            raise OutputDirError(f"--out {str(out)!r}: {name} is a directory, not a file: "
+                                 "remove it or use another --out")
+        if kind == "file" and not (stat.S_ISREG(st.st_mode) or stat.S_ISLNK(st.st_mode)):
+            raise OutputDirError(f"--out {str(out)!r}: {name} is not a regular file: remove "
+                                 "it or use another --out")
 
 
 def prepare(out_dir: str | Path, spec: CampaignSpec, *, restart: bool = False) -> Path:
@@ -151,11 +186,12 @@ def prepare(out_dir: str | Path, spec: CampaignSpec, *, restart: bool = False) -
     """
     out = Path(out_dir)
     manifest = out / MANIFEST
+    check_entries(out)
     if manifest.exists() and not restart:
         try:
-            old = json.loads(manifest.read_text())
+            old = json.loads(manifest.read_text(encoding="utf-8"))
             old_hash = old["spec_hash"]
-        except (OSError, ValueError, KeyError) as exc:
+        except (OSError, ValueError, KeyError, TypeError, RecursionError) as exc:
             raise ResumeError(f"{manifest} is not a campaign manifest ({exc}); use another "
                               "output directory") from None
         if old_hash != spec.hash:
@@ -176,43 +212,30 @@ def prepare(out_dir: str | Path, spec: CampaignSpec, *, restart: bool = False) -
     doc = {"name": spec.name, "spec_hash": spec.hash, "n_runs": spec.n_runs,
            "spec": spec.to_dict(), "versions": versions()}
     text = json.dumps(doc, indent=2, sort_keys=True, allow_nan=True) + "\n"
-    _atomic_write(manifest, lambda f: f.write(text.encode()))
+    with atomic_write(manifest, "w", encoding="utf-8") as f:
+        f.write(text)
     if spec.text is not None:
-        _atomic_write(out / "spec.toml", lambda f: f.write(spec.text.encode()))
+        with atomic_write(out / "spec.toml", "w", encoding="utf-8") as f:
+            f.write(spec.text)
     return out
 
 
-def write_run(out_dir: str | Path, result: dict[str, Any]) -> Path:
-    """Write one run's result (from :func:`~.worker.execute`) atomically; returns the path."""
-    meta = json.dumps(result["meta"], sort_keys=True, allow_nan=True)
-    arrays = {k: np.asarray(v) for k, v in result["arrays"].items()}
-    path = run_path(out_dir, int(result["meta"]["index"]))
-    _atomic_write(path, lambda f: np.savez(f, meta=np.array(meta), **arrays))
-    return path
-
-
-def read_run(path: str | Path, *, meta_only: bool = False) -> dict[str, Any]:
-    """Read a run file: ``{"meta": dict, "arrays": dict}`` (arrays omitted if ``meta_only``)."""
-    with np.load(path, allow_pickle=False) as z:
-        meta = json.loads(str(z["meta"]))
-        arrays = {} if meta_only else {k: z[k] for k in z.files if k != "meta"}
-    return {"meta": meta, "arrays": arrays}
-
-
 def finished_runs(out_dir: str | Path, spec: CampaignSpec) -> dict[int, Path]:
-    """The runs of ``spec`` already on disk, by index (files of another spec are errors;
-    unreadable files are ignored and will be run again)."""
+    """The runs of ``spec`` already on disk and whole, by index.
+
+    Every file is read whole and checked (:func:`verify_run`); one that is not (truncated,
+    empty, a flipped bit, another shape) is left out, so it will be run again and its file
+    replaced. A whole run file of another spec is a :class:`ResumeError`.
+    """
     found: dict[int, Path] = {}
     for path in sorted((Path(out_dir) / RUNS).glob("run_*.npz")):
         try:
-            meta = read_run(path, meta_only=True)["meta"]
-        except (OSError, ValueError, KeyError):
+            run = verify_run(read_run(path), spec, path)
+        except DamagedRunError:
             continue
-        if meta.get("spec_hash") != spec.hash:
-            raise ResumeError(f"{path} belongs to another spec (hash {meta.get('spec_hash')} "
-                              f"!= {spec.hash})")
-        if 0 <= int(meta["index"]) < spec.n_runs:
-            found[int(meta["index"])] = path
+        index = run["meta"]["index"]
+        if path.name == run_path(out_dir, index).name:
+            found[index] = path
     return found
 
 
@@ -242,7 +265,10 @@ def assemble(out_dir: str | Path, spec: CampaignSpec) -> Any:
     missing = sorted(set(range(spec.n_runs)) - set(paths))
     if missing:
         raise ResumeError(f"{len(missing)} run(s) missing in {out_dir}, e.g. {missing[:5]}")
-    runs = [read_run(paths[i]) for i in range(spec.n_runs)]
+    try:
+        runs = [verify_run(read_run(paths[i]), spec, paths[i]) for i in range(spec.n_runs)]
+    except DamagedRunError as exc:  # changed on disk since it was found whole
+        raise ResumeError(f"{exc}; run the campaign again to redo that run") from None
     outputs = spec.outputs
     first = runs[0]["arrays"]
     omega = first["omega"]
@@ -328,19 +354,23 @@ def assemble(out_dir: str | Path, spec: CampaignSpec) -> Any:
 
 
 def write_dataset(ds: Any, path: str | Path) -> Path:
-    """Write the combined dataset to NetCDF (zlib-compressed arrays), atomically."""
+    """Write the combined dataset to NetCDF (zlib-compressed arrays), atomically
+    (:func:`tlp_env.files.atomic_path`: nothing is left under ``path`` if it fails).
+
+    Raises
+    ------
+    WriteError
+        One line naming ``path`` and the reason (a full disk, a file-size limit: the NetCDF
+        library's own ``RuntimeError: NetCDF: HDF error`` says neither).
+    """
     path = Path(path)
     encoding = {name: {"zlib": True, "complevel": 4} for name, v in ds.data_vars.items()
                 if v.dtype.kind == "f" and v.ndim >= 2}
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+    with atomic_path(path, suffix=".nc") as tmp:
+        try:
+            ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        except (OSError, RuntimeError) as exc:
+            raise library_write_error(path, tmp, exc) from None
     return path
 
 
