@@ -20,12 +20,13 @@ exit status 2.
 from __future__ import annotations
 
 import os
+import stat
 from pathlib import Path
 
 from .validation import ValidationError
 
-__all__ = ["check_file_name", "check_input_file", "check_output_dir", "check_output_file",
-           "nearest_existing"]
+__all__ = ["NAME_MAX", "check_file_name", "check_input_file", "check_output_dir",
+           "check_output_file", "describe_kind", "nearest_existing"]
 
 PathLike = str | os.PathLike[str]
 
@@ -35,6 +36,35 @@ def _given(path: PathLike, flag: str) -> Path:
     if isinstance(path, str) and not path.strip():
         raise ValidationError(flag, f"{flag} must name a path, got {path!r}")
     return Path(path)
+
+
+#: Longest name of one path component [bytes] (POSIX NAME_MAX of the usual file systems).
+NAME_MAX = 255
+
+
+def _check_name_lengths(p: Path, flag: str) -> None:
+    """Refuse a component longer than :data:`NAME_MAX` bytes (the OS would refuse it at the
+    first write, after the work)."""
+    for part in p.parts:
+        if len(os.fsencode(part)) > NAME_MAX:
+            raise ValidationError(flag, f"{flag}: the name {part[:40]!r}... is "
+                                        f"{len(os.fsencode(part))} bytes long; a file or "
+                                        f"directory name has at most {NAME_MAX}")
+
+
+def describe_kind(path: PathLike) -> str:
+    """What ``path`` is, for a message: "a directory", "a FIFO", "a character device"
+    (``/dev/zero``), "a block device", "a socket", "a file" (or "missing")."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return "missing"
+    for test, name in ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO"),
+                       (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                       (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return name
+    return "a file"
 
 
 def nearest_existing(path: PathLike) -> Path:
@@ -68,7 +98,8 @@ def check_input_file(path: PathLike, flag: str) -> Path:
     if not p.exists():
         raise ValidationError(flag, f"{flag} {str(p)!r} does not exist")
     if not p.is_file():
-        raise ValidationError(flag, f"{flag} {str(p)!r} is a directory, not a file")
+        raise ValidationError(flag, f"{flag} {str(p)!r} is {describe_kind(p)}, not a "
+                                    "regular file")
     return p
 
 
@@ -84,8 +115,12 @@ def check_output_file(path: PathLike, flag: str = "--out", *,
         file, or is not writable; it exists and cannot be written, or ``force`` is False.
     """
     p = _given(path, flag)
+    _check_name_lengths(p, flag)
     if p.is_dir():
         raise ValidationError(flag, f"{flag} {str(p)!r} is a directory; give a file name")
+    if p.exists() and not p.is_file():
+        raise ValidationError(flag, f"{flag} {str(p)!r} is {describe_kind(p)}, not a regular "
+                                    "file; give a file name")
     parent = p.absolute().parent
     if not parent.is_dir():
         what = "is a file, not a directory" if parent.exists() else "does not exist"
@@ -108,16 +143,18 @@ def check_output_dir(path: PathLike, flag: str = "--out") -> Path:
         its nearest existing ancestor is a file or not writable.
     """
     p = _given(path, flag)
+    _check_name_lengths(p, flag)
     if p.exists():
         if not p.is_dir():
-            raise ValidationError(flag, f"{flag} {str(p)!r} is a file, not a directory")
+            raise ValidationError(flag, f"{flag} {str(p)!r} is {describe_kind(p)}, not a "
+                                        "directory")
         if not os.access(p, os.W_OK | os.X_OK):
             raise ValidationError(flag, f"{flag} {str(p)!r} is not writable")
         return p
     base = nearest_existing(p)
     if not base.is_dir():
-        raise ValidationError(flag, f"{flag} {str(p)!r} cannot be created: {str(base)!r} is a "
-                                    "file, not a directory")
+        raise ValidationError(flag, f"{flag} {str(p)!r} cannot be created: {str(base)!r} is "
+                                    f"{describe_kind(base)}, not a directory")
     if not os.access(base, os.W_OK | os.X_OK):
         raise ValidationError(flag, f"{flag} {str(p)!r} cannot be created: {str(base)!r} is "
                                     "not writable")

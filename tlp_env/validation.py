@@ -26,6 +26,8 @@ __all__ = [
     "check_bool",
     "check_choice",
     "check_int",
+    "check_name",
+    "check_nesting",
     "check_real",
     "describe_range",
     "is_integer",
@@ -221,3 +223,63 @@ def fields_from_dict(cls: Any, d: Any, name: str) -> dict[str, Any]:
         raise ValidationError(name, f"{name} has no field(s) {unknown}; fields are "
                                     f"{sorted(known)}")
     return {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
+
+
+#: Deepest nesting of a configuration or spec file (tables in tables, lists in lists): a
+#: campaign spec needs 4 levels (``vary[0].values[1]``), a training config 3. Python's own
+#: parsers fail with ``RecursionError`` some 1000 levels down.
+MAX_NESTING = 16
+
+
+def check_nesting(name: str, data: Any, limit: int = MAX_NESTING) -> Any:
+    """``data`` if its dicts and lists nest at most ``limit`` levels (walked without
+    recursion).
+
+    Raises
+    ------
+    ValidationError
+        Naming ``name`` (the file) and the limit.
+    """
+    stack = [(data, 0)]
+    while stack:
+        item, depth = stack.pop()
+        if isinstance(item, dict):
+            children: Iterable[Any] = item.values()
+        elif isinstance(item, (list, tuple)):
+            children = item
+        else:
+            continue
+        if depth >= limit:
+            raise ValidationError(name, f"{name} nests tables or lists more than {limit} "
+                                        "levels deep; no valid file does")
+        stack.extend((child, depth + 1) for child in children)
+    return data
+
+
+#: Longest name [bytes] (a directory name: POSIX NAME_MAX).
+MAX_NAME_BYTES = 255
+
+
+def check_name(name: str, value: Any) -> str:
+    """``value`` if it is a string usable as a name shown on a terminal and as a file name:
+    not empty, at most :data:`MAX_NAME_BYTES` bytes of UTF-8, no control or format
+    character (NUL, newline, escape, a bidirectional override...).
+
+    Raises
+    ------
+    ValidationError
+        Naming ``name`` and the first offending character (escaped).
+    """
+    import unicodedata
+
+    if not isinstance(value, str) or not value:
+        raise ValidationError(name, f"{name} must be a non-empty string, got {value!r}")
+    for c in value:
+        if unicodedata.category(c) in ("Cc", "Cf", "Cs", "Zl", "Zp"):
+            raise ValidationError(name, f"{name} must not contain control characters, got "
+                                        f"{c!r} in {value!r}")
+    size = len(value.encode("utf-8"))
+    if size > MAX_NAME_BYTES:
+        raise ValidationError(name, f"{name} is {size} bytes long; at most "
+                                    f"{MAX_NAME_BYTES}")
+    return value

@@ -352,7 +352,10 @@ class DaskBackend(Backend):
 
 
 def _init_worker(parent_pid: int, death_signal: bool) -> None:
-    """Pool initializer: :func:`watch_parent`, then :func:`_quiet_warm_up`."""
+    """Pool initializer: Ctrl-C left to the parent (a terminal sends SIGINT to the whole
+    process group: the campaign stops its pool itself, without a traceback per worker),
+    :func:`watch_parent`, then :func:`_quiet_warm_up`."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     watch_parent(parent_pid, death_signal=death_signal)
     _quiet_warm_up()
 

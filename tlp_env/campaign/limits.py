@@ -116,9 +116,10 @@ def check_run_size(*, duration: float, output_dt: float, ramp: float, n_nodes: i
     per_sample = 8 * (len(QUANTITIES) + n_nodes + 2 * n_outputs + 1)
     need = n * per_sample
     which = keys["output_dt"] if output_dt < default_dt else keys["duration"]
-    if need > MAX_RUN_BYTES:
+    if need > MAX_RUN_BYTES:  # in floats, divided first: duration = 1e308 must not overflow
+        need_gib = float(duration / output_dt + 1.0) * (per_sample / _GIB)
         raise SpecError(which, f"a run of {duration:g} s sampled every {output_dt:g} s has "
-                               f"{n:.3g} output samples and needs {need / _GIB:.3g} GiB of "
+                               f"{float(n):.3g} output samples and needs {need_gib:.3g} GiB of "
                                f"memory; the limit is {MAX_RUN_BYTES / _GIB:g} GiB per run "
                                f"(fewer than {MAX_RUN_BYTES // per_sample:.3g} samples)",
                         source)

@@ -45,7 +45,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -54,10 +53,12 @@ from typing import Any
 from .. import presets
 from ..physics.model import parse_tendon_loads
 from ..physics.quantities import RESPONSE
+from ..validation import MAX_NESTING, check_nesting
 from ..waves import SeaState
 from . import limits, sampling
 from .sampling import Distribution, GridAxis
-from .tables import SpecError, SpecFileNotFoundError, Table
+from .tables import SpecError, SpecFileNotFoundError, Table, read_spec_file
+from .vary import SIM_VARIABLE, check_tendon_loads, parse_vary
 
 __all__ = [
     "PLOTS",
@@ -87,7 +88,6 @@ STATISTICS = ("mean", "std", "min", "max", "highest_third", "peak_frequency")
 #: Plot kinds (see :mod:`.plots`); ``"auto"`` picks by the number of runs.
 PLOTS = ("overlay", "band", "range", "profiles", "psd", "scatter")
 
-_SIM_VARIABLE = ("preset", "tendon_loads")
 _DEFAULT_SERIES = ("pitch", "surge", "setdown", "tension_top", "tension_bottom")
 
 
@@ -267,14 +267,6 @@ class CampaignSpec:
 
 
 # ---------------------------------------------------------------------------- parsing
-def _check_tendon_loads(value: Any, key: str, source: str | None) -> Any:
-    if isinstance(value, str) and value in ("all", "hull"):
-        return value
-    if isinstance(value, int) and not isinstance(value, bool) and value >= 0:
-        return int(value)
-    raise SpecError(key, f"must be 'all', 'hull' or an integer k >= 0, got {value!r}", source)
-
-
 def _base_config(preset: str, fixed: dict[str, Any], source: str | None) -> Any:
     cfg = presets.by_name(preset)
     try:
@@ -282,71 +274,6 @@ def _base_config(preset: str, fixed: dict[str, Any], source: str | None) -> Any:
     except (ValueError, TypeError) as exc:
         bad = next((k for k in fixed if k in str(exc)), None)
         raise SpecError(f'fixed."{bad}"' if bad else "fixed", str(exc), source) from None
-
-
-def _parse_vary(items: Any, source: str | None, sea_fields: frozenset[str]
-                ) -> tuple[list[GridAxis], list[Distribution], list[str]]:
-    """Grid axes, sampled distributions and all paths in the order of the spec."""
-    if items is None:
-        items = []
-    if not isinstance(items, list):
-        raise SpecError("vary", "must be an array of tables ([[vary]])", source)
-    paths: list[str] = []
-    grid: list[GridAxis] = []
-    sampled: list[Distribution] = []
-    seen: set[str] = set()
-    for i, item in enumerate(items):
-        t = Table(item, f"vary[{i}]", source)
-        if not t.has("path"):
-            raise t.error("path", "is required")
-        path = t.string("path")
-        if path in seen:
-            raise t.error("path", f"{path!r} is varied twice")
-        seen.add(path)
-        paths.append(path)
-        group, dot, name = path.partition(".")
-        if path in _SIM_VARIABLE:
-            pass
-        elif group == "sea" and dot:
-            if name not in sea_fields:
-                raise t.error("path", f"SeaState has no field {name!r}; fields: "
-                                      f"{sorted(sea_fields)}")
-        elif not dot:
-            raise t.error("path", f"must be a dotted TLPConfig path ('hydro.cd'), 'sea.FIELD' "
-                                  f"or one of {list(_SIM_VARIABLE)}, got {path!r}")
-        if t.has("values"):
-            if t.has("distribution"):
-                raise t.error("values", "give either values (a grid) or a distribution")
-            values = t.get("values")
-            if not isinstance(values, list) or not values:
-                raise t.error("values", f"must be a non-empty list, got {values!r}")
-            for j, v in enumerate(values):
-                if isinstance(v, (dict, list)):
-                    raise t.error(f"values[{j}]", f"must be a number or string, got {v!r}")
-                if path == "preset" and v not in PRESETS:
-                    raise t.error(f"values[{j}]", f"unknown preset {v!r}; one of {PRESETS}")
-                if path == "tendon_loads":
-                    _check_tendon_loads(v, t.key(f"values[{j}]"), source)
-            if len({json.dumps(v) for v in values}) != len(values):
-                raise t.error("values", f"has duplicate entries: {values!r}")
-            grid.append(GridAxis(path, tuple(values)))
-        elif t.has("distribution"):
-            kind = t.string("distribution", None, tuple(sampling.DISTRIBUTIONS))
-            if path in _SIM_VARIABLE:
-                raise t.error("distribution", f"{path} can only take grid values")
-            a_key, b_key = sampling.DISTRIBUTIONS[kind]
-            a = t.number(a_key, required=True)
-            b = t.number(b_key, required=True)
-            if kind == "uniform" and not a < b:
-                raise t.error(b_key, f"must be > {a_key} ({a:g}), got {b:g}")
-            if kind != "uniform" and b <= 0:
-                raise t.error(b_key, f"must be > 0, got {b:g}")
-            sampled.append(Distribution(path, kind, a, b))
-        else:
-            raise t.error("values", "give values = [...] (a grid) or distribution = "
-                                    f"{list(sampling.DISTRIBUTIONS)}")
-        t.finish()
-    return grid, sampled, paths
 
 
 def _node_counts(presets_used: list[str], fixed: dict[str, Any], grid: list[GridAxis],
@@ -398,11 +325,11 @@ def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
     top.finish()
 
     default_name = Path(source).stem if source else "campaign"
-    name = camp.string("name", default_name)
-    if not name or any(c in name for c in "/\\") or name.startswith("."):
-        raise camp.error("name", f"must be a plain non-empty name (used as a directory), "
-                                 f"got {name!r}")
+    name = camp.plain_name("name", default_name)
     title = camp.string("title", name)
+    if any(ord(c) < 32 or ord(c) == 127 for c in title):
+        raise camp.error("title", f"must be one line without control characters, got "
+                                  f"{title!r}")
     description = camp.string("description", "")
     seed = camp.integer("seed", 0)
     wave_seeds = camp.string("wave_seeds", "per_run", sampling.WAVE_SEED_MODES)
@@ -411,7 +338,7 @@ def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
     preset = simt.string("preset", "quarter_issc", PRESETS)
     duration = simt.number("duration", required=True, positive=True, unit="s")
     start = simt.string("start", "static", ("static", "rest"))
-    tendon_loads = _check_tendon_loads(simt.get("tendon_loads", "all"),
+    tendon_loads = check_tendon_loads(simt.get("tendon_loads", "all"),
                                        "simulation.tendon_loads", source)
     output_dt = simt.number("output_dt", None, positive=True, unit="s")
     simt.finish()
@@ -443,13 +370,13 @@ def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
                                                f"({ramp:g} s): statistics leave the ramp out",
                         source)
 
-    grid, sampled, paths = _parse_vary(vary, source, sea_fields)
+    grid, sampled, paths = parse_vary(vary, source, sea_fields, preset)
     presets_used = [preset]
     for axis in grid:
         if axis.path == "preset":
             presets_used = list(axis.values)
     for i, path in enumerate(paths):
-        if path in _SIM_VARIABLE or path.startswith("sea."):
+        if path in SIM_VARIABLE or path.startswith("sea."):
             continue
         if path in fixed:
             raise SpecError(f"vary[{i}].path", f"{path!r} is also in [fixed]", source)
@@ -485,7 +412,7 @@ def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
     if not series and not heights:
         raise outt.error("series", "no outputs: give series or tendon_heights")
     default_profiles = tuple(float(t) for t in
-                             [round(ramp + (duration - ramp) * k / 5, 6) for k in range(6)])
+                             [round(ramp + (duration - ramp) * (k / 5), 6) for k in range(6)])
     profile_times = outt.numbers("profile_times", default_profiles if duration > ramp else ())
     for j, t in enumerate(profile_times):
         if not 0.0 <= t <= duration:
@@ -550,19 +477,11 @@ def load_spec(spec: str | Path | Mapping[str, Any] | CampaignSpec) -> CampaignSp
     if isinstance(spec, CampaignSpec):
         return spec
     if isinstance(spec, Mapping):
+        try:
+            check_nesting("the spec", spec)
+        except ValueError:
+            raise SpecError("<dict>", f"tables or lists nest more than {MAX_NESTING} levels "
+                                      "deep; no valid spec does") from None
         return spec_from_dict(spec)
-    path = Path(spec)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SpecFileNotFoundError(str(path)) from None
-    except OSError as exc:
-        raise SpecError("<file>", f"cannot read the file: {exc.strerror}", str(path)) from None
-    except UnicodeDecodeError as exc:
-        raise SpecError("<file>", f"not UTF-8 text ({exc.reason} at byte {exc.start})",
-                        str(path)) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SpecError("<toml>", str(exc), str(path)) from None
-    return spec_from_dict(data, source=str(path), text=text)
+    data, text = read_spec_file(spec)
+    return spec_from_dict(data, source=str(spec), text=text)

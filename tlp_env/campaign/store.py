@@ -52,6 +52,7 @@ from .runfiles import (
 from .spec import SERIES, STATISTICS, CampaignSpec
 
 __all__ = [
+    "ENTRIES",
     "MANIFEST",
     "RESULT",
     "RUNS",
@@ -137,7 +138,7 @@ def versions() -> dict[str, str]:
 
 
 #: Entries of a campaign directory and what each must be (or be absent).
-_ENTRIES = {RUNS: "directory", "figures": "directory", MANIFEST: "file", RESULT: "file",
+ENTRIES = {RUNS: "directory", "figures": "directory", MANIFEST: "file", RESULT: "file",
             "spec.toml": "file", "report.md": "file"}
 
 
@@ -154,7 +155,7 @@ def check_entries(out_dir: str | Path) -> None:
         Naming the entry and what it is.
     """
     out = Path(out_dir)
-    for name, kind in _ENTRIES.items():
+    for name, kind in ENTRIES.items():
         try:
             st = os.lstat(out / name)
         except FileNotFoundError:

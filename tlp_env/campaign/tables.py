@@ -8,12 +8,27 @@ error is a :class:`SpecError` naming the full key, e.g. ``vary[0].high``.
 
 from __future__ import annotations
 
+import tomllib
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
-from ..validation import ValidationError, check_choice, check_int, check_real
+from ..paths import describe_kind
+from ..validation import (
+    MAX_NESTING,
+    ValidationError,
+    check_choice,
+    check_int,
+    check_name,
+    check_nesting,
+    check_real,
+)
 
-__all__ = ["SpecError", "SpecFileNotFoundError", "Table"]
+__all__ = ["MAX_SPEC_BYTES", "SpecError", "SpecFileNotFoundError", "Table", "read_spec_file"]
+
+#: Largest spec file read [bytes]: 1 MiB (the largest spec in campaigns/ is some 2 kB; a
+#: grid of 100,000 values fits).
+MAX_SPEC_BYTES = 1024 * 1024
 
 
 class SpecError(ValidationError):
@@ -134,6 +149,19 @@ class Table:
                 raise SpecError.from_validation(self.key(k), exc, self.source) from None
         return v
 
+    def plain_name(self, k: str, default: str) -> str:
+        """A name printed on a terminal and used as a directory
+        (:func:`~tlp_env.validation.check_name`: no control character, at most 255 bytes;
+        and no ``/`` or ``\\``, no leading ``.``)."""
+        v = self.string(k, default)
+        try:
+            check_name(self.key(k), v)
+        except ValidationError as exc:
+            raise SpecError.from_validation(self.key(k), exc, self.source) from None
+        if any(c in v for c in "/\\") or v.startswith("."):
+            raise self.error(k, f"must be a plain name (used as a directory), got {v!r}")
+        return v
+
     def boolean(self, k: str, default: bool) -> bool:
         """``true`` or ``false``."""
         v = self.get(k, default)
@@ -171,3 +199,49 @@ class Table:
         extra = sorted(set(self.data) - self.used)
         if extra:
             raise self.error(extra[0], f"unknown key (known: {sorted(self.used)})")
+
+
+def read_spec_file(path: str | Path) -> tuple[dict[str, Any], str]:
+    """The table and the text of a TOML spec file, bounded before it is parsed.
+
+    Raises
+    ------
+    SpecFileNotFoundError
+        If the file does not exist.
+    SpecError
+        Key ``"<file>"``: not a regular file, larger than :data:`MAX_SPEC_BYTES`,
+        unreadable or not UTF-8; key ``"<toml>"``: not TOML, or nesting deeper than
+        :data:`~tlp_env.validation.MAX_NESTING` levels.
+    """
+    p = Path(path)
+    try:
+        if not p.is_file():
+            if not p.exists():
+                raise SpecFileNotFoundError(str(p))
+            raise SpecError("<file>", f"cannot read the file: it is {describe_kind(p)}, not a "
+                                      "regular file", str(p))
+        size = p.stat().st_size
+        if size > MAX_SPEC_BYTES:
+            raise SpecError("<file>", f"{size} bytes; a spec has at most {MAX_SPEC_BYTES}",
+                            str(p))
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SpecFileNotFoundError(str(p)) from None
+    except OSError as exc:
+        raise SpecError("<file>", f"cannot read the file: {exc.strerror}", str(p)) from None
+    except UnicodeDecodeError as exc:
+        raise SpecError("<file>", f"not UTF-8 text ({exc.reason} at byte {exc.start})",
+                        str(p)) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError("<toml>", str(exc), str(p)) from None
+    except RecursionError:
+        raise SpecError("<toml>", f"tables or arrays nest more than {MAX_NESTING} levels "
+                                  "deep; no valid spec does", str(p)) from None
+    try:
+        check_nesting("the spec", data)
+    except ValidationError:
+        raise SpecError("<toml>", f"tables or arrays nest more than {MAX_NESTING} levels "
+                                  "deep; no valid spec does", str(p)) from None
+    return data, text

@@ -13,10 +13,11 @@ from typing import Any
 from urllib.parse import urlsplit
 
 from ..campaign.backends import check_worker_count, make_backend
+from ..campaign.lock import LOCK
 from ..campaign.spec import load_spec
-from ..campaign.store import ResumeError
+from ..campaign.store import ENTRIES, MANIFEST, ResumeError
 from .common import DescriptionHelpFormatter, check_input_file, check_output_dir
-from .errors import UsageError
+from .errors import UsageError, one_line_failures
 
 __all__ = ["build", "check_scheduler", "run_campaign"]
 
@@ -26,9 +27,13 @@ configuration fields, sea states and load cases), their statistics (mean, std, m
 mean of the highest third, spectral peak; SI units, after the wave ramp), one NetCDF file,
 figures and a report.md in DIR. Finished runs are written to DIR/runs as they finish;
 running the same command again skips them. With several specs, each goes to DIR/NAME.
-Exit status 0 if every run succeeded, 3 if some failed (a diverged integration, a sample
-the model rejects: the results and the report are written all the same and name them),
-2 for a mistake in the command or the spec. Needs the campaign extra.
+An existing DIR that is not a campaign directory (no campaign.json) and holds files is
+refused without --force; running again on a campaign's own DIR resumes it (not an
+overwrite). Exit status 0 if every run succeeded, 3 if some failed (a diverged integration,
+a sample the model rejects: the results and the report are written all the same and name
+them), 2 for a mistake in the command or the spec, 4 if a file could not be written (a
+full disk, a file-size limit: the finished runs are kept, the same command resumes), 130
+if interrupted (Ctrl-C: the same). Needs the campaign extra.
 """
 
 #: Seconds to wait for a Dask scheduler to accept a connection before refusing it.
@@ -65,9 +70,38 @@ def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT) -> None:
                          f"({exc.strerror or exc})") from None
 
 
+def check_campaign_dirs(targets: list[Path], force: bool) -> None:
+    """Refuse a campaign directory that exists, holds files and is not a campaign's (no
+    ``campaign.json``), unless ``force``: a campaign never writes among files it did not
+    make. A campaign's own directory is resumed (same spec) or refused by the spec hash.
+
+    Raises
+    ------
+    UsageError
+        Naming ``--out`` and the directory.
+    """
+    own = {LOCK, *ENTRIES}  # a campaign starting there (it locks, then writes campaign.json)
+    for target in targets:
+        if force or not target.is_dir() or (target / MANIFEST).exists():
+            continue
+        foreign = sorted(p.name for p in target.iterdir() if p.name not in own
+                         and not (p.name.startswith(".") and p.name.endswith(".tmp")))
+        if foreign:
+            raise UsageError(f"--out {str(target)!r} already holds files ({foreign[0]!r}...) "
+                             "and is not a campaign directory (no campaign.json): choose a "
+                             "new or empty directory, or --force to write the campaign there")
+
+
+def _kept(args: argparse.Namespace) -> str:
+    return (f"the finished runs are kept in {args.out} (runs/); the same command resumes "
+            "the campaign")
+
+
+@one_line_failures(_kept)
 def run_campaign(args: argparse.Namespace) -> int:
     """Run ``tlp campaign``: status 0; 3 if runs failed (all results written); 2 if a
-    campaign directory holds another spec's runs."""
+    campaign directory holds another spec's runs; 4 if a file could not be written and
+    130 if interrupted (the finished runs are kept: the same command resumes)."""
     import xarray  # noqa: F401  optional extra: campaign (the result file)
 
     if not args.no_plots:
@@ -86,6 +120,7 @@ def run_campaign(args: argparse.Namespace) -> int:
     if len(set(names)) != len(names):
         raise UsageError(f"campaign names must differ to share --out, got {names}")
     out = check_output_dir(args.out, "--out")
+    check_campaign_dirs([out] if len(specs) == 1 else [out / n for n in names], args.force)
     for flag, n in (("--workers", args.workers), ("--dask-local", args.dask_local)):
         try:
             check_worker_count(flag, n)
@@ -143,6 +178,9 @@ def build(sub: Any) -> None:
                        help="start a Dask LocalCluster with N workers")
     p.add_argument("--restart", action="store_true",
                    help="discard finished runs in DIR (needed when the spec changed)")
+    p.add_argument("--force", action="store_true",
+                   help="write into an existing DIR that holds other files (not a campaign "
+                        "directory)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.add_argument("--no-report", action="store_true", help="skip report.md")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,

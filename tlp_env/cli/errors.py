@@ -10,21 +10,28 @@ names the flags the user gave.
 from __future__ import annotations
 
 import argparse
+import functools
 import re
-from collections.abc import Iterable, Iterator
+import sys
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 
 import numpy as np
 
+from ..files import WriteError
 from ..physics.statics import EquilibriumError
 from ..validation import ValidationError
 
 __all__ = [
+    "EXIT_INTERRUPTED",
+    "EXIT_WRITE_FAILED",
     "EXTRA_MODULES",
+    "CommandFailedError",
     "UsageError",
     "flag_of_field",
     "given_flags",
     "missing_extra_message",
+    "one_line_failures",
     "simulator_errors",
 ]
 
@@ -37,6 +44,75 @@ class UsageError(Exception):
     message : str
         One line that names the flag or input and says what is allowed.
     """
+
+
+#: Exit status of a command stopped by Ctrl-C (SIGINT): 128 + 2, as a shell reports it.
+EXIT_INTERRUPTED = 130
+
+#: Exit status of a command that could not write a result: a full disk, a file-size limit,
+#: a read-only file system, a quota (:class:`tlp_env.files.WriteError`).
+EXIT_WRITE_FAILED = 4
+
+
+class CommandFailedError(Exception):
+    """A command that stops with one line on stderr and a stated exit status.
+
+    Parameters
+    ----------
+    message : str
+        The line (after ``tlp: error: `` or ``tlp: interrupted: ``).
+    status : int
+        The exit status (:data:`EXIT_WRITE_FAILED`, :data:`EXIT_INTERRUPTED`).
+    """
+
+    def __init__(self, message: str, status: int) -> None:
+        super().__init__(message)
+        self.status = status
+
+
+def one_line_failures(kept: Callable[[argparse.Namespace], str] | None = None
+                      ) -> Callable[[Callable[[argparse.Namespace], int]],
+                                    Callable[[argparse.Namespace], int]]:
+    """Decorate a command: Ctrl-C and a failed write end in one line, never a traceback.
+
+    * ``KeyboardInterrupt``: ``tlp: interrupted: <what was kept>``, status
+      :data:`EXIT_INTERRUPTED` (130);
+    * :class:`~tlp_env.files.WriteError` (full disk, file-size limit, read-only, quota, a
+      link refused): ``tlp: error: cannot write PATH: REASON; <what was kept>``, status
+      :data:`EXIT_WRITE_FAILED` (4);
+    * :class:`CommandFailedError`: its line and status (the command's own account of what
+      it kept and how to resume).
+
+    Parameters
+    ----------
+    kept : callable, optional
+        ``kept(args)``: what the command keeps when stopped and how to resume (default:
+        "nothing was written under a result's name").
+    """
+    def decorate(func: Callable[[argparse.Namespace], int]
+                 ) -> Callable[[argparse.Namespace], int]:
+        @functools.wraps(func)
+        def wrapper(args: argparse.Namespace) -> int:
+            note = ""
+            try:
+                return func(args)
+            except CommandFailedError as exc:
+                word = "interrupted" if exc.status == EXIT_INTERRUPTED else "error"
+                print(f"tlp: {word}: {_one_line(exc)}", file=sys.stderr)
+                return exc.status
+            except KeyboardInterrupt:
+                note = kept(args) if kept is not None else ""
+                print(f"tlp: interrupted: {note or _NOTHING_KEPT}", file=sys.stderr)
+                return EXIT_INTERRUPTED
+            except WriteError as exc:
+                note = kept(args) if kept is not None else ""
+                print(f"tlp: error: {exc}; {note or _NOTHING_KEPT}", file=sys.stderr)
+                return EXIT_WRITE_FAILED
+        return wrapper
+    return decorate
+
+
+_NOTHING_KEPT = "nothing was left under a result's name"
 
 
 #: The optional extras of pyproject.toml and the top-level modules each one installs.

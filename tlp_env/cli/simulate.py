@@ -8,6 +8,7 @@ import sys
 import time
 from typing import Any
 
+from ..files import atomic_path, library_write_error
 from ..simulate import simulate
 from .common import (
     HelpFormatter,
@@ -20,7 +21,7 @@ from .common import (
     sea_state_from_args,
     warn,
 )
-from .errors import UsageError, simulator_errors
+from .errors import UsageError, one_line_failures, simulator_errors
 from .summary import format_summary, ramp_note, response_statistics
 
 __all__ = ["build", "run_simulate"]
@@ -35,8 +36,15 @@ def _loads(text: str) -> Any:
         raise UsageError(f"--loads must be all, hull or an integer, got {text!r}") from None
 
 
+def _kept(args: argparse.Namespace) -> str:
+    return (f"no {args.out} was written; run the command again" if args.out else
+            "nothing was written; run the command again")
+
+
+@one_line_failures(_kept)
 def run_simulate(args: argparse.Namespace) -> int:
-    """Run ``tlp simulate``; status 0, or 3 if the integration stopped early."""
+    """Run ``tlp simulate``; status 0, 3 if the integration stopped early, 4 if ``--out``
+    could not be written (nothing is left under its name), 130 if interrupted."""
     cfg = config_from_args(args)
     sea = sea_state_from_args(args)
     loads = _loads(args.loads)
@@ -44,7 +52,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     output_dt = (cfg.numerics.output_dt if args.output_dt is None
                  else check_positive("--output-dt", args.output_dt, "s"))
     if args.out:
-        check_output_file(args.out, "--out")
+        check_output_file(args.out, "--out", force=args.force)
         import xarray  # noqa: F401  optional extra: io (Response.to_xarray)
     check_simulation_size(cfg, duration, output_dt)
     note = ramp_note(duration, cfg.numerics.ramp_duration)
@@ -73,7 +81,11 @@ def run_simulate(args: argparse.Namespace) -> int:
         print(f"wall time {wall:.2f} s ({duration / wall:,.0f} x real time), "
               f"dt {res.dt:.4g} s")
     if args.out:
-        res.to_xarray().to_netcdf(args.out)
+        with atomic_path(args.out, suffix=".nc") as tmp:  # nothing partial under its name
+            try:
+                res.to_xarray().to_netcdf(tmp)
+            except (OSError, RuntimeError) as exc:  # NetCDF's "HDF error" of a full disk
+                raise library_write_error(args.out, tmp, exc) from None
         print(f"wrote {args.out}")
     return 0 if res.status == "ok" else 3
 
@@ -98,7 +110,9 @@ def build(sub: Any) -> None:
     p.add_argument("--output-dt", type=float, default=None,
                    help="output interval [s] (default: the preset's numerics.output_dt)")
     p.add_argument("--out", default=None, metavar="FILE.nc",
-                   help="write the response to this NetCDF file (needs the io extra)")
+                   help="write the response to this NetCDF file (needs the io extra; an "
+                        "existing file is refused without --force)")
+    p.add_argument("--force", action="store_true", help="replace an existing --out file")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="show progress (default: on for runs of an hour or more on a terminal)")
