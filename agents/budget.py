@@ -87,8 +87,11 @@ def training_bytes(algo: str, algo_kwargs: Mapping[str, Any], net_arch: Sequence
             parts["policy_kwargs.lstm_hidden_size"] = steps * 16 * layers * hidden + (
                 2 * layers * 4 * (o + hidden + 1) * hidden) * 4 * 8
     parts["net_arch"] = params * 4 * 8
-    parts["algo_kwargs.batch_size"] = int(algo_kwargs.get("batch_size", 1)) * max(
-        sum(widths), 1) * 4 * 3
+    batch = int(algo_kwargs.get("batch_size", 1))
+    activations = batch * max(sum(widths), 1) * 4 * 3
+    # a product of two keys: blamed on the one further above its default (256; 64 + 64)
+    key = "algo_kwargs.batch_size" if batch / 256 >= sum(widths) / 128 else "net_arch"
+    parts[key] = parts.get(key, 0) + activations
     return parts
 
 

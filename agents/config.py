@@ -14,16 +14,21 @@ name them: a typo never fails silently)::
     [env_kwargs]            # keyword arguments of gymnasium.make(env_id)
     control_dt = 1.0
 
-This module imports only the standard library and :mod:`tlp_env.validation` (the project's
-one wording of number and choice checks).
+``env_id`` must be one of the project's ids (:data:`agents.env_ids.ACTIVE_IDS`): a file
+never names a module to import (gymnasium imports ``module`` of ``"module:Id-v0"``). The
+memory the config implies (replay or rollout buffer, networks, a batch) is checked against
+:data:`agents.budget.MAX_TRAINING_BYTES` before anything is allocated; a file is read only
+if it is at most :data:`MAX_CONFIG_BYTES` and nests at most
+:data:`tlp_env.validation.MAX_NESTING` levels.
+
+This module imports only the standard library, :mod:`tlp_env.validation` (the project's
+one wording of number and choice checks), :mod:`.env_ids` and :mod:`.budget`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,11 +36,16 @@ from typing import Any
 
 from tlp_env.validation import ValidationError, check_bool, check_choice, check_int, check_real
 
+from .budget import check_training_memory
+from .config_file import MAX_CONFIG_BYTES, read_config_file
+from .env_ids import check_env_id
+
 __all__ = [
     "ALGORITHMS",
     "ALGO_DEFAULTS",
     "ALL_ALGORITHMS",
     "CONTRIB_ALGORITHMS",
+    "MAX_CONFIG_BYTES",
     "NOISE_KWARGS",
     "RESIDUAL_FILTER_MAX",
     "TrainConfig",
@@ -44,6 +54,8 @@ __all__ = [
     "load_config",
     "read_config_file",
 ]
+
+
 
 ALGORITHMS = ("sac", "td3", "ppo")
 """Supported stable-baselines3 algorithms."""
@@ -213,6 +225,9 @@ class TrainConfig:
         if self.algo not in ALL_ALGORITHMS:
             raise ValueError(f"TrainConfig.algo must be one of {ALL_ALGORITHMS}, "
                              f"got {self.algo!r}")
+        if not isinstance(self.env_id, str):
+            raise ValueError(f"TrainConfig.env_id must be a string, got {self.env_id!r}")
+        check_env_id(self.env_id, flag="TrainConfig.env_id")  # never a "module:" to import
         if self.residual is not None and not (isinstance(self.residual, str) and self.residual):
             raise ValueError(f"TrainConfig.residual must be a controller name or None, "
                              f"got {self.residual!r}")
@@ -252,12 +267,19 @@ class TrainConfig:
         if bad:
             raise ValueError(f"TrainConfig.policy_kwargs has key(s) {bad}; known: "
                              f"{sorted(_POLICY_KEYS)}")
+        for key, value in self.policy_kwargs.items():
+            _POLICY_CHECKS[key](f"TrainConfig.policy_kwargs.{key}", value)
         arch = self.net_arch
         if not (isinstance(arch, (list, tuple)) and arch and
                 all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in arch)):
             raise ValueError(f"TrainConfig.net_arch must be a list of layer sizes > 0, "
                              f"got {arch!r}")
         object.__setattr__(self, "net_arch", [int(n) for n in arch])
+        if len(self.net_arch) > _MAX_LAYERS:
+            raise ValueError(f"TrainConfig.net_arch has {len(self.net_arch)} layers; at most "
+                             f"{_MAX_LAYERS}")
+        check_training_memory(self.algo, self.algorithm_kwargs(), self.net_arch, self.n_envs,
+                              self.policy_kwargs, self.env_id)
 
     # ------------------------------------------------------------------ helpers
     def algorithm_kwargs(self) -> dict[str, Any]:
@@ -412,10 +434,18 @@ def check_algo_kwargs(algo: str, kwargs: Mapping[str, Any], *,
         check(f"{name}{sep}{key}", value)
 
 
-_POLICY_KEYS = frozenset({"log_std_init", "ortho_init", "squash_output", "use_expln",
-                          "full_std", "n_critics", "share_features_extractor",
-                          "n_quantiles", "lstm_hidden_size", "n_lstm_layers", "shared_lstm",
-                          "enable_critic_lstm"})
+#: The check of every accepted ``policy_kwargs`` key (the counts bounded: each multiplies
+#: the networks' memory, which :mod:`.budget` then checks as a whole).
+_POLICY_CHECKS: Mapping[str, Any] = {
+    "log_std_init": _real(), "ortho_init": _bool, "squash_output": _bool,
+    "use_expln": _bool, "full_std": _bool, "n_critics": _int(lo=1, hi=16),
+    "share_features_extractor": _bool, "n_quantiles": _int(lo=1, hi=1000),
+    "lstm_hidden_size": _int(lo=1, hi=65536), "n_lstm_layers": _int(lo=1, hi=16),
+    "shared_lstm": _bool, "enable_critic_lstm": _bool,
+}
+_POLICY_KEYS = frozenset(_POLICY_CHECKS)
+#: Most hidden layers of ``net_arch``.
+_MAX_LAYERS = 64
 
 
 def load_config(path: str | Path, **overrides: Any) -> TrainConfig:
@@ -432,26 +462,3 @@ def load_config(path: str | Path, **overrides: Any) -> TrainConfig:
         return TrainConfig.from_dict(data)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{p}: {exc}") from None
-
-
-def read_config_file(path: str | Path) -> dict[str, Any]:
-    """The raw table of a ``.toml`` or ``.json`` training config file (not validated)."""
-    p = Path(path)
-    if not p.is_file():
-        raise ValueError(f"config file {str(p)!r} does not exist")
-    text = p.read_text()
-    if p.suffix.lower() == ".toml":
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ValueError(f"{p}: invalid TOML: {exc}") from None
-    elif p.suffix.lower() == ".json":
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"{p}: invalid JSON: {exc}") from None
-    else:
-        raise ValueError(f"config file must end in .toml or .json, got {str(p)!r}")
-    if not isinstance(data, dict):
-        raise ValueError(f"{p}: a training config must be a table/object")
-    return data

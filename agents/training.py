@@ -34,6 +34,10 @@ Models are code (:data:`agents.trust.TRUST_NOTE`): the digests in ``run.json`` a
 Ctrl-C (``KeyboardInterrupt``) stops the training cleanly: the model and the normalisation
 are saved as above and ``run.json`` says ``"interrupted": true``.
 
+Every file of the table (SB3's checkpoints and best model too) is written through
+:mod:`tlp_env.files`: a full disk or a file-size limit raises a one-line
+:class:`~tlp_env.files.WriteError` and leaves no truncated ``model.zip``.
+
 stable-baselines3 and torch are imported when :func:`train` runs (``pip install
 'tlp-env[rl]'``, torch first).
 """
@@ -57,9 +61,12 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from tlp_env.files import atomic_path, atomic_write
+
 from .algorithms import ON_POLICY, algorithm_class, policy_name
 from .config import NOISE_KWARGS, TrainConfig
-from .env_ids import ACTIVE_IDS, check_env_id, is_v1
+from .env_ids import check_env_id, is_v1
+from .learning_curve import CURVE_FILE, validation_references, write_learning_curve
 from .sea_states import VALIDATION_SEED_START, draw_sea_states
 from .trust import DIGESTS_KEY, digest_table
 from .validation import check_env_kwargs, check_residual, check_train_out
@@ -69,7 +76,6 @@ __all__ = ["SeaStateCycle", "TrainResult", "make_env", "train"]
 MODEL_FILE = "model.zip"
 VECNORMALIZE_FILE = "vecnormalize.pkl"
 RUN_FILE = "run.json"
-CURVE_FILE = "learning_curve.png"
 LOG_DIR = "log"
 TENSORBOARD_DIR = "tb"
 
@@ -269,6 +275,21 @@ def _build_model(config: TrainConfig, venv: Any, tensorboard_log: str | None) ->
                verbose=config.verbose, **kwargs)
 
 
+def save_model(model: Any, path: Path) -> Path:
+    """``model.save`` through :func:`tlp_env.files.atomic_path`: a full disk or a file-size
+    limit leaves no truncated ``.zip`` under ``path``, a link there is replaced."""
+    with atomic_path(path, suffix=".zip") as tmp:
+        model.save(str(tmp))
+    return path
+
+
+def save_normalization(vn: Any, path: Path) -> Path:
+    """``VecNormalize.save`` through :func:`tlp_env.files.atomic_path`."""
+    with atomic_path(path, suffix=".pkl") as tmp:
+        vn.save(str(tmp))
+    return path
+
+
 def train(config: TrainConfig, out: str | os.PathLike[str], *,
           callbacks: Sequence[Any] = (), command: str | None = None,
           force: bool = False) -> TrainResult:
@@ -299,10 +320,8 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
 
     out = check_train_out(out, force=force)
     _check_constructor(config)
-    if config.env_id.startswith("tlp_env/"):
-        check_env_id(config.env_id, flag="TrainConfig.env_id")
-    if config.env_id in ACTIVE_IDS:
-        check_env_kwargs(config.env_kwargs, flag="TrainConfig.env_kwargs")
+    check_env_id(config.env_id, flag="TrainConfig.env_id")  # TrainConfig checked it too
+    check_env_kwargs(config.env_kwargs, flag="TrainConfig.env_kwargs")
     residual = None
     if config.residual is not None:
         residual = (check_residual(config.residual, flag="TrainConfig.residual"),
@@ -328,13 +347,28 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
     logger = _logger(config, out)
     model.set_logger(logger)
 
-    class _SaveNormalization(BaseCallback):
-        """On a new best evaluation: save the normalisation beside ``best_model.zip``."""
+    class _SaveBest(BaseCallback):
+        """On a new best evaluation: the model and its normalisation in ``best/``
+        (written atomically; SB3's own saving is not)."""
 
         def _on_step(self) -> bool:
+            save_model(self.model, out / "best" / "best_model.zip")
             vn = self.model.get_vec_normalize_env()
             if vn is not None:
-                vn.save(str(out / "best" / VECNORMALIZE_FILE))
+                save_normalization(vn, out / "best" / VECNORMALIZE_FILE)
+            return True
+
+    class _Checkpoint(CheckpointCallback):
+        """SB3's checkpoints (``model_<N>_steps.zip`` and the normalisation), written
+        atomically."""
+
+        def _on_step(self) -> bool:
+            if self.n_calls % self.save_freq == 0:
+                save_model(self.model, Path(self._checkpoint_path(extension="zip")))
+                vn = self.model.get_vec_normalize_env()
+                if vn is not None:
+                    save_normalization(vn, Path(self._checkpoint_path("vecnormalize_",
+                                                                      extension="pkl")))
             return True
 
     class _HeldOutEval(EvalCallback):
@@ -364,13 +398,13 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
         eval_cb = _HeldOutEval(
             eval_env, n_eval_episodes=config.eval_episodes,
             eval_freq=max(config.eval_freq // config.n_envs, 1),
-            best_model_save_path=str(out / "best"), log_path=str(out / "eval"),
+            best_model_save_path=None, log_path=str(out / "eval"),
             deterministic=True, verbose=config.verbose,
-            callback_on_new_best=_SaveNormalization() if isinstance(venv, VecNormalize)
-            else None)
+            callback_on_new_best=_SaveBest())
         cbs.append(eval_cb)
     if config.checkpoint_freq > 0:
-        cbs.append(CheckpointCallback(
+        (out / "checkpoints").mkdir(exist_ok=True)
+        cbs.append(_Checkpoint(
             save_freq=max(config.checkpoint_freq // config.n_envs, 1),
             save_path=str(out / "checkpoints"), name_prefix="model",
             save_vecnormalize=True))
@@ -390,17 +424,18 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
                     tb_log_name=config.algo)
     except KeyboardInterrupt:
         interrupted = True
-        print(f"\ntlp train: interrupted at {model.num_timesteps} steps; saving",
-              file=sys.stderr)
+        print(f"\ntlp: interrupted: at {model.num_timesteps} steps; the model and its "
+              f"normalisation are saved in {out} (evaluate them with tlp evaluate {out}; "
+              "training again starts afresh)", file=sys.stderr)
     finally:
         # Save even when interrupted; a second Ctrl-C while saving is not caught.
         model_path = out / MODEL_FILE
-        model.save(str(model_path))
+        save_model(model, model_path)
         vn = model.get_vec_normalize_env()
         vn_path = None
         if vn is not None:
             vn_path = out / VECNORMALIZE_FILE
-            vn.save(str(vn_path))
+            save_normalization(vn, vn_path)
         wall = time.perf_counter() - t_start
         best = out / "best" / "best_model.zip"
         best_path = best if best.exists() else None
@@ -428,8 +463,9 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
         }
         if references is not None:
             record["validation_references"] = references
-            record["learning_curve"] = _learning_curve(config, out, references)
-        (out / RUN_FILE).write_text(json.dumps(record, indent=2) + "\n")
+            record["learning_curve"] = write_learning_curve(config, out, references)
+        with atomic_write(out / RUN_FILE, "w", encoding="utf-8") as f:
+            f.write(json.dumps(record, indent=2) + "\n")
         logger.close()  # its files (progress.csv, TensorBoard events)
         for env in (venv, eval_env):
             if env is not None:
@@ -440,41 +476,3 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
     return TrainResult(out=out, model_path=model_path, vecnormalize_path=vn_path,
                        best_model_path=best_path, timesteps=int(model.num_timesteps),
                        wall_time=wall, interrupted=interrupted)
-
-
-def validation_references(config: TrainConfig) -> dict[str, float]:
-    """Mean return of passive and of every deployable classical controller
-    (:func:`agents.policy_sets.policy_set`) on the validation sea states of ``config``
-    (the ``EvalCallback``'s episodes: seeds ``9_000_000 + k``, ``k < eval_episodes``)."""
-    from .evaluate import compare
-    from .metrics import summarise
-    from .policy_sets import policy_set
-
-    control_dt = float(config.env_kwargs.get("control_dt", 1.0))
-    res = compare(policy_set(is_v1(config.env_id), control_dt, oracle=False),
-                  episodes=config.eval_episodes, seed=VALIDATION_SEED_START,
-                  env_id=config.env_id, env_kwargs=config.env_kwargs)
-    return {name: float(summarise(eps)["reward"]) for name, eps in res.items()}
-
-
-def _learning_curve(config: TrainConfig, out: Path, references: dict[str, float]) -> str | None:
-    """Write ``learning_curve.png`` (None if matplotlib is missing: a note on stderr)."""
-    try:
-        from .plots import plot_learning_curve
-    except ImportError:  # pragma: no cover - matplotlib comes with the rl extra's users
-        print("tlp train: no learning curve (pip install matplotlib)", file=sys.stderr)
-        return None
-    lines = {"passive": references["passive"]} if "passive" in references else {}
-    others = {k: v for k, v in references.items() if k != "passive"}
-    if others:
-        best = max(others, key=others.__getitem__)
-        lines[f"best classical ({best})"] = others[best]
-    what = f" + residual on {config.residual}" if config.residual else ""
-    try:
-        plot_learning_curve(out / "eval" / "evaluations.npz", lines, out / CURVE_FILE,
-                            title=f"{config.algo}{what}, {config.env_id}: "
-                                  f"{config.eval_episodes} validation sea states")
-    except ImportError:  # pragma: no cover
-        print("tlp train: no learning curve (pip install matplotlib)", file=sys.stderr)
-        return None
-    return CURVE_FILE

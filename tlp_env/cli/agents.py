@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -33,9 +35,10 @@ from agents.validation import (
     parse_algo_kwargs,
     parse_env_kwargs,
 )
+from tlp_env.files import atomic_write
 
 from .common import HelpFormatter, check_input_file
-from .errors import UsageError
+from .errors import UsageError, one_line_failures
 
 __all__ = ["build_evaluate", "build_train", "run_evaluate", "run_train"]
 
@@ -43,15 +46,60 @@ _TRUST = TRUST_NOTE
 
 
 # ---------------------------------------------------------------------------- train
+#: TrainConfig field -> the flag of ``tlp train`` that sets it.
+_TRAIN_FLAGS = {"algo": "--algo", "timesteps": "--timesteps", "seed": "--seed",
+                "n_envs": "--n-envs", "vec_env": "--vec-env", "eval_freq": "--eval-freq",
+                "eval_episodes": "--eval-episodes", "checkpoint_freq": "--checkpoint-freq",
+                "tensorboard": "--tensorboard", "progress_bar": "--progress",
+                "env_id": "--env", "residual": "--residual",
+                "residual_scale": "--residual-scale", "residual_filter": "--residual-filter"}
+_CONFIG_KEY = re.compile(r"TrainConfig\.([A-Za-z_]\w*)(?:\.([A-Za-z_]\w*))?")
+
+
+def _as_written(text: str, flags: set[str], algo_flags: set[str], config: str | None) -> str:
+    """A TrainConfig message with its field named as the user wrote it: the flag that set
+    it (``--timesteps``, ``--algo-kwarg buffer_size``), else the key of the config file
+    (``algo_kwargs.buffer_size``, the file named first)."""
+    where = f"{config}: " if config else ""
+    m = _CONFIG_KEY.search(text)
+    if m is None:
+        return f"{where}{text}"
+    field, sub = m.group(1), m.group(2)
+    if field == "algo_kwargs" and sub in algo_flags:
+        return text.replace(m.group(0), f"--algo-kwarg {sub}", 1)
+    if field in flags and field in _TRAIN_FLAGS:
+        return text.replace(m.group(0), _TRAIN_FLAGS[field], 1)
+    return where + text.replace(m.group(0), m.group(0)[len("TrainConfig."):], 1)
+
+
+def _remove_empty_tree(top: Path) -> None:
+    """Remove ``top`` and the directories under it if no file is left in them."""
+    for root, _, _ in sorted(os.walk(top), key=lambda w: -len(w[0])):
+        try:
+            os.rmdir(root)
+        except OSError:
+            pass  # holds a file: kept
+
+
+def _train_kept(args: argparse.Namespace) -> str:
+    return (f"no model was saved under {args.out}; run the command again (--force if "
+            f"{args.out} now holds files)")
+
+
+@one_line_failures(_train_kept)
 def run_train(args: argparse.Namespace) -> int:
-    """Run ``tlp train``; status 130 if interrupted (the model is saved)."""
+    """Run ``tlp train``; status 130 if interrupted (the model is saved), 4 if a file could
+    not be written (no truncated model is left)."""
     import stable_baselines3  # noqa: F401  optional extra: rl
 
     from agents.training import train  # optional extra: rl (imports gymnasium)
 
     if args.config:
         check_input_file(args.config, "--config")
-    data = read_config_file(args.config) if args.config else {}
+    try:
+        data = read_config_file(args.config) if args.config else {}
+    except ValueError as exc:  # names the file
+        raise UsageError(str(exc)) from None
     flags = {"algo": args.algo, "timesteps": args.timesteps, "seed": args.seed,
              "n_envs": args.n_envs, "vec_env": args.vec_env, "eval_freq": args.eval_freq,
              "eval_episodes": args.eval_episodes, "checkpoint_freq": args.checkpoint_freq,
@@ -66,11 +114,13 @@ def run_train(args: argparse.Namespace) -> int:
     if args.algo_kwarg:
         given = parse_algo_kwargs(args.algo_kwarg, data.get("algo", "sac"))
         data["algo_kwargs"] = {**data.get("algo_kwargs", {}), **given}
-    where = f"{args.config}: " if args.config else ""
     try:
         cfg = TrainConfig.from_dict(data)
     except (TypeError, ValueError) as exc:
-        raise UsageError(f"{where}{exc}") from None
+        given = {k for k, v in flags.items() if v is not None}
+        algo_given = {k for k, _, _ in (i.partition("=") for i in args.algo_kwarg or ())}
+        raise UsageError(_as_written(str(exc), given, {k.strip() for k in algo_given},
+                                     args.config)) from None
     if cfg.seed + cfg.n_envs > TRAIN_SEED_END:
         raise UsageError(f"--seed + --n-envs must stay in the training range [0, "
                          f"{TRAIN_SEED_END:_}) (validation and test sea states lie above)")
@@ -87,8 +137,8 @@ def run_train(args: argparse.Namespace) -> int:
     try:
         res = train(cfg, out, command=command, force=args.force)
     except BaseException:
-        if created and out.is_dir() and not any(out.iterdir()):
-            out.rmdir()  # leave nothing behind a run that did not start
+        if created and out.is_dir():
+            _remove_empty_tree(out)  # leave no empty log/ or best/ behind a failed start
         raise
     state = "interrupted" if res.interrupted else "done"
     print(f"tlp train: {state} after {res.timesteps:,} steps in {res.wall_time:.0f} s "
@@ -196,12 +246,26 @@ def _env_kwargs_of(model: Path | None) -> dict[str, Any]:
     return {}
 
 
+def _refuse_existing(paths: list[Path], flag: str, force: bool) -> None:
+    """The overwrite rule: an existing output is refused unless ``--force``."""
+    existing = [p for p in paths if os.path.lexists(p)]
+    if existing and not force:
+        raise UsageError(f"{flag}: {str(existing[0])!r} exists; give another name or "
+                         "--force to overwrite it")
+
+
 def _check_outputs(args: argparse.Namespace) -> Path | None:
-    """Check --json, --record and --plots before the run; the plots directory (or None)."""
+    """Check --json, --record and --plots before the run (an existing output is refused
+    without --force); the plots directory (or None)."""
+    from agents.plots import OFFSET_PNG, TENSION_PNG
+
     if args.json:
-        check_output_file(args.json, flag="--json")
+        check_output_file(args.json, flag="--json", force=args.force)
     if args.record:
         check_output_dir(args.record, "--record")
+        record = Path(args.record)
+        if record.is_dir():
+            _refuse_existing(sorted(record.glob("*.mcap")), "--record", args.force)
         import mcap  # noqa: F401  optional extra: telemetry (the recordings)
     plots = args.plots
     if plots is None and args.json and is_v1(args.env):
@@ -210,6 +274,7 @@ def _check_outputs(args: argparse.Namespace) -> Path | None:
         return None
     flag = "--plots" if args.plots else "--json (its plots)"
     check_output_dir(plots, flag)
+    _refuse_existing([Path(plots) / OFFSET_PNG, Path(plots) / TENSION_PNG], flag, args.force)
     import matplotlib  # noqa: F401  optional extra: viz (the plots)
 
     try:  # made now: a directory that cannot be made fails before the run
@@ -219,8 +284,16 @@ def _check_outputs(args: argparse.Namespace) -> Path | None:
     return Path(plots)
 
 
+def _evaluate_kept(args: argparse.Namespace) -> str:
+    return ("no metrics were written" + (f" (recordings so far in {args.record})"
+                                         if args.record else "")
+            + "; run the command again" + (" with --force" if args.record else ""))
+
+
+@one_line_failures(_evaluate_kept)
 def run_evaluate(args: argparse.Namespace) -> int:
-    """Run ``tlp evaluate``: the metrics table of passive, the controllers and the agent."""
+    """Run ``tlp evaluate``: the metrics table of passive, the controllers and the agent;
+    status 130 if interrupted, 4 if an output could not be written."""
     import gymnasium  # noqa: F401  optional extra: rl
 
     from agents.evaluate import (  # optional extra: rl (imports gymnasium)
@@ -285,7 +358,8 @@ def run_evaluate(args: argparse.Namespace) -> int:
         for path in _plots(samples or {}, plots, env_id, env_kwargs, args, hidden):
             print(f"wrote {path}")
     if args.json:
-        Path(args.json).write_text(json.dumps(results_to_json(results), indent=1) + "\n")
+        with atomic_write(args.json, "w", encoding="utf-8") as f:
+            f.write(json.dumps(results_to_json(results), indent=1) + "\n")
         print(f"wrote {args.json}")
     return 0
 
@@ -378,5 +452,8 @@ def build_evaluate(sub: Any) -> None:
     p.add_argument("--plots", default=None, metavar="DIR",
                    help="write PNGs of the distributions of |offset| and of the top tension "
                         "per policy to DIR (v1 default: beside --json, when given)")
+    p.add_argument("--force", action="store_true",
+                   help="overwrite an existing --json file, --plots PNGs or --record "
+                        "recordings (refused without it)")
     p.set_defaults(func=run_evaluate, extra="rl")
     p.set_defaults(_parser=p)
