@@ -51,7 +51,12 @@ def warm_up() -> float:
     """
     t0 = time.perf_counter()
     lock_path = os.path.join(tempfile.gettempdir(), "tlp_env_numba_warm_up.lock")
-    with open(lock_path, "a") as lock:
+    try:  # never through a link planted in the shared temporary directory
+        fd = os.open(lock_path, os.O_RDONLY | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0)
+                     | getattr(os, "O_CLOEXEC", 0), 0o666)
+    except OSError:  # a link or another user's file there: warm up unlocked
+        fd = os.open(os.devnull, os.O_RDONLY)
+    with os.fdopen(fd, "rb") as lock:
         if fcntl is not None:
             try:
                 fcntl.flock(lock, fcntl.LOCK_EX)
