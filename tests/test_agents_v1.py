@@ -181,7 +181,7 @@ def test_cli_refuses_passive_ids_and_unwritable_outputs(tmp_path, capsys):
     _one_line_error(capsys, ["train", "--residual", "nope", "--out", tmp_path / "run"],
                     "--residual", "baseline")
     _one_line_error(capsys, ["train", "--residual", "lqg", "--residual-filter", "-1", "--out",
-                             tmp_path / "run"], "residual_filter", "[0, 600]")
+                             tmp_path / "run"], "--residual-filter", "[0, 600]")
     _one_line_error(capsys, ["evaluate", "none", "--env", V1, "--policies", "lqg,nope"],
                     "--policies", "unknown nope", "lqg, oracle")
     _one_line_error(capsys, ["evaluate", "none", "--env", V1, "--residual-filter", "30"],

@@ -264,7 +264,7 @@ def test_train_mistakes(capsys, tmp_path, a_file):
     for flag, value in (("--timesteps", "10000000000000"), ("--n-envs", "100000"),
                         ("--eval-episodes", "100000000")):  # extra zeros: refused, no dir
         usage_error(capsys, ["train", "--out", out, flag, value],
-                    f"TrainConfig.{flag[2:].replace('-', '_')} must be an int in [1, ",
+                    f"{flag} must be an int in [1, ",  # the flag given, not the field
                     absent=[out])
     usage_error(capsys, ["train", "--out", out, "--config", tmp_path / "none.toml"],
                 "--config", "does not exist", absent=[out])
