@@ -8,6 +8,7 @@ need the ``bem`` extra (Capytaine) and are marked slow.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from types import SimpleNamespace
@@ -257,6 +258,69 @@ def test_slow_drift_spectrum_matches_newman_formula():
         n = np.arange(start, start + 20)
         expected = np.mean([newman(m) for m in n * dw])
         assert power[n].mean() == pytest.approx(expected, rel=0.15), start
+
+
+# ------------------------------------------------------------------ the whole spectrum
+def _committed_coefficient(name):
+    """``D(omega)`` [N/m^2] straight from the committed JSON (not through tlp_env.drift):
+    linear in the table, linear to ``D(0) = 0`` below it, held above it (the documented
+    extrapolation)."""
+    entry = next(h for h in json.loads(TABLE_PATH.read_text())["hulls"] if h["name"] == name)
+    w = np.concatenate([[0.0], entry["omega"]])
+    d = np.concatenate([[0.0], entry["drift_coefficient"]])
+    return (lambda omega: float(np.interp(omega, w, d))), w
+
+
+def _reference_spectrum(hs, tp, kind):
+    """PM (paper's one-parameter form, eqs 93-95) or JONSWAP (gamma 3.3, widths 0.07/0.09,
+    normalised here by quadrature to Hs^2/16), written out independently of tlp_env."""
+    from scipy.integrate import quad
+
+    if kind == "pm":
+        return lambda w: _pm(w, hs) if w > 0.0 else 0.0
+    wp = 2.0 * np.pi / tp
+
+    def shape(w):
+        if w <= 0.0:
+            return 0.0
+        sigma = 0.07 if w <= wp else 0.09
+        r = math.exp(-((w - wp) ** 2) / (2.0 * sigma**2 * wp**2))
+        return 5.0 / 16.0 * wp**4 / w**5 * math.exp(-1.25 * (wp / w) ** 4) * 3.3**r
+
+    total = sum(quad(shape, a, b, limit=200)[0]
+                for a, b in [(0.0, wp), (wp, 3.0 * wp), (3.0 * wp, np.inf)])
+    return lambda w: shape(w) * (hs**2 / 16.0) / total
+
+
+@pytest.mark.parametrize("hs, tp, kind", [(9.0, None, "pm"), (15.0, None, "pm"),
+                                          (15.0, 16.0, "jonswap")])
+def test_mean_drift_covers_the_whole_spectrum(hs, tp, kind):
+    """Mean drift force of the model (components plus the spectral tail above the cut-off)
+    against ``2 int_0^inf S D dw`` by scipy quadrature of the committed table and a spectrum
+    written out here. Tolerance 3 % (issue 19): the equal-energy partition's 100 components
+    leave a discretisation error (measured -0.07 to -0.48 % at 3 omega_p); without the tail
+    the model was 21-49 % low. Changing the cut-off from 3 to 5 omega_p moves it by less than
+    2 % (measured 0.2-0.4 %; without the tail 24-80 %)."""
+    from scipy.integrate import quad
+
+    from tlp_env import SeaState, waves
+
+    cfg = presets.quarter_issc()
+    coefficient, knots = _committed_coefficient("quarter_issc")
+    spectrum = _reference_spectrum(hs, tp, kind)
+    edges = [*knots, np.inf]
+    reference = 2.0 * sum(quad(lambda w: spectrum(w) * coefficient(w), a, b, limit=200)[0]
+                          for a, b in itertools.pairwise(edges))
+    sea = SeaState(hs=hs, tp=tp, spectrum=kind, seed=4)
+    means = {}
+    for ratio in (3.0, 5.0):
+        s = sea.replace(cutoff=ratio * sea.peak_frequency)
+        comps = waves.wave_components(s, cfg.site.depth, cfg.site.gravity)
+        means[ratio] = mean_drift_force(component_drift_coefficients(comps, drift_table(cfg), s))
+    assert means[3.0] == pytest.approx(reference, rel=0.03), (means, reference)
+    assert means[5.0] == pytest.approx(means[3.0], rel=0.02), means
+    # the default cut-off is 3 omega_p
+    assert sea.cutoff_frequency == pytest.approx(3.0 * sea.peak_frequency)
 
 
 # ------------------------------------------------------------------ interfaces

@@ -112,16 +112,18 @@ def test_static_start_uses_the_current_at_t0():
 
 
 def test_mean_drift_force_in_regular_waves_is_the_coefficient_times_amplitude_squared():
-    """One component: Re(S_D conj S) = D a^2 exactly; the kernel interpolates the rotating
-    sums (Hermite, relative error < (omega dt_k)^4 / 384 = 1e-3 with the default tolerance)."""
+    """One component: Re(S_D conj S) = D a^2 exactly, plus the constant mean of the spectrum
+    above the cut-off; the kernel interpolates the rotating sums (Hermite, relative error
+    < (omega dt_k)^4 / 384 = 1e-3 with the default tolerance)."""
     cfg = presets.quarter_issc().replace(**{"hydro.wave_drift": True})
     sea = SeaState(hs=4.0, tp=8.0, n_components=1, seed=1)
     res = simulate(cfg, sea, 300.0)
     comps = wave_components(sea, cfg.site.depth)
     table = drift_mod.drift_table(cfg)
-    expected = float(table(comps.omega)[0] * comps.amplitude[0] ** 2)
+    tail = drift_mod.spectral_tail_drift_force(sea, table, cfg.site.gravity)
+    expected = float(table(comps.omega)[0] * comps.amplitude[0] ** 2) + tail
     f = res.drift_force[res.time >= 60.0]
-    assert expected > 1e4
+    assert expected > 1e4 and 0.0 < tail < 0.1 * expected
     assert np.max(np.abs(f - expected)) < 2e-3 * expected
 
 
@@ -130,7 +132,9 @@ def test_slowly_varying_drift_force_matches_newman_reference():
     sea = SeaState(hs=9.0, seed=3)
     res = simulate(cfg, sea, 600.0, output_dt=0.5)
     comps = wave_components(sea, cfg.site.depth)
-    coefficients = drift_mod.component_drift_coefficients(comps, drift_mod.drift_table(cfg))
+    coefficients = drift_mod.component_drift_coefficients(comps, drift_mod.drift_table(cfg),
+                                                          sea)
+    assert coefficients.tail > 5e3  # the waves above the cut-off: 7.4 kN of 34.9
     y_hull = res.tendon[0, -1]  # the tables hold the phase at the static hull position
     ref = drift_mod.drift_force(comps, coefficients, res.time, y=y_hull) * _ramp(res) ** 2
     steady = res.time >= 60.0

@@ -13,6 +13,13 @@ an O(N) form that needs no square root of ``D`` (it holds for either sign of ``D
 mean in regular waves is ``D a^2``, in an irregular sea ``sum_i a_i^2 D_i = 2 int S D dw``,
 and its spectrum ``S_F(mu) = 8 int S(w) S(w + mu) T(w, w + mu)^2 dw`` (Pinkster 1980).
 
+The components stop at the spectrum's cut-off (``SeaState.cutoff_frequency``), where the
+drift coefficient of a surface-piercing column reaches its short-wave plateau; the mean
+drift of the waves above it (22-49 % of the total for the presets' seas) is added as a
+constant, :func:`spectral_tail_drift_force`, so that the mean is ``2 int_0^inf S D dw`` of
+the whole spectrum whatever the cut-off. Its slowly varying part is neglected (docs/drift.md
+gives the number).
+
 The coefficients of the preset hulls are computed once by :mod:`tlp_env.drift_bem`
 (Capytaine BEM, far-field momentum formula) and committed as
 ``tlp_env/data/drift_coefficients.json``; this module only reads and interpolates that
@@ -21,6 +28,7 @@ table. ``docs/drift.md`` gives the model, its sources and what it neglects.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from dataclasses import dataclass
@@ -29,6 +37,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.integrate import quad
+
+from .sea.spectra import spectral_density
 
 __all__ = [
     "TABLE_PATH",
@@ -39,6 +50,7 @@ __all__ = [
     "drift_table",
     "load_drift_tables",
     "mean_drift_force",
+    "spectral_tail_drift_force",
 ]
 
 #: The committed table of mean surge drift coefficients (made by ``python -m tlp_env.drift_bem``).
@@ -183,32 +195,102 @@ class DriftCoefficients(NamedTuple):
         ``a_i`` [m], the component amplitudes.
     weighted : numpy.ndarray
         ``a_i D(omega_i)`` [N/m], the amplitudes times the mean drift coefficients.
+    tail : float
+        Constant mean force [N] of the waves above the components' cut-off
+        (:func:`spectral_tail_drift_force`; 0 without a sea state), along ``+y``.
     """
 
     amplitude: NDArray[np.float64]
     weighted: NDArray[np.float64]
+    tail: float = 0.0
 
 
-def component_drift_coefficients(components: Any, table: DriftTable) -> DriftCoefficients:
-    """``a_i`` and ``a_i D(omega_i)`` for wave components.
+def component_drift_coefficients(components: Any, table: DriftTable,
+                                 sea: Any = None) -> DriftCoefficients:
+    """``a_i``, ``a_i D(omega_i)`` and the spectral tail's mean force for wave components.
 
     Parameters
     ----------
     components : WaveComponents
-        Anything with 1-D arrays ``omega`` [rad/s] and ``amplitude`` [m].
+        Anything with 1-D arrays ``omega`` [rad/s] and ``amplitude`` [m] (and ``g``
+        [m/s^2] when ``sea`` is given).
     table : DriftTable
         The hull's coefficients.
+    sea : SeaState, optional
+        The sea state the components partition: with it, ``tail`` is
+        :func:`spectral_tail_drift_force`; without it (a regular wave, hand-made
+        components), 0.
     """
     a = np.array(components.amplitude, dtype=float)
-    return DriftCoefficients(a, a * table(np.asarray(components.omega, dtype=float)))
+    tail = 0.0
+    if sea is not None and sea.has_waves and a.size:
+        tail = spectral_tail_drift_force(sea, table, float(components.g))
+    return DriftCoefficients(a, a * table(np.asarray(components.omega, dtype=float)), tail)
+
+
+def _integral(f: Any, lo: float, hi: float, knots: NDArray[np.float64]) -> float:
+    """``int_lo^hi f`` by adaptive quadrature on the pieces between the table's knots (the
+    integrand has a kink at each) and, for ``hi = inf``, beyond the last one."""
+    edges = [lo, *[w for w in knots if lo < w < hi], hi]
+    total = 0.0
+    for a, b in itertools.pairwise(edges):
+        total += quad(f, a, b, limit=200, epsabs=0.0, epsrel=1e-10)[0]
+    return total
+
+
+def spectral_tail_drift_force(sea: Any, table: DriftTable, g: float = 9.81) -> float:
+    """Mean drift force [N] of the spectrum above the components' cut-off.
+
+    The equal-energy components (:func:`tlp_env.sea.wave_components`) lie below the cut-off
+    ``F = sea.cutoff_frequency`` but carry the variance ``m0`` of the whole spectrum, so
+    their mean force ``sum a_i^2 D_i`` is about ``(m0 / m_F) 2 int_0^F S D dw``, with
+    ``m_F = int_0^F S dw``: the energy above ``F`` is counted at the mean coefficient
+    ``D_F = int_0^F S D dw / m_F`` of the waves below it. The tail puts that energy at its
+    own coefficients,
+
+        F_tail = 2 int_F^inf S (D - D_F) dw,
+
+    so that the total mean is ``2 int_0^inf S D dw`` up to the partition's discretisation
+    (checked against an independent quadrature in ``tests/test_drift.py``). The integrals
+    are adaptive quadratures between the table's knots (relative tolerance 1e-10).
+
+    Parameters
+    ----------
+    sea : SeaState
+        The sea state (its untruncated spectrum and ``cutoff_frequency``).
+    table : DriftTable
+        The hull's coefficients.
+    g : float
+        Gravitational acceleration [m/s^2] (enters the one-parameter PM spectrum).
+
+    Returns
+    -------
+    float
+        The force along ``+y`` [N]; 0 without waves.
+    """
+    if not sea.has_waves:
+        return 0.0
+    cut = float(sea.cutoff_frequency)
+    knots = np.asarray(table.omega, dtype=float)
+
+    def s(w: float) -> float:
+        return float(spectral_density(sea, w, g))
+
+    def sd(w: float) -> float:
+        return s(w) * float(table(w))
+
+    m_below = _integral(s, 0.0, cut, knots)
+    d_below = _integral(sd, 0.0, cut, knots) / m_below if m_below > 0.0 else 0.0
+    return 2.0 * _integral(lambda w: sd(w) - d_below * s(w), cut, math.inf, knots)
 
 
 def drift_force(components: Any, coefficients: DriftCoefficients, t: ArrayLike,
                 y: ArrayLike = 0.0) -> NDArray[np.float64]:
     """Mean plus slowly varying surge drift force by Newman's approximation [N].
 
-    ``F(t) = Re[(sum_i a_i D_i e^{i theta_i}) conj(sum_j a_j e^{i theta_j})]`` with
-    ``theta_i = k_i y - omega_i t + eps_i`` (the phases of :mod:`tlp_env.waves`).
+    ``F(t) = Re[(sum_i a_i D_i e^{i theta_i}) conj(sum_j a_j e^{i theta_j})] + tail`` with
+    ``theta_i = k_i y - omega_i t + eps_i`` (the phases of :mod:`tlp_env.waves`) and the
+    constant mean of the spectral tail above the cut-off (``coefficients.tail``).
 
     Parameters
     ----------
@@ -233,9 +315,9 @@ def drift_force(components: Any, coefficients: DriftCoefficients, t: ArrayLike,
     phasor = np.exp(1j * theta)
     weighted = phasor @ coefficients.weighted
     plain = phasor @ coefficients.amplitude
-    return np.real(weighted * np.conj(plain))
+    return np.real(weighted * np.conj(plain)) + coefficients.tail
 
 
 def mean_drift_force(coefficients: DriftCoefficients) -> float:
-    """Mean of :func:`drift_force` over time, ``sum_i a_i^2 D_i`` [N]."""
-    return float(np.dot(coefficients.amplitude, coefficients.weighted))
+    """Mean of :func:`drift_force` over time, ``sum_i a_i^2 D_i + tail`` [N]."""
+    return float(np.dot(coefficients.amplitude, coefficients.weighted)) + coefficients.tail

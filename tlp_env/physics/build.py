@@ -47,6 +47,7 @@ from .layout import (
     FP_DH,
     FP_DLEV,
     FP_DO,
+    FP_DRIFT_TAIL,
     FP_DT,
     FP_FK,
     FP_G,
@@ -498,7 +499,9 @@ def _wave_tables(model: Model, comps: waves.WaveComponents, levels: np.ndarray,
     # A sin) of the phase k y + eps at the hull give (Re, ., Im, .) of sum A e^{i theta}
     tab_d = np.zeros((0, 4, ncomp))
     if model.cfg.hydro.wave_drift:
-        coefficients = drift.component_drift_coefficients(comps, drift.drift_table(model.cfg))
+        coefficients = drift.component_drift_coefficients(comps, drift.drift_table(model.cfg),
+                                                          model.sea)
+        model.fp[FP_DRIFT_TAIL] = coefficients.tail
         tab_d = np.empty((2, 4, ncomp))
         for row, amp in enumerate((coefficients.amplitude, coefficients.weighted)):
             tab_d[row, 0] = amp * c

@@ -130,7 +130,7 @@ def _level_bracket(zs, fp, nlev):
 
 @njit(cache=True)
 def forces(z, zv, stroke, fp, ip, kin_t, kin_h, kin_s, kin_d, uc_node, uc_lev, mask, gust,
-           out_f, dg, seg):
+           drift_tail, out_f, dg, seg):
     """Generalised forces on the tendon nodes and the hull, bending excluded.
 
     Parameters
@@ -148,6 +148,9 @@ def forces(z, zv, stroke, fp, ip, kin_t, kin_h, kin_s, kin_d, uc_node, uc_lev, m
         Gust ``u'(t)`` [m/s] at the wind's reference height (ramped; 0: steady wind).
     mask : ndarray (N + 1,)
         1.0 where the tendon node carries fluid loads.
+    drift_tail : float
+        Mean drift force [N] of the waves above the components' cut-off (ramped; added to
+        Newman's force when the drift sums are present).
     out_f : ndarray (N + 1,)
         Output: generalised forces [N, N m].
     dg : ndarray
@@ -326,11 +329,11 @@ def forces(z, zv, stroke, fp, ip, kin_t, kin_h, kin_s, kin_d, uc_node, uc_lev, m
             f_wind += f
     dg[DG_WIND_FORCE] = f_wind
 
-    # ---- second-order wave drift (Newman): Re(S_D conj(S)) of the ramped sums, applied
-    # at the mean water line
+    # ---- second-order wave drift (Newman): Re(S_D conj(S)) of the ramped sums plus the
+    # spectral tail's mean (tlp_env.drift.spectral_tail_drift_force), at the mean water line
     f_drift = 0.0
     if kin_d.shape[0] == 2:
-        f_drift = kin_d[1, 0] * kin_d[0, 0] + kin_d[1, 2] * kin_d[0, 2]
+        f_drift = kin_d[1, 0] * kin_d[0, 0] + kin_d[1, 2] * kin_d[0, 2] + drift_tail
         f_hull += f_drift
         zeta = (depth - length) / cphi
         fv_hull -= f_drift * tphi

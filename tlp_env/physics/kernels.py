@@ -50,6 +50,7 @@ from .layout import (
     FP_CURRENT_HULL,
     FP_CURRENT_SURFACE,
     FP_DEPTH,
+    FP_DRIFT_TAIL,
     FP_DT,
     FP_G,
     FP_GUST_DT,
@@ -371,8 +372,9 @@ def integrate(z, zv, acc, st, kin_a, kin_b, kin_now, ev_active, ev_count, ev_tim
         gust, uc_n, uc_l = environment(st, fp, ip, dg, g_omega, g_acos, g_asin, g_cstep,
                                        g_sstep, g_c, g_s, knots, uc_node, uc_lev, tf_node,
                                        wp_node, tf_lev, wp_lev, ucn, ucl)
+        ramp = ramp_factor(st[ST_TIME], fp[FP_RAMP])[0]
         status = forces(z, w, st[ST_STROKE], fp, ip, nows[0], nows[1], nows[2], nows[3], uc_n,
-                        uc_l, mask, gust, f, dg, seg)
+                        uc_l, mask, gust, fp[FP_DRIFT_TAIL] * ramp * ramp, f, dg, seg)
         mass_solve(mdiag, moff, f, acc)
         if not refresh:
             for i in range(m):

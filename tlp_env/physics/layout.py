@@ -29,7 +29,8 @@ FP_RHO_AIR = 20
 FP_CD_WIND = 21
 FP_RAMP = 22  # wave ramp duration [s]
 FP_DT = 23  # time step [s]
-# 24-26: unused (the wind's speed, height and exponent moved to the FP_WP_* profile)
+FP_DRIFT_TAIL = 24  # mean wave drift force of the spectrum above the cut-off [N]
+# 25-26: unused (the wind's speed, height and exponent moved to the FP_WP_* profile)
 FP_ACT_TAU = 27  # tensioner lag time constant [s]
 FP_ACT_RATE = 28  # tensioner rate limit [m/s]
 FP_ACT_MIN = 29  # stroke lower limit [m]

@@ -35,7 +35,7 @@ def static_residual(model: Model, z: np.ndarray) -> tuple[np.ndarray, np.ndarray
     dg = np.zeros(DG_SIZE + 3)
     seg = np.zeros((2, m))
     kernels.forces(z, zero_v, 0.0, model.fp, model.ip, kin[0], kin[1], kin[2], kin[3],
-                   model.uc_node, model.uc_lev, model.mask, 0.0, f, dg, seg)
+                   model.uc_node, model.uc_lev, model.mask, 0.0, 0.0, f, dg, seg)
     kz = np.zeros(m)
     kernels.band_matvec(model.kband, z, kz)
     return f - kz, dg, seg
