@@ -67,6 +67,9 @@ def a_file(tmp_path):
     (["--set", "hydro.cdd=1"], ["--set", "hydro.cdd"]),
     (["--set", "noequals"], ["--set", "KEY=VALUE"]),
     (["--loads", "tendon"], ["--loads"]),
+    # a fixed step that does not resolve the sea's shortest wave (PM Hs 1 mm: 57 ms)
+    (["--hs", "0.001", "--set", "numerics.dt=0.01"],
+     ["numerics.dt", "does not resolve the sea", "--tp", "--hs"]),
 ])
 def test_simulate_mistakes(capsys, tmp_path, flags, words):
     out = tmp_path / "run.nc"

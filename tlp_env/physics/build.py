@@ -95,8 +95,8 @@ from .layout import (
     IP_SIZE,
 )
 from .model import Actuator, Model, parse_tendon_loads
-from .statics import EquilibriumError, solve_static
-from .timestep import block_drag_dt, damped_mode_dt, drag_speed
+from .statics import solve_static
+from .timestep import resolution_message, stable_dt, wave_resolution_dt
 
 __all__ = ["build_model"]
 
@@ -142,64 +142,6 @@ def _bending_band(n: int, ei: float, h: float) -> np.ndarray:
     band[1, : m - 1] = np.diag(k, -1)
     band[2, : m - 2] = np.diag(k, -2)
     return band
-
-
-def _stable_dt(cfg: TLPConfig, sea: waves.SeaState, actuator: Actuator, mbar: float,
-               h: float, hull_block: tuple[float, float, float],
-               comps: waves.WaveComponents | None = None) -> tuple[float, float]:
-    """Explicit stability limits [s]: ``(undamped, drag)``.
-
-    ``undamped`` (today's limit, with which ``numerics.cfl`` is used): string (tension)
-    waves and the hull block, ``2 / omega_max``, for the largest crest expected (1.5 Hs +
-    1 m above the still water level), the tensioner's full stroke and a 20 % margin for
-    set-down and dynamics. Bending is integrated implicitly and does not limit the step.
-
-    ``drag``: the explicit Morison drag, linearised about the relative speed ``U`` of
-    :func:`_drag_speed` (which carries its own margin), has the rate ``rho C_D D U`` per unit
-    length. Tendon nodes: the scalar bound :func:`_damped_mode_dt` with
-    ``lam_t = rho C_D,t D_o U_t / m_bar`` (``U_t`` at the tendon top) and the highest string
-    mode ``omega_t^2 = 4 V_0 / (m_bar h^2)``. Hull block (pin surge, pitch): the exact bound
-    of the scheme (:func:`_block_drag_dt`) for the mass block ``M``, the stiffness
-    ``diag(2 V_0 / h, pitch restoring)`` and the damping ``C = rho C_D,h D_H U_h [[T_w,
-    T_w^2/2], [T_w^2/2, T_w^3/3]]`` of the column wetted to ``T_w = min(L_H, T + stroke +
-    Hs/2)`` plus the pin node's tendon drag ``lam_t m_bar h / 2``. ``V_0`` is the
-    still-water tension with the full stroke. ``inf`` without drag.
-    """
-    rho, g = cfg.site.water_density, cfg.site.gravity
-    awp = cfg.hull.waterplane_area
-    v_max = max(cfg.tension_top_still, cfg.tension_bottom_still)
-    v_max += rho * g * awp * (1.5 * sea.hs + 1.0 + actuator.stroke_max)
-    v_max *= 1.2
-    omega2 = 4.0 * v_max / (mbar * h * h)
-    myy, myp, mpp = hull_block
-    block_m = np.array([[myy + 0.5 * mbar * h, myp], [myp, mpp]])
-    block_k = np.array([[2.0 * v_max / h, 0.0], [0.0, max(cfg.pitch_restoring, 1.0)]])
-    omega2 = max(omega2, float(np.max(np.real(scipy.linalg.eigvals(block_k, block_m)))))
-    dt_undamped = 2.0 / math.sqrt(omega2)
-
-    hydro, depth = cfg.hydro, cfg.site.depth
-    dt_drag = math.inf
-    if hydro.tendon_cd > 0.0 or hydro.hull_cd > 0.0:
-        v0 = max(cfg.tension_top_still, cfg.tension_bottom_still)
-        v0 += rho * g * awp * actuator.stroke_max
-        u_t = drag_speed(sea, comps, cfg.tendon.length, depth)
-        lam_t = rho * hydro.tendon_cd * cfg.tendon.outer_diameter * u_t / mbar
-        dt_drag = damped_mode_dt(2.0 * math.sqrt(v0 / mbar) / h, lam_t)
-        u_h = drag_speed(sea, comps, depth, depth)
-        t_w = min(cfg.hull.length, cfg.draft + actuator.stroke_max + 0.5 * sea.hs)
-        c_h = rho * hydro.hull_cd * cfg.hull.outer_diameter * u_h
-        with np.errstate(over="ignore", invalid="ignore"):
-            block_c = c_h * np.array([[t_w, t_w**2 / 2.0], [t_w**2 / 2.0, t_w**3 / 3.0]])
-            block_c[0, 0] += 0.5 * h * mbar * lam_t
-        if not (np.all(np.isfinite(block_c)) and math.isfinite(lam_t)):
-            raise EquilibriumError(
-                f"the drag of hydro.cd (tendon {hydro.tendon_cd:g}, hull {hydro.hull_cd:g}) at "
-                f"relative speeds up to {u_t:.3g} m/s (tendon) and {u_h:.3g} m/s (hull: "
-                "current, wind-driven current and waves) has no finite stable time step: the "
-                "coefficients or the loads are beyond what the platform can hold")
-        block_k0 = np.array([[2.0 * v0 / h, 0.0], [0.0, max(cfg.pitch_restoring, 1.0)]])
-        dt_drag = min(dt_drag, block_drag_dt(block_m, block_k0, block_c))
-    return dt_undamped, dt_drag
 
 
 #: Cap of the steps per kinematics or gust interval [-]: more than any run may take
@@ -268,11 +210,13 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
             f"hydro.cm (added-mass coefficients: tendon {hy.tendon_ca:g}, hull {hy.hull_ca:g}) "
             "and the masses give a mass matrix beyond floating point; C_A = C_M - 1 of a "
             "cylinder is about 1"))
-    dt_undamped, dt_drag = _stable_dt(cfg, sea, actuator, mbar, h, hull_block, comps)
+    dt_undamped, dt_drag = stable_dt(cfg, sea, actuator, mbar, h, hull_block, comps)
     dt_stable = min(dt_undamped, dt_drag)
+    dt_sea = wave_resolution_dt(sea, comps)
     if num.dt is None:
-        # cfl is the margin of the undamped bound; the drag bound has its own (in the speed)
-        dt = min(num.cfl * dt_undamped, dt_drag)
+        # cfl is the margin of the undamped bound; the drag bound has its own (in the speed);
+        # the step resolves the shortest wave component (timestep.STEPS_PER_WAVE_PERIOD)
+        dt = min(num.cfl * dt_undamped, dt_drag, dt_sea)
     else:
         dt = float(num.dt)
         dt_max = min(0.95 * dt_undamped, dt_drag)
@@ -281,6 +225,8 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
                 f"numerics.dt must be <= {dt_max:.4g} s (95 % of the explicit "
                 f"stability limit of this model, and its explicit-drag limit), got {dt}"
             )
+        if dt > dt_sea:
+            raise ValueError(resolution_message(sea, dt, dt_sea))
     if sync_dt is not None:
         ratio = sync_dt / dt
         k = max(1, math.ceil(ratio - 1e-9))

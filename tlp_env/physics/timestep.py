@@ -10,12 +10,45 @@ quadratic drag ``1/2 rho C_D D |u - v| (u - v)`` about a relative speed ``U`` is
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
+import scipy.linalg
 
 from .. import waves
+from .statics import EquilibriumError
 
-__all__ = ["block_drag_dt", "damped_mode_dt", "drag_speed", "scheme_growth"]
+__all__ = ["STEPS_PER_WAVE_PERIOD", "block_drag_dt", "damped_mode_dt", "drag_speed",
+           "resolution_message", "scheme_growth", "stable_dt", "wave_resolution_dt"]
+
+#: Time steps per period of the shortest wave component [-] (issue 23). With fewer, the
+#: response to short waves (the one-parameter PM sea of a tiny Hs has its peak at a fraction
+#: of a second) is not converged in the time step, and below one step per period it is
+#: garbage: PM Hs 1 mm at the default step (62.5 ms, against a shortest period of 53 ms)
+#: gave 3.4 m of surge standard deviation instead of 7.7e-6 m. Measured on the quarter ISSC
+#: (default Tp, 300 s, surge std against 160 steps per period): 40 steps keep it within
+#: 8.5 % for every Hs from 1 mm to 20 m (within 2 % at Hs 1 mm, 1 cm, 10 cm and >= 0.3 m; the
+#: worst cases, Hs 2-7 cm, are the hull's lightly damped pitch resonance at 0.65 s driven by
+#: a few discrete components), 20 steps only within 22 %.
+STEPS_PER_WAVE_PERIOD = 40
+
+
+def wave_resolution_dt(sea: waves.SeaState, comps: Any) -> float:
+    """Largest time step [s] that resolves the sea: the shortest component period
+    ``2 pi / max(omega)`` over :data:`STEPS_PER_WAVE_PERIOD`; ``inf`` without waves."""
+    if comps is None or comps.omega.shape[0] == 0:
+        return math.inf
+    return 2.0 * math.pi / float(np.max(comps.omega)) / STEPS_PER_WAVE_PERIOD
+
+
+def resolution_message(sea: waves.SeaState, dt: float, dt_sea: float) -> str:
+    """The one-line refusal of a fixed ``numerics.dt`` that does not resolve the sea."""
+    period = dt_sea * STEPS_PER_WAVE_PERIOD
+    return (f"numerics.dt = {dt:g} s does not resolve the sea: its shortest wave component "
+            f"(the sea of Hs {sea.hs:g} m, Tp {sea.peak_period:.3g} s, cut off at "
+            f"{sea.cutoff_frequency:.4g} rad/s) has a period of {period:.3g} s, and the step "
+            f"must be <= 1/{STEPS_PER_WAVE_PERIOD} of it ({dt_sea:.3g} s); leave numerics.dt unset "
+            "(the step then adapts) or give the sea longer waves (--tp, --hs)")
 
 
 def scheme_growth(a_mat: np.ndarray, b_mat: np.ndarray, dt: float) -> float:
@@ -82,3 +115,61 @@ def drag_speed(sea: waves.SeaState, comps: waves.WaveComponents | None, x: float
         sigma_u = math.sqrt(0.5 * float(np.sum((comps.amplitude * comps.omega * fc) ** 2)))
     u_c = abs(sea.current_tidal) + abs(sea.current_wind)
     return 1.2 * (u_c + 4.0 * sigma_u) + 0.5
+
+
+def stable_dt(cfg: Any, sea: waves.SeaState, actuator: Any, mbar: float,
+               h: float, hull_block: tuple[float, float, float],
+               comps: waves.WaveComponents | None = None) -> tuple[float, float]:
+    """Explicit stability limits [s]: ``(undamped, drag)``.
+
+    ``undamped`` (today's limit, with which ``numerics.cfl`` is used): string (tension)
+    waves and the hull block, ``2 / omega_max``, for the largest crest expected (1.5 Hs +
+    1 m above the still water level), the tensioner's full stroke and a 20 % margin for
+    set-down and dynamics. Bending is integrated implicitly and does not limit the step.
+
+    ``drag``: the explicit Morison drag, linearised about the relative speed ``U`` of
+    :func:`drag_speed` (which carries its own margin), has the rate ``rho C_D D U`` per unit
+    length. Tendon nodes: the scalar bound :func:`damped_mode_dt` with
+    ``lam_t = rho C_D,t D_o U_t / m_bar`` (``U_t`` at the tendon top) and the highest string
+    mode ``omega_t^2 = 4 V_0 / (m_bar h^2)``. Hull block (pin surge, pitch): the exact bound
+    of the scheme (:func:`block_drag_dt`) for the mass block ``M``, the stiffness
+    ``diag(2 V_0 / h, pitch restoring)`` and the damping ``C = rho C_D,h D_H U_h [[T_w,
+    T_w^2/2], [T_w^2/2, T_w^3/3]]`` of the column wetted to ``T_w = min(L_H, T + stroke +
+    Hs/2)`` plus the pin node's tendon drag ``lam_t m_bar h / 2``. ``V_0`` is the
+    still-water tension with the full stroke. ``inf`` without drag.
+    """
+    rho, g = cfg.site.water_density, cfg.site.gravity
+    awp = cfg.hull.waterplane_area
+    v_max = max(cfg.tension_top_still, cfg.tension_bottom_still)
+    v_max += rho * g * awp * (1.5 * sea.hs + 1.0 + actuator.stroke_max)
+    v_max *= 1.2
+    omega2 = 4.0 * v_max / (mbar * h * h)
+    myy, myp, mpp = hull_block
+    block_m = np.array([[myy + 0.5 * mbar * h, myp], [myp, mpp]])
+    block_k = np.array([[2.0 * v_max / h, 0.0], [0.0, max(cfg.pitch_restoring, 1.0)]])
+    omega2 = max(omega2, float(np.max(np.real(scipy.linalg.eigvals(block_k, block_m)))))
+    dt_undamped = 2.0 / math.sqrt(omega2)
+
+    hydro, depth = cfg.hydro, cfg.site.depth
+    dt_drag = math.inf
+    if hydro.tendon_cd > 0.0 or hydro.hull_cd > 0.0:
+        v0 = max(cfg.tension_top_still, cfg.tension_bottom_still)
+        v0 += rho * g * awp * actuator.stroke_max
+        u_t = drag_speed(sea, comps, cfg.tendon.length, depth)
+        lam_t = rho * hydro.tendon_cd * cfg.tendon.outer_diameter * u_t / mbar
+        dt_drag = damped_mode_dt(2.0 * math.sqrt(v0 / mbar) / h, lam_t)
+        u_h = drag_speed(sea, comps, depth, depth)
+        t_w = min(cfg.hull.length, cfg.draft + actuator.stroke_max + 0.5 * sea.hs)
+        c_h = rho * hydro.hull_cd * cfg.hull.outer_diameter * u_h
+        with np.errstate(over="ignore", invalid="ignore"):
+            block_c = c_h * np.array([[t_w, t_w**2 / 2.0], [t_w**2 / 2.0, t_w**3 / 3.0]])
+            block_c[0, 0] += 0.5 * h * mbar * lam_t
+        if not (np.all(np.isfinite(block_c)) and math.isfinite(lam_t)):
+            raise EquilibriumError(
+                f"the drag of hydro.cd (tendon {hydro.tendon_cd:g}, hull {hydro.hull_cd:g}) at "
+                f"relative speeds up to {u_t:.3g} m/s (tendon) and {u_h:.3g} m/s (hull: "
+                "current, wind-driven current and waves) has no finite stable time step: the "
+                "coefficients or the loads are beyond what the platform can hold")
+        block_k0 = np.array([[2.0 * v0 / h, 0.0], [0.0, max(cfg.pitch_restoring, 1.0)]])
+        dt_drag = min(dt_drag, block_drag_dt(block_m, block_k0, block_c))
+    return dt_undamped, dt_drag
