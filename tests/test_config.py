@@ -193,7 +193,7 @@ def test_numerics_option_defaults_and_round_trip(issc):
     from tlp_env.config import NumericsParams
 
     assert NumericsParams().hull_level_span == "wetted"  # the default for new studies
-    assert issc.numerics.hull_level_span == "legacy"  # the paper presets: published numbers
+    assert issc.numerics.hull_level_span == "wetted"  # the presets too (issue 19)
     assert issc.numerics.kinematics_at == "static"
     cfg = issc.replace(**{"numerics.hull_level_span": "legacy",
                           "numerics.kinematics_at": "instantaneous"})

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.signal import butter, sosfiltfilt
 
-from tlp_env import SeaState, presets, simulate, static_equilibrium
+from tlp_env import SeaState, presets, simulate, static_equilibrium, waves
 from tlp_env import drift as drift_mod
 from tlp_env.physics.kinematics import ramp_factor
 from tlp_env.sea import current_variation, gusts
@@ -188,3 +188,38 @@ def test_a_recording_with_the_new_loads_re_simulates_identically(tmp_path):
         assert np.std(rec.telemetry[name]) > 0.0, name
     report = resimulate(env.paths[0])
     assert report.identical and report.steps == 120, report.summary()
+
+
+def test_second_order_mean_force_is_counted_once():
+    """Regular H 8 m T 9 s, no current, no hull drag, drift on (kinematics at the static
+    position, the BEM table's assumption): the mean force the drift adds, from the mean
+    surge shift times the taut-string surge stiffness ``k = w_e / ln(P_top / P_bottom)``
+    (``1 / int dx / P(x)`` with the tension falling linearly by the wet weight; 69.4 kN/m
+    against ``P_top / l`` = 83.4 kN/m), is the BEM ``D a^2`` within 10 % (issue 19; measured
+    +0.3 %). Morison at the instantaneous position would add 37 kN of the same
+    motion-induced mean force (+59 %), so that combination is refused."""
+    import math
+
+    from benchmarks._moordyn_reference import harmonic_fit
+
+    cfg = presets.quarter_issc().replace(**{"hydro.cd_hull": 0.0, "numerics.ramp_duration": 0.0,
+                                            "hydro.pontoon_added_mass": False})
+    omega, amplitude, depth = 2.0 * math.pi / 9.0, 4.0, cfg.site.depth
+    comps = waves.WaveComponents(
+        omega=np.array([omega]), k=np.array([float(waves.dispersion(omega, depth))]),
+        amplitude=np.array([amplitude]), phase=np.array([0.3]), depth=depth)
+    # the regular wave stands for the sea's components; a cut-off at 10 omega_p leaves no
+    # spectral tail (0.05 N) to add
+    sea = SeaState(hs=2.0 * amplitude, cutoff=10.0 * SeaState(hs=8.0).peak_frequency)
+    means = {}
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(waves, "wave_components", lambda s, d, g: comps)
+        for on in (False, True):
+            res = simulate(cfg.replace(**{"hydro.wave_drift": on}), sea, 600.0)
+            means[on] = harmonic_fit(res.time, res.surge, omega, 360.0, 360.0 + 26 * 9.0)[0]
+    p_top, p_bottom = cfg.tension_top_still, cfg.tension_bottom_still
+    stiffness = (p_top - p_bottom) / cfg.tendon.length / math.log(p_top / p_bottom)
+    expected = float(drift_mod.drift_table(cfg)(omega)) * amplitude**2
+    assert stiffness * (means[True] - means[False]) == pytest.approx(expected, rel=0.10)
+    with pytest.raises(ValueError, match="counts the motion-induced mean wave force twice"):
+        cfg.replace(**{"hydro.wave_drift": True, "numerics.kinematics_at": "instantaneous"})

@@ -26,19 +26,22 @@ Tolerances (observed differences in brackets, 20 segments, see the module docstr
   (crossing-time error < 1 ms), discretisation (20 vs 50 segments: < 0.001 %), frozen pitch
   against the 3.7e11 N m/rad spring (a coupling of order (T_pitch/T_surge)^2 ~ 1e-4).
   0.1 % still catches a missing tendon added mass (about 0.15 %).
-* Regular waves (H 5 m, T 12 s, +-1 m/s tidal current, pontoon inertia off in both: MoorDyn's
-  points carry no wave inertia; 600 s from the current's straight-tendon estimate, waves on
-  from t = 0 in both, harmonic fit over 20 wave periods from 360 s, when the start-up
-  transient has decayed: the 1500-s fit agrees to 1e-3 m): wave-frequency surge amplitude
-  0.5 % [0.25-0.3 %], phase 0.05 rad [static 0.027-0.035, instantaneous 0.015 rad]. Mean
-  surge: with the kinematics at the static position tlp-env lies 0.22 / 0.20 m below
-  MoorDyn (which evaluates them at the instantaneous node positions), with
-  ``numerics.kinematics_at = "instantaneous"`` 0.031 / 0.011 m: the test asks for < 0.06 m
-  and for the gap to shrink at least threefold (a first version that evaluated the two ends
-  of each kinematics interval at two different positions, with the local time derivatives
-  as Hermite slopes, moved the mean 0.05 m the wrong way: measured).
+* Regular waves (H 5 m T 12 s +-1 m/s at 20 MoorDyn segments, H 8 m T 9 s +1 m/s at 40;
+  1/7-power tidal current, pontoon inertia off in both: MoorDyn's points carry no wave
+  inertia; 600 s from the current's straight-tendon estimate, waves on from t = 0 in both,
+  harmonic fit over the whole wave periods from 360 s, when the start-up transient has
+  decayed): wave-frequency surge amplitude 0.5 % [0.25-0.3 %] in H 5 m, 2.5 % [1.8 %] in
+  H 8 m; phase 0.05 rad [0.004-0.035 rad]. Mean surge: with the kinematics at the static
+  position tlp-env lies 0.2-0.9 m below MoorDyn (which evaluates them at the instantaneous
+  node positions); with ``numerics.kinematics_at = "instantaneous"`` within 0.05 m
+  [-0.027 / -0.013 m in H 5 m, +0.011 m in H 8 m]. (Two earlier versions were off: ends of
+  each kinematics interval at two positions with the local time derivatives as Hermite
+  slopes, 0.05 m the wrong way; one position held over the interval and evaluated half a
+  step ahead, +0.07 m in H 8 m at the default tolerance and +0.19 m at 1e-7.) Mean top
+  tension within 1.5 % [instantaneous +0.11 MN in H 5 m, +0.43 MN (1.2 %) in H 8 m; static
+  0.00 MN].
 
-The module takes about 2 minutes on this machine (2 cores, shared; MoorDyn's wave
+The module takes about 3-4 minutes on this machine (2 cores, shared; MoorDyn's wave
 kinematics at 0.05 s dominate).
 """
 
@@ -151,58 +154,98 @@ def test_surge_period_without_drag(issc_cfg):
 
 
 # ------------------------------------------------------------------ regular waves
-WAVE_H, WAVE_T, WAVE_EPS = 5.0, 12.0, 0.3
+WAVE_EPS = 0.3
 WAVE_DURATION, WAVE_FIT_START = 600.0, 360.0
+#: (height [m], period [s], tidal current [m/s], MoorDyn tendon segments)
+WAVE_CASES = {
+    "H5_T12_+1": (5.0, 12.0, 1.0, 20),
+    "H5_T12_-1": (5.0, 12.0, -1.0, 20),
+    "H8_T9_+1": (8.0, 9.0, 1.0, 40),
+}
+
+
+def _regular_wave_fits(cfg, height, period, current, segments):
+    """MoorDyn and tlp-env (kinematics at the static and at the instantaneous position) in
+    one regular wave: harmonic fits ``(mean, amplitude, phase)`` of the surge and the mean top
+    tension over the fit window."""
+    omega = 2.0 * math.pi / period
+    k = float(waves.dispersion(omega, cfg.site.depth, cfg.site.gravity))
+    comps = waves.WaveComponents(
+        omega=np.array([omega]), k=np.array([k]), amplitude=np.array([height / 2.0]),
+        phase=np.array([WAVE_EPS]), depth=cfg.site.depth, g=cfg.site.gravity)
+    t_end = WAVE_FIT_START + period * math.floor((WAVE_DURATION - WAVE_FIT_START) / period)
+    window = (WAVE_FIT_START, t_end)
+    md = regular_wave_response(
+        moordyn_model(cfg, n_segments=segments, wave_amplitude=height / 2.0, wave_omega=omega,
+                      wave_phase=WAVE_EPS, pontoon_ca=0.0), current, WAVE_DURATION)
+
+    def tension(t, f):
+        return float(np.mean(f[(t >= window[0]) & (t < window[1])]))
+
+    fits = {"moordyn": harmonic_fit(md["time"], md["surge"], omega, *window),
+            "eta": harmonic_fit(md["time"], md["eta"], omega, *window),
+            "tension_moordyn": tension(md["time"], md["tension_top"])}
+    with pytest.MonkeyPatch.context() as mp:  # one regular component instead of a spectrum
+        mp.setattr(waves, "wave_components", lambda sea, depth, g: comps)
+        for where in ("static", "instantaneous"):
+            res = tlp_env.simulate(cfg.replace(**{"numerics.kinematics_at": where}),
+                                   SeaState(hs=height, current_tidal=current),
+                                   WAVE_DURATION)
+            fits[where] = harmonic_fit(res.time, res.surge, omega, *window)
+            fits["tension_" + where] = tension(res.time, res.tension_top)
+    return fits
 
 
 @pytest.fixture(scope="module")
 def regular_waves(issc_cfg):
-    """MoorDyn and tlp-env (kinematics at the static and at the instantaneous position) in
-    the same regular wave, +-1 m/s: harmonic fits ``(mean, amplitude, phase)`` of the surge."""
-    omega = 2.0 * math.pi / WAVE_T
+    """The regular-wave cases of :data:`WAVE_CASES` (pontoon inertia off in both codes, no
+    wave ramp: MoorDyn has none)."""
     cfg = issc_cfg.replace(**{"hydro.pontoon_added_mass": False, "numerics.ramp_duration": 0.0})
-    k = float(waves.dispersion(omega, cfg.site.depth, cfg.site.gravity))
-    comps = waves.WaveComponents(
-        omega=np.array([omega]), k=np.array([k]), amplitude=np.array([WAVE_H / 2.0]),
-        phase=np.array([WAVE_EPS]), depth=cfg.site.depth, g=cfg.site.gravity)
-    t_end = WAVE_FIT_START + WAVE_T * math.floor((WAVE_DURATION - WAVE_FIT_START) / WAVE_T)
-    out = {}
-    for current in (1.0, -1.0):
-        md = regular_wave_response(
-            moordyn_model(cfg, wave_amplitude=WAVE_H / 2.0, wave_omega=omega,
-                          wave_phase=WAVE_EPS, pontoon_ca=0.0), current, WAVE_DURATION)
-        fits = {"moordyn": harmonic_fit(md["time"], md["surge"], omega, WAVE_FIT_START, t_end),
-                "eta": harmonic_fit(md["time"], md["eta"], omega, WAVE_FIT_START, t_end)}
-        with pytest.MonkeyPatch.context() as mp:  # one regular component instead of a spectrum
-            mp.setattr(waves, "wave_components", lambda sea, depth, g: comps)
-            for where in ("static", "instantaneous"):
-                res = tlp_env.simulate(cfg.replace(**{"numerics.kinematics_at": where}),
-                                       SeaState(hs=WAVE_H, current_tidal=current),
-                                       WAVE_DURATION)
-                fits[where] = harmonic_fit(res.time, res.surge, omega, WAVE_FIT_START, t_end)
-        out[current] = fits
-    return out
+    return {name: _regular_wave_fits(cfg, *case) for name, case in WAVE_CASES.items()}
 
 
-@pytest.mark.parametrize("current", [1.0, -1.0])
-def test_regular_wave_amplitude_and_phase(regular_waves, current):
-    fits = regular_waves[current]
+@pytest.mark.parametrize("case", list(WAVE_CASES))
+def test_regular_wave_amplitude_and_phase(regular_waves, case):
+    fits = regular_waves[case]
+    height = WAVE_CASES[case][0]
     # the same wave: MoorDyn's elevation at x = 0 is tlp-env's a cos(eps - omega t)
-    assert fits["eta"][1] == pytest.approx(WAVE_H / 2.0, rel=1e-9)
+    assert fits["eta"][1] == pytest.approx(height / 2.0, rel=1e-9)
     assert fits["eta"][2] == pytest.approx(WAVE_EPS, abs=1e-6)
     _, amp_md, ph_md = fits["moordyn"]
     for where in ("static", "instantaneous"):
         _, amp, ph = fits[where]
-        assert abs(rel(amp, amp_md)) < 5e-3, (where, amp, amp_md)
-        assert abs(ph - ph_md) < 0.05, (where, ph, ph_md)
+        # H 8 m T 9 s: the amplitude 1.8 % above MoorDyn's (both kinematics; 20 vs 40
+        # segments change MoorDyn's by 0.01 %), H 5 m T 12 s 0.25-0.3 %
+        tol = 2.5e-2 if height > 6.0 else 5e-3
+        assert abs(rel(amp, amp_md)) < tol, (where, amp, amp_md)
+        # the static position's phase lags by k dy: H 8 m T 9 s, 3 m of wave-induced mean
+        # offset beyond the current's static one, 0.15 rad (instantaneous: 0.004 rad)
+        ph_tol = 0.2 if (where == "static" and height > 6.0) else 0.05
+        assert abs(ph - ph_md) < ph_tol, (where, ph, ph_md)
 
 
-@pytest.mark.parametrize("current", [1.0, -1.0])
-def test_instantaneous_kinematics_match_moordyn_mean_offset(regular_waves, current):
-    fits = regular_waves[current]
+@pytest.mark.parametrize("case", list(WAVE_CASES))
+def test_instantaneous_kinematics_match_moordyn_mean_offset(regular_waves, case):
+    """Mean surge within 0.05 m of MoorDyn's with the kinematics at the instantaneous hull
+    position (measured -0.027 / -0.013 m in H 5 m T 12 s +-1 m/s, +0.011 m in H 8 m T 9 s
+    +1 m/s against MoorDyn at 40 segments, whose mean moves 0.017 m from 20 segments);
+    at the static position tlp-env lies 0.2-0.9 m below MoorDyn."""
+    fits = regular_waves[case]
     mean_md = fits["moordyn"][0]
     gap_static = fits["static"][0] - mean_md
     gap_inst = fits["instantaneous"][0] - mean_md
-    assert 0.1 < -gap_static < 0.3, gap_static  # the known gap (wave drift at the hull)
-    assert abs(gap_inst) < 0.06, gap_inst
+    assert 0.1 < -gap_static < 1.0, gap_static  # the known gap (wave drift at the hull)
+    assert abs(gap_inst) < 0.05, gap_inst
     assert abs(gap_inst) < abs(gap_static) / 3.0, (gap_inst, gap_static)
+
+
+@pytest.mark.parametrize("case", list(WAVE_CASES))
+def test_regular_wave_mean_top_tension(regular_waves, case):
+    """Mean top tension above MoorDyn's by 0.11-0.12 MN in H 5 m T 12 s and 0.43 MN in
+    H 8 m T 9 s with instantaneous kinematics (1.2 %; static: 0.00 / 0.00 MN): the
+    instantaneous wetted length and buoyancy at the moving hull (docs/model.md). The
+    tolerance 1.5 % is 1.25 x the largest; a sign error in the buoyancy is 10 %."""
+    fits = regular_waves[case]
+    for where in ("static", "instantaneous"):
+        assert abs(rel(fits["tension_" + where], fits["tension_moordyn"])) < 1.5e-2, (
+            where, fits["tension_" + where], fits["tension_moordyn"])

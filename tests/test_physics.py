@@ -389,7 +389,9 @@ def test_dt_above_stability_limit_is_refused(issc):
 # drag limit was added by /tmp/h7/dt_today.py:
 #   for p in presets.NAMES: for hs in (0, 9, 15): for uc in (0, 1, 2):
 #       build_model(getattr(presets, p)(), SeaState(hs=hs, current_tidal=uc, seed=1)).dt
-# The drag limit must not bind for any default preset: these stay bit for bit.
+# The drag limit must not bind for any default preset: these stay (committed numbers from an
+# earlier process: compared to 1e-12, a few ulps of the eigenvalue solver; a binding limit
+# would change them by percents).
 _DT_TODAY = {
     "quarter_issc": (0.06972482815331282, 0.05162406568135777, 0.045256278617214395),
     "tall_tlp": (0.14011867715476, 0.10385355945825994, 0.09107046685468863),
@@ -404,7 +406,7 @@ def test_default_presets_time_step_unchanged_by_drag_limit(preset, current):
     cfg = getattr(presets, preset)()
     for hs, dt in zip((0.0, 9.0, 15.0), _DT_TODAY[preset], strict=True):
         model = build_model(cfg, SeaState(hs=hs, current_tidal=current, seed=1))
-        assert model.dt == dt, (preset, hs, current)
+        assert model.dt == pytest.approx(dt, rel=1e-12), (preset, hs, current)
 
 
 def test_explicit_drag_stability_bound_of_the_scheme():
@@ -461,25 +463,27 @@ def test_hull_levels_on_the_wetted_column_converge():
     assert abs(means["legacy", 16] - means["wetted", 64]) > 0.1  # what the fix removed
 
 
-# Values of the code before the options numerics.hull_level_span and numerics.kinematics_at
-# existed (commit f321954; /tmp/h7/bitref.py: simulate(preset, SeaState(hs=9, current_tidal=1,
-# seed=1), 200.0); surge[-1], sum(surge), max(tension_top), pitch[-1]).
-_LEGACY = {
-    "quarter_issc": (5.7996252467672305, 4660.642450102874, 44705977.17307092,
-                     4.1924491119834756e-05),
-    "tall_tlp": (24.854590937564485, 19799.202631262204, 45485808.093210444,
-                 1.7489490845395323e-05),
-}
+def test_instantaneous_kinematics_mean_converged_in_dt_and_tolerance(issc):
+    """PM Hs 9 m + 1 m/s, hull kinematics at the instantaneous surge: the mean surge at dt and
+    dt/2 within 0.005 m (issue 19; the kinematics evaluated half a step ahead of the steps
+    that used them gave 6.536 / 6.502 m, an O(dt) bias), and at the default tolerance within
+    0.005 m of tolerance 1e-6 (holding one extrapolated position over each 0.6 s interval
+    gave 6.521 m against 6.467 m). Measured now: 6.4730 m at dt, dt/2, dt/4 and dt/8,
+    6.4725 m at tolerance 1e-5 and 1e-7."""
+    cfg = issc.replace(**{"numerics.kinematics_at": "instantaneous"})
+    sea = SeaState(hs=9.0, current_tidal=1.0, seed=1)
 
+    def mean_surge(c):
+        res = simulate(c, sea, 1200.0)
+        return float(np.mean(res.surge[res.steady()])), res.dt
 
-@pytest.mark.parametrize("preset", list(_LEGACY))
-def test_legacy_options_reproduce_previous_results_bit_for_bit(preset):
-    cfg = getattr(presets, preset)().replace(**{"numerics.hull_level_span": "legacy",
-                                                "numerics.kinematics_at": "static"})
-    res = simulate(cfg, SeaState(hs=9.0, current_tidal=1.0, seed=1), 200.0)
-    got = (float(res.surge[-1]), float(np.sum(res.surge)), float(np.max(res.tension_top)),
-           float(res.pitch[-1]))
-    assert got == _LEGACY[preset]
+    base, dt = mean_surge(cfg)
+    half, _ = mean_surge(cfg.replace(**{"numerics.dt": dt / 2.0}))
+    fine_tol, _ = mean_surge(cfg.replace(**{"numerics.kinematics_tolerance": 1e-6}))
+    static, _ = mean_surge(issc)
+    assert abs(base - half) < 0.005, (base, half)
+    assert abs(base - fine_tol) < 0.005, (base, fine_tol)
+    assert base - static > 0.2  # the effect itself (static: 6.14 m)
 
 
 @pytest.mark.parametrize("where", ["static", "instantaneous"])

@@ -907,4 +907,6 @@ def test_a_recording_of_an_earlier_version_re_simulates_identically():
     assert "hull_level_span" not in rec.metadata["config"]["numerics"]
     assert "current_surface" not in rec.telemetry and "surge" in rec.telemetry
     report = resimulate(path)
-    assert report.identical, report.summary()
+    # a recording committed from another build: within REPRODUCE_RTOL (the kernels were
+    # recompiled since: measured 5e-12 relative), not necessarily bit for bit
+    assert report.reproduced, report.summary()

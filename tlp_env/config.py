@@ -97,6 +97,15 @@ class TLPConfig:
                 f"> 0, got {self.pitch_restoring:.6g} N m/rad; raise hull.pitch_stiffness "
                 "(a single column is unstable in pitch, docs/model.md, errata (1))"
             )
+        if self.hydro.wave_drift and self.numerics.kinematics_at == "instantaneous":
+            raise ValueError(
+                "hydro.wave_drift = True with numerics.kinematics_at = 'instantaneous' counts "
+                "the motion-induced mean wave force twice (the BEM drift table of the moving "
+                "hull already holds it; Morison at the instantaneous position adds 37 kN more "
+                "to D a^2 = 62 kN in H 8 m T 9 s, docs/drift.md): use "
+                "numerics.kinematics_at = 'static' with the drift, or the instantaneous "
+                "kinematics without it"
+            )
 
     # ---------------------------------------------------------------- derived quantities
     @property

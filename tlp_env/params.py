@@ -373,8 +373,10 @@ class NumericsParams:
     hull_level_span : {"wetted", "legacy"}
         Hull levels from the lowest keel the run can reach (static set-down, full stroke,
         the set-down of 5 % of the tendon length more surge; stretched by the largest crest)
-        to the stretched surface (``"wetted"``), or from 5 % of the tendon length below the
-        keel (``"legacy"``, the earlier placement, bit for bit). See docs/model.md.
+        to the stretched surface (``"wetted"``, every preset), or from 5 % of the tendon
+        length below the keel (``"legacy"``, the earlier placement, 0.16 m off the converged
+        mean surge of the tall TLP in Hs 15 m: kept only so that recordings made before the
+        option existed re-simulate). See docs/model.md.
     kinematics_at : {"static", "instantaneous"}
         Wave phase of the hull levels and the surface point at the static-equilibrium
         surge (``"static"``, bit for bit as before) or at the hull's instantaneous surge

@@ -19,7 +19,6 @@ from .config import HullParams, HydroParams, NumericsParams, SiteParams, TendonP
 __all__ = [
     "ISSC_COLUMN_SPACING",
     "NAMES",
-    "PAPER_NUMERICS",
     "TOPSIDES",
     "by_name",
     "heavy_hull",
@@ -52,17 +51,11 @@ def tendon_group_pitch_stiffness(tendon: TendonParams,
     return axial * (spacing / 2.0) ** 2
 
 
-#: Numerics of the paper presets that differ from :class:`~tlp_env.config.NumericsParams`
-#: defaults: the hull quadrature levels where the published numbers were computed
-#: (``"legacy"``, from 5 % of the tendon length below the keel; see ``docs/model.md``).
-#: The presets reproduce the published results bit for bit; pass
-#: ``hull_level_span="wetted"`` (the default of ``NumericsParams``, 0.16 m closer to the
-#: converged mean surge for the tall TLP in Hs 15 m) for new studies.
-PAPER_NUMERICS = {"hull_level_span": "legacy"}
-
-
 def _paper_numerics(numerics: dict[str, object]) -> NumericsParams:
-    return NumericsParams(**{**PAPER_NUMERICS, **numerics})  # type: ignore[arg-type]
+    """The presets' numerics: the defaults of :class:`~tlp_env.config.NumericsParams` (hull
+    levels on the wetted column; the earlier "legacy" placement was 0.16 m off the converged
+    mean surge of the tall TLP in Hs 15 m) with the overrides ``numerics``."""
+    return NumericsParams(**numerics)  # type: ignore[arg-type]
 
 
 def _issc_hull(pitch_stiffness: float) -> HullParams:
@@ -222,14 +215,13 @@ def station_keeping_platform(**numerics: object) -> TLPConfig:
     """The quarter-ISSC TLP with topsides (:data:`TOPSIDES`) for station-keeping studies.
 
     The paper's presets carry no topsides (their wind acts on the column only); this one
-    adds a realistic deck so that gusty wind loads the hull as on a production TLP, and
-    uses the current numerics (the hull levels on the wetted column). The v0 environment
-    keeps the paper's :func:`quarter_issc` (its published results reproduce).
+    adds a realistic deck so that gusty wind loads the hull as on a production TLP. The v0
+    environment keeps the paper's :func:`quarter_issc`.
 
     Parameters
     ----------
     **numerics
         Overrides of :class:`~tlp_env.config.NumericsParams` fields.
     """
-    cfg = quarter_issc(**{"hull_level_span": "wetted", **numerics})
+    cfg = quarter_issc(**numerics)
     return cfg.replace(**{f"hull.{k}": v for k, v in TOPSIDES.items()})

@@ -23,13 +23,15 @@ from .layout import (
     IP_KIN_EVERY,
     IP_NCOMP,
     ST_KIN_INTERVAL,
+    ST_KIN_Y1,
+    ST_KIN_Y2,
 )
 
 __all__ = ["hermite", "kinematics_at", "kinematics_exact", "ramp_factor"]
 
 
 @njit(cache=True, fastmath=True)
-def kinematics_exact(t, omega, table, n_active, out, shift=0.0):
+def kinematics_exact(t, omega, table, n_active, out, shift=0.0, col=0):
     """Exact linear-wave kinematics at time ``t`` [s] for every point of a table.
 
     ``table[p, :, n] = (TcC, TcS, TsC, TsS)`` are the precomputed coefficients of component
@@ -38,7 +40,8 @@ def kinematics_exact(t, omega, table, n_active, out, shift=0.0):
     ``omega`` holds the angular frequencies [rad/s] of the ``table.shape[2]`` components,
     then their wave numbers [rad/m]. ``shift`` [m] moves every point of the table by that
     distance along ``+y`` (``omega t`` replaced by ``omega t - k shift``; time derivatives at
-    the moved point); ``0`` is the tabulated position, bit for bit.
+    the moved point); ``0`` is the tabulated position, bit for bit. The six values go to
+    columns ``col .. col + 5`` of ``out``.
     ``fastmath`` lets the sums vectorise; the result is still bit-for-bit repeatable for a
     given build.
     """
@@ -79,12 +82,12 @@ def kinematics_exact(t, omega, table, n_active, out, shift=0.0):
             w += td[n] * cw[n] - tc[n] * sw[n]
             dw -= tc[n] * ocw[n] + td[n] * osw[n]
             ddw -= td[n] * o2cw[n] - tc[n] * o2sw[n]
-        out[p, 0] = u
-        out[p, 1] = du
-        out[p, 2] = ddu
-        out[p, 3] = w
-        out[p, 4] = dw
-        out[p, 5] = ddw
+        out[p, col] = u
+        out[p, col + 1] = du
+        out[p, col + 2] = ddu
+        out[p, col + 3] = w
+        out[p, col + 4] = dw
+        out[p, col + 5] = ddw
 
 
 @njit(cache=True, inline="always")
@@ -99,12 +102,15 @@ def ramp_factor(t, ramp):
 
 
 @njit(cache=True, inline="always")
-def hermite(ka, kb, tau, dtk, r, rdot, out):
+def hermite(ka, kb, tau, dtk, r, rdot, out, lam=0.0):
     """Cubic Hermite interpolation of kinematics between interval ends, then the ramp.
 
     Each of ``u, du/dt, w, dw/dt`` is interpolated from its exact value and exact time
     derivative at both ends (fourth-order accurate: relative amplitude error below
-    ``(omega dt_k)^4 / 384``).
+    ``(omega dt_k)^4 / 384``). With ``lam != 0`` the kinematics of a second position
+    (columns 6-11 of ``ka``, ``kb``) are interpolated too and the result is
+    ``(1 - lam)`` times the first plus ``lam`` times the second (linear interpolation in
+    space between the two fixed points).
     """
     t2 = tau * tau
     t3 = t2 * tau
@@ -117,6 +123,14 @@ def hermite(ka, kb, tau, dtk, r, rdot, out):
             val = h00 * ka[p, q] + h10 * ka[p, q + 1] + h01 * kb[p, q] + h11 * kb[p, q + 1]
             der = (h00 * ka[p, q + 1] + h10 * ka[p, q + 2] + h01 * kb[p, q + 1]
                    + h11 * kb[p, q + 2])
+            if lam != 0.0:
+                c = q + 6
+                val2 = (h00 * ka[p, c] + h10 * ka[p, c + 1] + h01 * kb[p, c]
+                        + h11 * kb[p, c + 1])
+                der2 = (h00 * ka[p, c + 1] + h10 * ka[p, c + 2] + h01 * kb[p, c + 1]
+                        + h11 * kb[p, c + 2])
+                val += lam * (val2 - val)
+                der += lam * (der2 - der)
             o = 0 if q == 0 else 2
             out[p, o] = r * val
             out[p, o + 1] = r * der + rdot * val
@@ -139,13 +153,17 @@ def kinematics_at(t, step, fp, ip, st, omega, tabs, nacts, kas, kbs, nows, y_hul
     The exact kinematics are evaluated at the ends of intervals of ``ip[IP_KIN_EVERY]``
     steps and held in ``kas`` / ``kbs``; ``st[ST_KIN_INTERVAL]`` tracks which interval the
     buffers hold. With ``ip[IP_KIN_AT] == 1`` and the hull surge ``y_hull`` [m] (NaN: none)
-    and surge velocity ``v_hull`` [m/s] given, the hull levels and the surface point are evaluated,
-    for the whole interval, at the hull surge extrapolated linearly to the interval's middle
-    (``y_hull + v_hull (t_mid - t)``, relative to the tabulated ``fp[FP_Y_HULL_REF]``): both
-    ends at that one position, so that the Hermite interpolation between them is that of a
-    fixed point (ends at two positions with the local time derivatives as slopes give a
-    biased mean force). The kinematics step by ``k v dt_k`` of the phase at the interval
-    ends. Otherwise (and for the tendon) at the tabulated static positions.
+    and surge velocity ``v_hull`` [m/s] given, the hull levels and the surface point are
+    evaluated at the hull's own surge at every step: the exact kinematics of each interval
+    are computed at two fixed positions, the hull's surge ``y_1`` when the interval begins
+    and ``y_2 = y_1 + v_hull dt_k`` (a bracket of the motion to come, relative to the
+    tabulated ``fp[FP_Y_HULL_REF]``), interpolated in time at each (the Hermite
+    interpolation of a fixed point) and then linearly in space at the step's ``y_hull``
+    (error below ``(k |y_2 - y_1|)^2 / 8`` of the amplitude, in phase: no phase lag, so no
+    bias of the mean). Holding one extrapolated position over the interval biased the mean
+    force by ``O(dt_k^2)``, and evaluating it half a step ahead of the steps that used it by
+    ``O(dt)`` (docs/model.md). Otherwise (and for the tendon) at the tabulated static
+    positions.
     """
     if ip[IP_NCOMP] == 0:
         return
@@ -154,20 +172,35 @@ def kinematics_at(t, step, fp, ip, st, omega, tabs, nacts, kas, kbs, nows, y_hul
     j = step // kin_every
     sub = step - j * kin_every
     held = int(st[ST_KIN_INTERVAL])
+    moving = ip[IP_KIN_AT] == 1 and not math.isnan(y_hull)
     if j != held:
-        moving = ip[IP_KIN_AT] == 1 and not math.isnan(y_hull)
-        dy = y_hull - fp[FP_Y_HULL_REF] if moving else 0.0
+        if moving:
+            y1 = y_hull - fp[FP_Y_HULL_REF]
+            span = v_hull * dtk
+            if abs(span) < 1e-3:  # at rest: any small bracket (the weight is then ~0)
+                span = 1e-3
+            st[ST_KIN_Y1] = y1
+            st[ST_KIN_Y2] = y1 + span
         for g in range(len(tabs)):
-            shift = 0.0
             if moving and 0 < g < 3:  # the hull levels and the surface point
-                shift = dy + v_hull * ((j + 0.5) * dtk - t)
-            if held >= 0 and j == held + 1 and shift == 0.0:
+                for c, y in ((0, st[ST_KIN_Y1]), (6, st[ST_KIN_Y2])):
+                    kinematics_exact(j * dtk, omega, tabs[g], nacts[g], kas[g], y, c)
+                    kinematics_exact((j + 1) * dtk, omega, tabs[g], nacts[g], kbs[g], y, c)
+                continue
+            if held >= 0 and j == held + 1:
                 _copy_rows(kbs[g], kas[g])
             else:
-                kinematics_exact(j * dtk, omega, tabs[g], nacts[g], kas[g], shift)
-            kinematics_exact((j + 1) * dtk, omega, tabs[g], nacts[g], kbs[g], shift)
+                kinematics_exact(j * dtk, omega, tabs[g], nacts[g], kas[g])
+            kinematics_exact((j + 1) * dtk, omega, tabs[g], nacts[g], kbs[g])
         st[ST_KIN_INTERVAL] = j
     r, rdot = ramp_factor(t, fp[FP_RAMP])
     tau = sub / kin_every
+    lam = 0.0
+    if moving:
+        y1 = st[ST_KIN_Y1]
+        lam = (y_hull - fp[FP_Y_HULL_REF] - y1) / (st[ST_KIN_Y2] - y1)
     for g in range(len(tabs)):
-        hermite(kas[g], kbs[g], tau, dtk, r, rdot, nows[g])
+        if 0 < g < 3:
+            hermite(kas[g], kbs[g], tau, dtk, r, rdot, nows[g], lam)
+        else:
+            hermite(kas[g], kbs[g], tau, dtk, r, rdot, nows[g])

@@ -94,7 +94,9 @@ ST_GUST_A = 7  # gust [m/s] at the interval's start
 ST_GUST_DA = 8  # its rate [m/s^2]
 ST_GUST_B = 9  # gust at the interval's end
 ST_GUST_DB = 10  # its rate
-ST_SIZE = 11
+ST_KIN_Y1 = 11  # hull surge of the first evaluation position of the interval [m]
+ST_KIN_Y2 = 12  # ... of the second (kinematics_at = "instantaneous") [m]
+ST_SIZE = 13
 
 # ---------------------------------------------------------------- diagnostics (DG_*)
 DG_L = 0  # projected tendon length L [m]

@@ -251,7 +251,7 @@ class SimState:
         self.st[ST_KIN_INTERVAL] = -1.0
         self.st[ST_GUST_J] = -1.0
         rows = model.group_rows()
-        kin_a, kin_b, kin_now = np.zeros((rows[-1], 6)), np.zeros((rows[-1], 6)), \
+        kin_a, kin_b, kin_now = np.zeros((rows[-1], 12)), np.zeros((rows[-1], 12)), \
             np.zeros((rows[-1], 4))
         #: Per table group: views of the packed kinematics buffers (arrays.StateArrays).
         self.kas = tuple(kin_a[rows[g]:rows[g + 1]] for g in range(4))
