@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.signal import butter, sosfiltfilt
 
-from tlp_env import SeaState, presets, simulate, static_equilibrium
+from tlp_env import SeaState, presets, simulate, static_equilibrium, waves
 from tlp_env import drift as drift_mod
 from tlp_env.physics.kinematics import ramp_factor
 from tlp_env.sea import current_variation, gusts
@@ -112,16 +112,18 @@ def test_static_start_uses_the_current_at_t0():
 
 
 def test_mean_drift_force_in_regular_waves_is_the_coefficient_times_amplitude_squared():
-    """One component: Re(S_D conj S) = D a^2 exactly; the kernel interpolates the rotating
-    sums (Hermite, relative error < (omega dt_k)^4 / 384 = 1e-3 with the default tolerance)."""
+    """One component: Re(S_D conj S) = D a^2 exactly, plus the constant mean of the spectrum
+    above the cut-off; the kernel interpolates the rotating sums (Hermite, relative error
+    < (omega dt_k)^4 / 384 = 1e-3 with the default tolerance)."""
     cfg = presets.quarter_issc().replace(**{"hydro.wave_drift": True})
     sea = SeaState(hs=4.0, tp=8.0, n_components=1, seed=1)
     res = simulate(cfg, sea, 300.0)
     comps = wave_components(sea, cfg.site.depth)
     table = drift_mod.drift_table(cfg)
-    expected = float(table(comps.omega)[0] * comps.amplitude[0] ** 2)
+    tail = drift_mod.spectral_tail_drift_force(sea, table, cfg.site.gravity)
+    expected = float(table(comps.omega)[0] * comps.amplitude[0] ** 2) + tail
     f = res.drift_force[res.time >= 60.0]
-    assert expected > 1e4
+    assert expected > 1e4 and 0.0 < tail < 0.1 * expected
     assert np.max(np.abs(f - expected)) < 2e-3 * expected
 
 
@@ -130,7 +132,9 @@ def test_slowly_varying_drift_force_matches_newman_reference():
     sea = SeaState(hs=9.0, seed=3)
     res = simulate(cfg, sea, 600.0, output_dt=0.5)
     comps = wave_components(sea, cfg.site.depth)
-    coefficients = drift_mod.component_drift_coefficients(comps, drift_mod.drift_table(cfg))
+    coefficients = drift_mod.component_drift_coefficients(comps, drift_mod.drift_table(cfg),
+                                                          sea)
+    assert coefficients.tail > 5e3  # the waves above the cut-off: 7.4 kN of 34.9
     y_hull = res.tendon[0, -1]  # the tables hold the phase at the static hull position
     ref = drift_mod.drift_force(comps, coefficients, res.time, y=y_hull) * _ramp(res) ** 2
     steady = res.time >= 60.0
@@ -184,3 +188,38 @@ def test_a_recording_with_the_new_loads_re_simulates_identically(tmp_path):
         assert np.std(rec.telemetry[name]) > 0.0, name
     report = resimulate(env.paths[0])
     assert report.identical and report.steps == 120, report.summary()
+
+
+def test_second_order_mean_force_is_counted_once():
+    """Regular H 8 m T 9 s, no current, no hull drag, drift on (kinematics at the static
+    position, the BEM table's assumption): the mean force the drift adds, from the mean
+    surge shift times the taut-string surge stiffness ``k = w_e / ln(P_top / P_bottom)``
+    (``1 / int dx / P(x)`` with the tension falling linearly by the wet weight; 69.4 kN/m
+    against ``P_top / l`` = 83.4 kN/m), is the BEM ``D a^2`` within 10 % (issue 19; measured
+    +0.3 %). Morison at the instantaneous position would add 37 kN of the same
+    motion-induced mean force (+59 %), so that combination is refused."""
+    import math
+
+    from benchmarks._moordyn_reference import harmonic_fit
+
+    cfg = presets.quarter_issc().replace(**{"hydro.cd_hull": 0.0, "numerics.ramp_duration": 0.0,
+                                            "hydro.pontoon_added_mass": False})
+    omega, amplitude, depth = 2.0 * math.pi / 9.0, 4.0, cfg.site.depth
+    comps = waves.WaveComponents(
+        omega=np.array([omega]), k=np.array([float(waves.dispersion(omega, depth))]),
+        amplitude=np.array([amplitude]), phase=np.array([0.3]), depth=depth)
+    # the regular wave stands for the sea's components; a cut-off at 10 omega_p leaves no
+    # spectral tail (0.05 N) to add
+    sea = SeaState(hs=2.0 * amplitude, cutoff=10.0 * SeaState(hs=8.0).peak_frequency)
+    means = {}
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(waves, "wave_components", lambda s, d, g: comps)
+        for on in (False, True):
+            res = simulate(cfg.replace(**{"hydro.wave_drift": on}), sea, 600.0)
+            means[on] = harmonic_fit(res.time, res.surge, omega, 360.0, 360.0 + 26 * 9.0)[0]
+    p_top, p_bottom = cfg.tension_top_still, cfg.tension_bottom_still
+    stiffness = (p_top - p_bottom) / cfg.tendon.length / math.log(p_top / p_bottom)
+    expected = float(drift_mod.drift_table(cfg)(omega)) * amplitude**2
+    assert stiffness * (means[True] - means[False]) == pytest.approx(expected, rel=0.10)
+    with pytest.raises(ValueError, match="counts the motion-induced mean wave force twice"):
+        cfg.replace(**{"hydro.wave_drift": True, "numerics.kinematics_at": "instantaneous"})

@@ -29,7 +29,8 @@ FP_RHO_AIR = 20
 FP_CD_WIND = 21
 FP_RAMP = 22  # wave ramp duration [s]
 FP_DT = 23  # time step [s]
-# 24-26: unused (the wind's speed, height and exponent moved to the FP_WP_* profile)
+FP_DRIFT_TAIL = 24  # mean wave drift force of the spectrum above the cut-off [N]
+# 25-26: unused (the wind's speed, height and exponent moved to the FP_WP_* profile)
 FP_ACT_TAU = 27  # tensioner lag time constant [s]
 FP_ACT_RATE = 28  # tensioner rate limit [m/s]
 FP_ACT_MIN = 29  # stroke lower limit [m]
@@ -93,7 +94,9 @@ ST_GUST_A = 7  # unused (the held gusts are in gust_cs, one per level)
 ST_GUST_DA = 8  # unused
 ST_GUST_B = 9  # unused
 ST_GUST_DB = 10  # unused
-ST_SIZE = 11
+ST_KIN_Y1 = 11  # hull surge of the first evaluation position of the interval [m]
+ST_KIN_Y2 = 12  # ... of the second (kinematics_at = "instantaneous") [m]
+ST_SIZE = 13
 
 # ---------------------------------------------------------------- diagnostics (DG_*)
 DG_L = 0  # projected tendon length L [m]

@@ -36,7 +36,7 @@ def static_residual(model: Model, z: np.ndarray) -> tuple[np.ndarray, np.ndarray
     seg = np.zeros((2, m))
     no_gust = np.zeros(int(model.fp[FP_GUST_LEVELS]))
     kernels.forces(z, zero_v, 0.0, model.fp, model.ip, kin[0], kin[1], kin[2], kin[3],
-                   model.uc_node, model.uc_lev, model.mask, no_gust, f, dg, seg)
+                   model.uc_node, model.uc_lev, model.mask, no_gust, 0.0, f, dg, seg)
     kz = np.zeros(m)
     kernels.band_matvec(model.kband, z, kz)
     return f - kz, dg, seg
