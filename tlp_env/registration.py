@@ -5,11 +5,12 @@ when gymnasium is installed).
 * ``"tlp_env/Passive-v0"``: the passive platform (``actuation=False``).
 * ``"tlp_env/StationKeeping-v1"``, ``"tlp_env/Passive-v1"``: the v1 benchmark
   (:mod:`tlp_env.env.v1`: site climate with storms and eddies, gusts, drift, 1 h episodes).
+* ``"tlp_env/StationKeeping-v2"``, ``"tlp_env/Passive-v2"``: v2 (:mod:`tlp_env.env.v2`).
 
-Both are wrapped in ``TimeLimit(round(episode_seconds / control_dt))`` by their entry
-point, so the time limit follows the keyword arguments given to ``gymnasium.make``
-(``gymnasium.spec(id).max_episode_steps`` is therefore None; ``gymnasium.make(id).spec``
-has the actual limit, 600 steps by default).
+Every id is registered with its default horizon as ``max_episode_steps``
+(:data:`tlp_env.env.REGISTERED_STEPS`: 600, 3600, 3600 steps), so tools that read the
+registry see it; the entry points (:mod:`tlp_env.env.entry`) add a ``TimeLimit`` of
+``round(episode_seconds / control_dt)`` steps when the keyword arguments change it.
 """
 
 from __future__ import annotations
@@ -21,14 +22,18 @@ from gymnasium.envs.registration import register, registry
 from .env import (
     ENV_ID_PASSIVE,
     ENV_ID_PASSIVE_V1,
+    ENV_ID_PASSIVE_V2,
     ENV_ID_STATION_KEEPING,
     ENV_ID_STATION_KEEPING_V1,
+    ENV_ID_STATION_KEEPING_V2,
+    REGISTERED_STEPS,
 )
 
 __all__ = ["register_envs"]
 
 _ENTRY_POINT = "tlp_env.env:make_time_limited"
 _ENTRY_POINT_V1 = "tlp_env.env:make_v1"
+_ENTRY_POINT_V2 = "tlp_env.env:make_v2"
 
 
 #: gymnasium's ``make`` warns that an id is "out of date" when a later version is
@@ -38,14 +43,17 @@ _OUT_OF_DATE = r".*The environment tlp_env/[A-Za-z]+-v\d+ is out of date"
 
 
 def register_envs() -> None:
-    """Register the four ids (idempotent)."""
+    """Register the six ids (idempotent)."""
     for env_id, entry, kwargs in (
             (ENV_ID_STATION_KEEPING, _ENTRY_POINT, {"actuation": True}),
             (ENV_ID_PASSIVE, _ENTRY_POINT, {"actuation": False}),
             (ENV_ID_STATION_KEEPING_V1, _ENTRY_POINT_V1, {"actuation": True}),
-            (ENV_ID_PASSIVE_V1, _ENTRY_POINT_V1, {"actuation": False})):
+            (ENV_ID_PASSIVE_V1, _ENTRY_POINT_V1, {"actuation": False}),
+            (ENV_ID_STATION_KEEPING_V2, _ENTRY_POINT_V2, {"actuation": True}),
+            (ENV_ID_PASSIVE_V2, _ENTRY_POINT_V2, {"actuation": False})):
         if env_id not in registry:
-            register(id=env_id, entry_point=entry, kwargs=kwargs)
+            register(id=env_id, entry_point=entry, kwargs=kwargs,
+                     max_episode_steps=REGISTERED_STEPS[env_id])
 
 
 register_envs()

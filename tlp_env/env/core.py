@@ -39,10 +39,9 @@ from .reward import (
     reward_terms,
     reward_terms_v1,
 )
-from .settings import OBS_CLIP, RENDER_MODES, REWARD_WEIGHTS, REWARD_WEIGHTS_V1, EnvSettings
-from .v1 import v1_kwargs
+from .settings import OBS_CLIP, RENDER_MODES, EnvSettings
 
-__all__ = ["TLPEnv", "make_time_limited", "make_v1"]
+__all__ = ["TLPEnv"]
 
 _MODEL_CACHE_SIZE = 16
 #: Most physics steps in one control step (a tiny ``numerics.dt`` would stall ``step()``
@@ -192,6 +191,8 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": list(RENDER_MODES), "render_fps": 1}
+    #: The ``info`` keys of the reward terms, in the order of ``self._terms``.
+    REWARD_KEYS: ClassVar[tuple[str, ...]] = REWARD_TERMS
 
     def __init__(
         self,
@@ -258,7 +259,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self.task = settings.task
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / settings.control_dt}
 
-        self._observer = Observer(settings, observation_table(settings.task))
+        self._observer = self._make_observer(settings)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self.observation_space = spaces.Box(-OBS_CLIP, OBS_CLIP, shape=(self._observer.size,),
                                             dtype=np.float32)
@@ -272,7 +273,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         w = settings.reward_weights
         self._v1 = settings.task == "v1"
         # the weights in the order of the task's reward function (that of its defaults)
-        self._w = tuple(w[k] for k in (REWARD_WEIGHTS_V1 if self._v1 else REWARD_WEIGHTS))
+        self._w = tuple(w[k] for k in settings.weight_keys)
         self._reward_terms = reward_terms_v1 if self._v1 else reward_terms
         self._regime: dict[str, Any] = {}
         self._noise_seed: int | None = None
@@ -294,7 +295,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self._ep_max_tension = self._step_max = -math.inf
         self._info_values = (0.0,) * len(_INFO)
         self._failure = ""
-        self._terms = (0.0, 0.0, 0.0, 0.0, 0.0)
+        self._terms = (0.0,) * len(self.REWARD_KEYS)
         self._cost = 0.0
         self._action = 0.0
         self._reset_seed: int | None = None
@@ -392,7 +393,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self._sea_dict = sea.to_dict()
         self._n = model.n
         self._failure = ""
-        self._terms = (0.0, 0.0, 0.0, 0.0, 0.0)
+        self._terms = (0.0,) * len(self.REWARD_KEYS)
         self._cost = 0.0
         self._action = 0.0
         self._ep_min_tension = self._step_min = float(state.dg[lay.DG_V_MIN])
@@ -450,18 +451,10 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self._obs, self._last_surge, self._last_t_top = obs, surge, t_top
 
         # ---- reward and cost (finite by construction: every term is capped)
-        self._terms = self._reward_terms(
-            self._w, surge, self.watch_circle, t_top, self._t0,
-            float(st[lay.ST_STROKE] - stroke_prev), self._effort_scale, bool(failure))
-        w_alive, r_offset, r_tension, r_effort, r_failure = self._terms
-        reward = w_alive + r_offset + r_tension + r_effort + r_failure
         if failure == "non_finite":  # extremes of a broken step mean nothing
             t_min, t_max = self._step_min, self._step_max
-        if self._v1:
-            self._cost = constraint_cost_v1(surge, self.watch_circle, t_min, t_max, self._t_lo,
-                                            self._t_hi, self._t0)
-        else:
-            self._cost = constraint_cost(t_min, t_max, self._t_lo, self._t_hi, self._t0)
+        reward = self._score(surge, t_top, float(st[lay.ST_STROKE] - stroke_prev), t_min,
+                             t_max, failure)
         if math.isfinite(t_min) and math.isfinite(t_max):
             self._step_min, self._step_max = float(t_min), float(t_max)
             self._ep_min_tension = min(self._ep_min_tension, self._step_min)
@@ -495,6 +488,26 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
             self._renderer = None
 
     # ------------------------------------------------------------------ internals
+    def _make_observer(self, settings: EnvSettings) -> Observer:
+        """The observer of the task's observation table (a subclass may read others)."""
+        return Observer(settings, observation_table(settings.task))
+
+    def _score(self, surge: float, t_top: float, stroke_change: float, t_min: float,
+               t_max: float, failure: str) -> float:
+        """Set ``self._terms`` (the reward terms, :attr:`REWARD_KEYS`) and ``self._cost`` of
+        the step, return the reward (surge [m], top tension [N], stroke change [m], the
+        step's smallest and largest tensions [N], the failure or ``""``)."""
+        self._terms = terms = self._reward_terms(
+            self._w, surge, self.watch_circle, t_top, self._t0, stroke_change,
+            self._effort_scale, bool(failure))
+        if self._v1:
+            self._cost = constraint_cost_v1(surge, self.watch_circle, t_min, t_max, self._t_lo,
+                                            self._t_hi, self._t0)
+        else:
+            self._cost = constraint_cost(t_min, t_max, self._t_lo, self._t_hi, self._t0)
+        w_alive, r_offset, r_tension, r_effort, r_failure = terms
+        return w_alive + r_offset + r_tension + r_effort + r_failure
+
     def _model_for(self, sea: SeaState) -> Model:
         """The physics model of ``sea`` (an LRU cache: pinned sea states skip the static
         solve; models are read-only for the kernels)."""
@@ -527,7 +540,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         if self._failure != "non_finite":  # the values _observe read from this state
             self._info_values = tuple(self._values[_INFO_INDEX].tolist())
         terms = self._terms
-        info: dict[str, Any] = dict(zip(REWARD_TERMS, terms, strict=True))
+        info: dict[str, Any] = dict(zip(self.REWARD_KEYS, terms, strict=True))
         info["cost"] = self._cost
         info["failure"] = self._failure
         info.update(zip(_INFO, self._info_values, strict=True))
@@ -552,23 +565,3 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
 TLPEnv.__module__ = "tlp_env.env"
 TLPEnv.__doc__ = (TLPEnv.__doc__ or "").replace(
     "{observation_table}", "\n".join("    " + line for line in markdown_table().splitlines()))
-
-
-def make_time_limited(**kwargs: Any) -> gym.Env:
-    """Entry point of the registered ids: ``TLPEnv(**kwargs)`` in a ``TimeLimit`` of
-    ``round(episode_seconds / control_dt)`` steps (so the limit follows the kwargs)."""
-    env = TLPEnv(**kwargs)
-    return gym.wrappers.TimeLimit(env, max_episode_steps=env.max_episode_steps)
-
-
-make_time_limited.metadata = TLPEnv.metadata  # type: ignore[attr-defined]
-
-
-def make_v1(**kwargs: Any) -> gym.Env:
-    """Entry point of ``tlp_env/StationKeeping-v1`` and ``tlp_env/Passive-v1``: the v1
-    defaults (:func:`tlp_env.env.v1.v1_kwargs`) overridden by ``kwargs``, in a ``TimeLimit``
-    (:func:`make_time_limited`)."""
-    return make_time_limited(**v1_kwargs(**kwargs))
-
-
-make_v1.metadata = TLPEnv.metadata  # type: ignore[attr-defined]

@@ -130,8 +130,9 @@ class LoggerInterface:
         applied), ``sea_state`` (dict), ``env_kwargs`` (:meth:`env_kwargs`), ``seed`` (the
         seed of the last ``reset``, None if it had none), ``env_id`` (None if not made by
         ``gymnasium.make``), ``physics_dt`` [s], ``substeps`` per control step, ``actuator``
-        (the tensioner's limits), ``tendon_loads``. Replay: ``TLPEnv.from_episode_metadata(m)``
-        then ``reset(options={"sea_state": m["sea_state"]})`` and the same actions.
+        (the tensioner's limits), ``tendon_loads``, ``max_episode_steps`` (the env's own
+        time limit, ``round(episode_seconds / control_dt)``). Replay:
+        ``TLPEnv.from_episode_metadata(m)`` then ``reset(options={"sea_state": m["sea_state"]})`` and the same actions.
         """
         if self._sea is None or self._model is None:
             raise gym.error.ResetNeeded("call reset() before episode_metadata()")
@@ -145,6 +146,7 @@ class LoggerInterface:
             "substeps": self._n_sub,
             "actuator": asdict(self.tensioner),
             "tendon_loads": self.tendon_loads,
+            "max_episode_steps": self.max_episode_steps,
         }
 
     @classmethod

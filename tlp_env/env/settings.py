@@ -25,13 +25,16 @@ __all__ = [
     "DEFAULT_TENSIONER",
     "ENV_ID_PASSIVE",
     "ENV_ID_PASSIVE_V1",
+    "ENV_ID_PASSIVE_V2",
     "ENV_ID_STATION_KEEPING",
     "ENV_ID_STATION_KEEPING_V1",
+    "ENV_ID_STATION_KEEPING_V2",
     "FAILURE_REASONS",
     "OBS_CLIP",
     "RENDER_MODES",
     "REWARD_WEIGHTS",
     "REWARD_WEIGHTS_V1",
+    "REWARD_WEIGHTS_V2",
     "TASKS",
     "EnvSettings",
 ]
@@ -44,8 +47,12 @@ ENV_ID_STATION_KEEPING_V1 = "tlp_env/StationKeeping-v1"
 """Gymnasium id of the v1 benchmark (site climate with storms and eddies, gusts, drift)."""
 ENV_ID_PASSIVE_V1 = "tlp_env/Passive-v1"
 """Gymnasium id of the v1 benchmark's passive platform."""
+ENV_ID_STATION_KEEPING_V2 = "tlp_env/StationKeeping-v2"
+"""Gymnasium id of v2 (reward and cost apart, fatigue, realistic sensing; docs/env.md, v2)."""
+ENV_ID_PASSIVE_V2 = "tlp_env/Passive-v2"
+"""Gymnasium id of v2's passive platform."""
 
-TASKS = ("v0", "v1")
+TASKS = ("v0", "v1", "v2")
 """Values of ``task``: the observation table, reward and cost of each benchmark version."""
 
 DEFAULT_TENSIONER = Actuator(stroke_min=-3.0, stroke_max=3.0, rate_max=0.2, time_constant=2.0)
@@ -64,6 +71,13 @@ REWARD_WEIGHTS_V1: Mapping[str, float] = {
 """Default reward weights of ``task="v1"`` (docs/env.md, v1), in the order of
 :func:`~tlp_env.env.reward.reward_terms_v1`' ``weights``: ``circle`` weighs each second
 outside the watch circle."""
+
+REWARD_WEIGHTS_V2: Mapping[str, float] = {"offset": 1.0, "fatigue": 1.0, "energy": 0.1}
+"""Default reward weights of ``task="v2"`` (:mod:`tlp_env.env.v2`, docs/env.md, v2)."""
+
+#: The default weights of each task (their keys are the task's weights, in order).
+_WEIGHTS_OF_TASK: Mapping[str, Mapping[str, float]] = {
+    "v0": REWARD_WEIGHTS, "v1": REWARD_WEIGHTS_V1, "v2": REWARD_WEIGHTS_V2}
 
 OBS_CLIP = 100.0
 """Bound of every scaled observation entry."""
@@ -95,12 +109,12 @@ def _tensioner(actuation: bool, tensioner: Any) -> Actuator:
 
 def _distribution(value: Any, task: str) -> SeaStateDistribution | SiteClimate:
     if value is None:
-        return SiteClimate() if task == "v1" else SeaStateDistribution()
+        return SiteClimate() if task in ("v1", "v2") else SeaStateDistribution()
     return distribution_from(value)
 
 
 def _weights(reward_weights: Any, task: str) -> dict[str, float]:
-    defaults = REWARD_WEIGHTS_V1 if task == "v1" else REWARD_WEIGHTS
+    defaults = _WEIGHTS_OF_TASK[task]
     weights = dict(defaults)
     if reward_weights is None:
         return weights
@@ -203,6 +217,11 @@ class EnvSettings:
                    task=task, sensor_noise=sensor_noise, sensor_delay=sensor_delay)
 
     # ------------------------------------------------------------ derived constants
+    @property
+    def weight_keys(self) -> tuple[str, ...]:
+        """The reward weights' keys of the task, in the order of its reward function."""
+        return tuple(_WEIGHTS_OF_TASK[self.task])
+
     @property
     def tension_top_still(self) -> float:
         """Still-water top tension ``T0`` [N] of the platform."""

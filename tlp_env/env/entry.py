@@ -1,0 +1,76 @@
+"""The entry points of the registered ids (:mod:`tlp_env.registration`).
+
+Each builds the environment from the keyword arguments of ``gymnasium.make`` and wraps it in
+a ``TimeLimit`` of ``round(episode_seconds / control_dt)`` steps when that differs from the
+limit registered for the id (:data:`REGISTERED_STEPS`), which ``gymnasium.make`` applies
+itself. So the limit follows the keyword arguments, and ``gymnasium.spec(id)
+.max_episode_steps`` is the default horizon (what tools that read the registry see).
+
+An episode *longer* than the registered limit also needs ``max_episode_steps=`` (the number
+of steps, or -1) in ``gymnasium.make``: gymnasium's own ``TimeLimit`` of the registered
+limit would stop it first. The entry point cannot see that argument, so it warns once.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+
+from .core import TLPEnv
+from .settings import (
+    ENV_ID_PASSIVE,
+    ENV_ID_PASSIVE_V1,
+    ENV_ID_PASSIVE_V2,
+    ENV_ID_STATION_KEEPING,
+    ENV_ID_STATION_KEEPING_V1,
+    ENV_ID_STATION_KEEPING_V2,
+)
+from .v1 import V1_EPISODE_SECONDS, v1_kwargs
+from .v2 import V2_EPISODE_SECONDS, TLPEnvV2
+
+__all__ = ["REGISTERED_STEPS", "make_time_limited", "make_v1", "make_v2"]
+
+#: The time limit registered for each id [control steps] (the default horizon at the
+#: default 1 s control step).
+REGISTERED_STEPS: dict[str, int] = {
+    ENV_ID_STATION_KEEPING: 600, ENV_ID_PASSIVE: 600,
+    ENV_ID_STATION_KEEPING_V1: round(V1_EPISODE_SECONDS),
+    ENV_ID_PASSIVE_V1: round(V1_EPISODE_SECONDS),
+    ENV_ID_STATION_KEEPING_V2: round(V2_EPISODE_SECONDS),
+    ENV_ID_PASSIVE_V2: round(V2_EPISODE_SECONDS),
+}
+_WARNED: set[tuple[int, int]] = set()
+
+
+def _limited(env: TLPEnv, registered: int) -> gym.Env:
+    steps = env.max_episode_steps
+    if steps == registered:
+        return env  # gymnasium.make's own TimeLimit is the right one
+    if steps > registered and (steps, registered) not in _WARNED:
+        _WARNED.add((steps, registered))
+        gym.logger.warn(f"episode_seconds / control_dt = {steps} steps is longer than the "
+                        f"registered time limit of {registered} steps: pass "
+                        f"max_episode_steps={steps} to gymnasium.make as well")
+    return gym.wrappers.TimeLimit(env, max_episode_steps=steps)
+
+
+def make_time_limited(**kwargs: Any) -> gym.Env:
+    """Entry point of the v0 ids: ``TLPEnv(**kwargs)``, time-limited as the module says."""
+    return _limited(TLPEnv(**kwargs), REGISTERED_STEPS[ENV_ID_STATION_KEEPING])
+
+
+def make_v1(**kwargs: Any) -> gym.Env:
+    """Entry point of ``tlp_env/StationKeeping-v1`` and ``tlp_env/Passive-v1``: the v1
+    defaults (:func:`tlp_env.env.v1.v1_kwargs`) overridden by ``kwargs``."""
+    return _limited(TLPEnv(**v1_kwargs(**kwargs)), REGISTERED_STEPS[ENV_ID_STATION_KEEPING_V1])
+
+
+def make_v2(**kwargs: Any) -> gym.Env:
+    """Entry point of ``tlp_env/StationKeeping-v2`` and ``tlp_env/Passive-v2``:
+    :class:`~tlp_env.env.v2.TLPEnvV2` (its defaults overridden by ``kwargs``)."""
+    return _limited(TLPEnvV2(**kwargs), REGISTERED_STEPS[ENV_ID_STATION_KEEPING_V2])
+
+
+for _fn in (make_time_limited, make_v1, make_v2):
+    _fn.metadata = TLPEnv.metadata  # type: ignore[attr-defined]
