@@ -100,8 +100,15 @@ def test_registration_and_time_limit():
     assert env.spec.max_episode_steps == 600
     assert env.unwrapped.actuation is True
     assert gym.make(ENV_ID_PASSIVE).unwrapped.actuation is False
+    assert gym.spec(ENV_ID_STATION_KEEPING).max_episode_steps == 600  # registered
     env = gym.make(ENV_ID_STATION_KEEPING, control_dt=0.5, episode_seconds=60.0)
-    assert env.spec.max_episode_steps == 120
+    # the kwargs' limit is the env's own (an inner TimeLimit); env.spec shows the
+    # registered default of the outer one gymnasium.make adds
+    assert env.unwrapped.max_episode_steps == 120
+    env.reset(seed=0, options={"sea_state": CURRENT})
+    assert env.unwrapped.episode_metadata()["max_episode_steps"] == 120
+    longer = gym.make(ENV_ID_STATION_KEEPING, episode_seconds=900.0, max_episode_steps=900)
+    assert longer.spec.max_episode_steps == 900
     env = gym.make(ENV_ID_STATION_KEEPING, episode_seconds=5.0)
     env.reset(seed=0, options={"sea_state": CURRENT})
     for k in range(5):

@@ -122,11 +122,12 @@ def _make_env(gym: Any, env_id: str, duration: float) -> Any:
     base = env.unwrapped
     limit = getattr(base, "max_episode_steps", None)
     if steps is not None and limit is not None and limit < steps:  # a longer episode
-        # the entry point's own TimeLimit follows episode_seconds (an outer, longer
-        # max_episode_steps would never be reached: the run stopped at the default 600 s)
+        # the entry point's own TimeLimit follows episode_seconds; gymnasium.make's outer
+        # one (the registered default horizon) needs the same number of steps
         seconds = steps * float(base.control_dt)
         env.close()
-        env = gym.make(env_id, episode_seconds=seconds, disable_env_checker=True)
+        env = gym.make(env_id, episode_seconds=seconds, max_episode_steps=steps,
+                       disable_env_checker=True)
     return env
 
 

@@ -132,7 +132,8 @@ class LoggerInterface:
         ``gymnasium.make``), ``physics_dt`` [s], ``substeps`` per control step, ``actuator``
         (the tensioner's limits), ``tendon_loads``, ``max_episode_steps`` (the env's own
         time limit, ``round(episode_seconds / control_dt)``). Replay:
-        ``TLPEnv.from_episode_metadata(m)`` then ``reset(options={"sea_state": m["sea_state"]})`` and the same actions.
+        ``TLPEnv.from_episode_metadata(m)`` then ``reset(options={"sea_state":
+        m["sea_state"]})`` and the same actions.
         """
         if self._sea is None or self._model is None:
             raise gym.error.ResetNeeded("call reset() before episode_metadata()")

@@ -68,8 +68,10 @@ FATIGUE_WINDOW = 10.0
 """Counting window of the rainflow damage in the reward [s]."""
 OFFSET_CAP = 3.0
 """Cap of the normalised offset ``|y| / R`` in the reward [-] (3 R = 15 % of depth)."""
-FATIGUE_CAP = 1000.0
-"""Cap of the fatigue term per step, in design-rate steps [-] (see docs/env.md, v2)."""
+FATIGUE_CAP = 1.0e4
+"""Cap of the fatigue term per step, in design-rate steps [-]: prices in full a cycle of up
+to about 19 MN of top-tension range (more than the default tensioner's full stroke, 13.5 MN,
+adds), so that the per-step reward, and with it the failure's bound, stays finite."""
 ENERGY_CAP = 3.0
 """Cap of the energy term per step, in steps at rated power [-]."""
 MAX_STROKE = 20.0
