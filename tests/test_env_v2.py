@@ -69,7 +69,7 @@ def test_every_id_registers_its_horizon_and_the_kwargs_still_set_it():
                           (ENV_ID_STATION_KEEPING_V2, 3600), (ENV_ID_PASSIVE_V2, 3600)):
         assert gym.spec(env_id).max_episode_steps == steps
     env = _env(12.0)
-    info0, infos, _ = _run(env, 0.0)
+    _, infos, _ = _run(env, 0.0)
     assert len(infos) == 12  # the kwargs' horizon truncates first
     assert env.unwrapped.episode_metadata()["max_episode_steps"] == 12
 

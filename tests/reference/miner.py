@@ -7,8 +7,6 @@ Imports nothing of tlp_env.
 
 from __future__ import annotations
 
-import math
-
 import rainflow
 
 #: DNV-RP-C203 Table 2-2, curve E, seawater with cathodic protection: N <= 1e6 cycles:
