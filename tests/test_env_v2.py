@@ -80,7 +80,7 @@ def test_v2_validates_its_arguments():
                             "rate_max": 0.2, "time_constant": 2.0})
     with pytest.raises(ValueError, match="model_coefficients"):
         TLPEnvV2(model_coefficients={"cd": 1.0})
-    with pytest.raises(ValueError, match="model_uncertainty.cd_hull"):
+    with pytest.raises(ValueError, match=r"model_uncertainty\.cd_hull"):
         TLPEnvV2(model_uncertainty={"cd_hull": (2.0, 0.5)})
     with pytest.raises(ValueError, match="cost_weight"):
         TLPEnvV2(cost_weight=-1.0)
@@ -235,7 +235,7 @@ def test_realistic_sensors_by_default_ideal_with_zero_noise():
     fixed = {"cd_hull": 1.0, "cm_hull": 2.0}
     noisy = _env(30.0, model_coefficients=fixed)
     ideal = _env(30.0, model_coefficients=fixed, sensor_noise=0.0)
-    obs_n, _ = noisy.reset(seed=0, options={"sea_state": sea})
+    noisy.reset(seed=0, options={"sea_state": sea})
     obs_i, info = ideal.reset(seed=0, options={"sea_state": sea})
     k = INDEX_V2["surge"]
     assert obs_i[k] == pytest.approx(info["surge"] / 22.5, rel=1e-6)
