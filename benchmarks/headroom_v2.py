@@ -85,7 +85,7 @@ def main(argv: list[str] | None = None) -> None:
         rows.append((seed, info.get("regime"), weight, r_passive, r_const, r_sched))
         print(f"seed {seed} {info.get('regime')}: passive {r_passive:.1f} (cost "
               f"{c_passive:.0f} s), best constant {best_level:+g} {r_const:.1f} (cost "
-              f"{c_const:.0f} s), best schedule {list(schedule)} {r_sched:.1f} (cost "
+              f"{c_const:.0f} s), best schedule {[float(x) for x in schedule]} {r_sched:.1f} (cost "
               f"{c_sched:.0f} s)", flush=True)
     arr = np.array([r[3:] for r in rows])
     w = np.array([r[2] for r in rows])
