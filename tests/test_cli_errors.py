@@ -442,7 +442,7 @@ def test_run_refuses_a_current_whose_static_equilibrium_breaks_the_tension_band(
     """--current 10: the static top tension (121 MN) is above the env's allowable band
     (2 x T0 = 69 MN), so the first step would terminate: refused before any file."""
     line = usage_error(capsys, ["run", "--current", "10", "--out", tmp_path / "rec"],
-                       "--current 10", "tension_max", "121.4 MN", "69.2 MN",
+                       "--current 10", "tension_max", "top tension 121", "69.2 MN",
                        absent=[tmp_path / "rec"])
     assert "first step" in line
 
@@ -459,3 +459,36 @@ def test_run_that_stops_early_exits_3_with_one_line_saying_when(capsys, tmp_path
     assert re.search(r"at t = \d+\.\d s of 60 s", stops[0])
     assert "nan" not in captured.out
     assert len(list(tmp_path.glob("*.mcap"))) == 1
+
+
+def test_simulate_refuses_a_current_that_submerges_the_deck(capsys, tmp_path):
+    """--current 10: 58 m of set-down against 32.5 m of freeboard (the quarter ISSC's 67.5 m
+    column at 35 m draft): outside the hull model (the waterline must stay on the column);
+    refused before any work. (It used to run 1.9 s and stop on a numerical instability: the
+    time step assumed the still-water tension, 35 MN, where the equilibrium has 121 MN.)"""
+    line = usage_error(capsys, ["simulate", "--current", "10", "--out", tmp_path / "r.nc"],
+                       "--current 10", "deck", "under water", absent=[tmp_path / "r.nc"])
+    assert "set-down" in line
+
+
+def test_a_strong_current_the_platform_holds_runs_stably():
+    """5-8 m/s: the equilibrium's tension (57-100 MN) outgrows the time step's margin over
+    the still-water tension; the model is rebuilt with it and the platform stays at its
+    equilibrium (it stopped on 'geometry' after 2-6 s at 6 and 8 m/s before)."""
+    import warnings
+
+    import numpy as np
+
+    from tlp_env import SeaState, presets, simulate, static_equilibrium
+
+    cfg = presets.quarter_issc()
+    for speed in (6.0, 8.0):
+        sea = SeaState(hs=0.0, current_tidal=speed)
+        static = static_equilibrium(cfg, sea)
+        assert static.broken_limit() == "" and static.tension_top > 1.5 * cfg.tension_top_still
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # no early stop
+            res = simulate(cfg, sea, 60.0)
+        assert res.status == "ok"
+        # at rest from the equilibrium, no waves: it stays there (to 1 mm)
+        assert np.max(np.abs(res.surge - static.surge)) < 1e-3

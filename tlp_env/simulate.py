@@ -68,6 +68,12 @@ class StaticResult:
         Node heights above the anchor [m].
     tendon : ndarray
         Lateral displacement of each node [m] (anchor first).
+    min_tension : float
+        Smallest vertical tension along the tendon [N] (<= 0: slack).
+    keel_depth : float
+        Depth of the keel below the still water level [m] (<= 0: the keel is dry).
+    freeboard : float
+        Height of the deck above the still water level [m] (<= 0: the deck is under water).
     """
 
     surge: float
@@ -77,6 +83,22 @@ class StaticResult:
     tension_bottom: float
     x: np.ndarray
     tendon: np.ndarray
+    min_tension: float = math.inf
+    keel_depth: float = math.inf
+    freeboard: float = math.inf
+
+    def broken_limit(self) -> str:
+        """What of the model's limits the equilibrium already breaks, in words (``""``:
+        none): a slack tendon, a dry keel or a deck under water, each of which stops a run
+        (the hull's buoyancy model holds only with the waterline on the column)."""
+        if self.min_tension <= 0.0:
+            return f"slackens the tendon (smallest tension {self.min_tension / 1e6:.3g} MN)"
+        if self.keel_depth <= 0.0:
+            return f"lifts the keel out of the water ({-self.keel_depth:.3g} m above it)"
+        if self.freeboard <= 0.0:
+            return (f"puts the deck {-self.freeboard:.3g} m under water (set-down "
+                    f"{self.setdown:.3g} m)")
+        return ""
 
     def surge_at(self, height: float) -> float:
         """Lateral displacement [m] of the tendon at ``height`` [m] above the anchor."""
@@ -113,6 +135,9 @@ def static_equilibrium(cfg: TLPConfig, sea: waves.SeaState | None = None, *,
         tension_bottom=info["T_bottom"],
         x=model.x_ref.copy(),
         tendon=np.concatenate([[0.0], z[: model.n]]),
+        min_tension=info["V_min"],
+        keel_depth=cfg.site.depth - info["L"],
+        freeboard=cfg.hull.length * math.cos(float(z[model.n])) - (cfg.site.depth - info["L"]),
     )
 
 

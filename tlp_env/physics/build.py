@@ -170,7 +170,8 @@ def _lowest_keel(length: float, keel_static: float, surge_static: float,
 
 
 def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loads: Any = "all",
-                sync_dt: float | None = None, actuator: Actuator | None = None) -> Model:
+                sync_dt: float | None = None, actuator: Actuator | None = None,
+                static_tension: float = 0.0) -> Model:
     """Build the kernel arrays for a configuration and sea state.
 
     Parameters
@@ -187,6 +188,10 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
         the time step is lowered to divide it.
     actuator : Actuator, optional
         Tensioner limits (default: locked).
+    static_tension : float
+        The largest axial tension [N] of the static equilibrium, if known (internal: a model
+        whose equilibrium tension outgrows the time step's margin is rebuilt with it, see
+        :func:`tlp_env.physics.timestep.stable_dt`).
     """
     if not isinstance(cfg, TLPConfig):
         raise ValueError(f"cfg must be a TLPConfig, got {type(cfg).__name__}")
@@ -210,7 +215,8 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
             f"hydro.cm (added-mass coefficients: tendon {hy.tendon_ca:g}, hull {hy.hull_ca:g}) "
             "and the masses give a mass matrix beyond floating point; C_A = C_M - 1 of a "
             "cylinder is about 1"))
-    dt_undamped, dt_drag = stable_dt(cfg, sea, actuator, mbar, h, hull_block, comps)
+    dt_undamped, dt_drag = stable_dt(cfg, sea, actuator, mbar, h, hull_block, comps,
+                                     static_tension)
     dt_stable = min(dt_undamped, dt_drag)
     dt_sea = wave_resolution_dt(sea, comps)
     if num.dt is None:
@@ -381,6 +387,13 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
         z_static, info = solve_static(model, z0=z_static)
         model.z_static = z_static
         model.static_info = info
+    tension = max(float(info["T_top"]), float(info["T_bottom"]))
+    if tension > 1.001 * static_tension and \
+            stable_dt(cfg, sea, actuator, mbar, h, hull_block, comps, tension) != \
+            (dt_undamped, dt_drag):
+        # the mean loads raise the tension past the margin the step assumed: rebuild with it
+        return build_model(cfg, sea, tendon_loads=tendon_loads, sync_dt=sync_dt,
+                           actuator=actuator, static_tension=tension)
     fp[FP_Y_HULL_REF] = model.y_ref[-1]
     if ncomp:
         _wave_tables(model, comps, levels, float(info["L"]))

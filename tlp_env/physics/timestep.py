@@ -119,7 +119,8 @@ def drag_speed(sea: waves.SeaState, comps: waves.WaveComponents | None, x: float
 
 def stable_dt(cfg: Any, sea: waves.SeaState, actuator: Any, mbar: float,
                h: float, hull_block: tuple[float, float, float],
-               comps: waves.WaveComponents | None = None) -> tuple[float, float]:
+               comps: waves.WaveComponents | None = None,
+               static_tension: float = 0.0) -> tuple[float, float]:
     """Explicit stability limits [s]: ``(undamped, drag)``.
 
     ``undamped`` (today's limit, with which ``numerics.cfl`` is used): string (tension)
@@ -137,12 +138,20 @@ def stable_dt(cfg: Any, sea: waves.SeaState, actuator: Any, mbar: float,
     T_w^2/2], [T_w^2/2, T_w^3/3]]`` of the column wetted to ``T_w = min(L_H, T + stroke +
     Hs/2)`` plus the pin node's tendon drag ``lam_t m_bar h / 2``. ``V_0`` is the
     still-water tension with the full stroke. ``inf`` without drag.
+
+    ``static_tension`` [N]: the largest axial tension of the static equilibrium under the
+    mean loads (0: not known yet). A strong current raises it through the set-down (the
+    keel goes deeper: about 2.25 MN per metre for the quarter ISSC, 121 MN at 10 m/s); where
+    it exceeds what the 20 % margin covers, the string and hull-block bounds use it in place
+    of the still-water tension (:func:`tlp_env.physics.build.build_model` rebuilds).
     """
     rho, g = cfg.site.water_density, cfg.site.gravity
     awp = cfg.hull.waterplane_area
-    v_max = max(cfg.tension_top_still, cfg.tension_bottom_still)
-    v_max += rho * g * awp * (1.5 * sea.hs + 1.0 + actuator.stroke_max)
-    v_max *= 1.2
+    still = max(cfg.tension_top_still, cfg.tension_bottom_still)
+    waves_stroke = rho * g * awp * (1.5 * sea.hs + 1.0 + actuator.stroke_max)
+    v_max = 1.2 * (still + waves_stroke)
+    if static_tension + waves_stroke > v_max:  # the mean loads leave no margin
+        v_max = 1.2 * (static_tension + waves_stroke)
     omega2 = 4.0 * v_max / (mbar * h * h)
     myy, myp, mpp = hull_block
     block_m = np.array([[myy + 0.5 * mbar * h, myp], [myp, mpp]])
@@ -153,8 +162,7 @@ def stable_dt(cfg: Any, sea: waves.SeaState, actuator: Any, mbar: float,
     hydro, depth = cfg.hydro, cfg.site.depth
     dt_drag = math.inf
     if hydro.tendon_cd > 0.0 or hydro.hull_cd > 0.0:
-        v0 = max(cfg.tension_top_still, cfg.tension_bottom_still)
-        v0 += rho * g * awp * actuator.stroke_max
+        v0 = max(still, static_tension) + rho * g * awp * actuator.stroke_max
         u_t = drag_speed(sea, comps, cfg.tendon.length, depth)
         lam_t = rho * hydro.tendon_cd * cfg.tendon.outer_diameter * u_t / mbar
         dt_drag = damped_mode_dt(2.0 * math.sqrt(v0 / mbar) / h, lam_t)
