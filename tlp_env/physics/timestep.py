@@ -147,11 +147,11 @@ def stable_dt(cfg: Any, sea: waves.SeaState, actuator: Any, mbar: float,
     """
     rho, g = cfg.site.water_density, cfg.site.gravity
     awp = cfg.hull.waterplane_area
-    still = max(cfg.tension_top_still, cfg.tension_bottom_still)
+    tension = max(cfg.tension_top_still, cfg.tension_bottom_still)
     waves_stroke = rho * g * awp * (1.5 * sea.hs + 1.0 + actuator.stroke_max)
-    v_max = 1.2 * (still + waves_stroke)
-    if static_tension + waves_stroke > v_max:  # the mean loads leave no margin
-        v_max = 1.2 * (static_tension + waves_stroke)
+    if static_tension + waves_stroke > 1.2 * (tension + waves_stroke):
+        tension = static_tension  # the mean loads leave no margin: the equilibrium's
+    v_max = 1.2 * (tension + waves_stroke)
     omega2 = 4.0 * v_max / (mbar * h * h)
     myy, myp, mpp = hull_block
     block_m = np.array([[myy + 0.5 * mbar * h, myp], [myp, mpp]])
@@ -162,7 +162,7 @@ def stable_dt(cfg: Any, sea: waves.SeaState, actuator: Any, mbar: float,
     hydro, depth = cfg.hydro, cfg.site.depth
     dt_drag = math.inf
     if hydro.tendon_cd > 0.0 or hydro.hull_cd > 0.0:
-        v0 = max(still, static_tension) + rho * g * awp * actuator.stroke_max
+        v0 = tension + rho * g * awp * actuator.stroke_max
         u_t = drag_speed(sea, comps, cfg.tendon.length, depth)
         lam_t = rho * hydro.tendon_cd * cfg.tendon.outer_diameter * u_t / mbar
         dt_drag = damped_mode_dt(2.0 * math.sqrt(v0 / mbar) / h, lam_t)
