@@ -1,7 +1,6 @@
 """One step of any environment as the fields of a ``tlp_env.telemetry.Step``
-(:func:`step_fields`: the generic path of the recorder, and the reference of the compiled
-one), and the JSON-safe values of the episode metadata (:func:`json_safe`,
-:func:`package_versions`).
+(:func:`step_fields`: what the recorder writes and what re-simulation compares), and the
+JSON-safe values of the episode metadata (:func:`json_safe`, :func:`package_versions`).
 """
 
 from __future__ import annotations
@@ -15,10 +14,22 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from .wire import OTHER_KEYS, SCALAR_KEYS
+from . import schemas
 
-__all__ = ["doubles", "dumps_json", "flat_numbers", "is_number", "json_safe",
+__all__ = ["OTHER_KEYS", "SCALAR_KEYS", "dumps_json", "flat_numbers", "is_number", "json_safe",
            "package_versions", "step_fields"]
+
+#: Telemetry keys with their own scalar ``Step`` field (in field order).
+SCALAR_KEYS = (*(s.name for s in schemas.QUANTITY_FIELDS), "cost")
+#: Telemetry keys that are not copied into ``extra`` (arrays, the sea state).
+OTHER_KEYS = frozenset({"time", "action", "failure", "sea_state", "tendon_x", "tendon_y",
+                        "tendon_velocity", "tendon_tension"})
+_SCALARS = frozenset(SCALAR_KEYS)
+_FLAGS = frozenset({"keel_dry", "deck_wet"})
+#: Keys that never go to ``extra``: the above and the fields filled from ``step()``.
+_NOT_EXTRA = OTHER_KEYS | {"step", "episode", "reward", "terminated", "truncated",
+                           "observation", "action_applied"}
+_NUMBERS = (bool, int, float, np.bool_, np.integer, np.floating)
 
 
 def json_safe(obj: Any) -> Any:
@@ -84,16 +95,6 @@ def is_number(value: Any) -> bool:
     return isinstance(value, (bool, int, float, np.bool_, np.integer, np.floating))
 
 
-def doubles(value: Any, space: gym.Space | None = None) -> bytes:
-    """An action or observation as raw little-endian doubles (:func:`flat_numbers`, packed)."""
-    if value is None:
-        return b""
-    try:
-        return np.asarray(value, dtype="<f8").tobytes()  # C order: as ravel()
-    except (TypeError, ValueError):
-        return np.asarray(flat_numbers(value, space), dtype="<f8").tobytes()
-
-
 def step_fields(telemetry: Mapping[str, Any], *, step: int, episode: int,
                 action: Any = None, observation: Any = None, reward: float = 0.0,
                 terminated: bool = False, truncated: bool = False,
@@ -128,35 +129,34 @@ def step_fields(telemetry: Mapping[str, Any], *, step: int, episode: int,
         "action": flat_numbers(action, action_space),
         "observation": flat_numbers(observation, observation_space),
     }
-    for key in SCALAR_KEYS:
-        if key in tel:
-            value = tel[key]
-            fields[key] = bool(value) if key in ("keel_dry", "deck_wet") else float(value)
-    applied = tel.get("action")
-    if applied is not None:
-        a = np.asarray(applied, dtype=float).ravel()
-        if a.size == 1:
-            fields["action_applied"] = float(a[0])
     terms: dict[str, float] = {}
     extra: dict[str, float] = {}
     for key, value in tel.items():
-        if key in OTHER_KEYS or key in fields or not is_number(value):
+        if key in _SCALARS:
+            fields[key] = bool(value) if key in _FLAGS else float(value)
+        elif key in _NOT_EXTRA or not isinstance(value, _NUMBERS):
             continue
-        if key.startswith("reward_"):
+        elif key.startswith("reward_"):
             terms[key] = float(value)
         else:
             extra[key] = float(value)
+    applied = tel.get("action")
+    if isinstance(applied, _NUMBERS):
+        fields["action_applied"] = float(applied)
+    elif applied is not None:
+        a = np.asarray(applied, dtype=float).ravel()
+        if a.size == 1:
+            fields["action_applied"] = float(a[0])
     if info:  # info entries that the telemetry does not already hold with the same value
         for key, value in info.items():
-            if not is_number(value):
+            if not isinstance(value, _NUMBERS):
                 continue
             value = float(value)
             known = tel.get(key)
-            if is_number(known) and (float(known) == value or value != value == known):
-                continue
+            if isinstance(known, _NUMBERS) and (float(known) == value or
+                                                (value != value and known != known)):
+                continue  # (equal, or both NaN)
             extra[f"info.{key}"] = value
     fields["reward_terms"] = terms
     fields["extra"] = extra
     return fields
-
-

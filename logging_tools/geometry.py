@@ -104,7 +104,7 @@ def water_profile(sea_state: dict[str, Any], config: dict[str, Any], times: Any,
     ndarray (n, m)
         Zero without waves.
     """
-    from tlp_env import waves
+    from tlp_env import sea as waves
 
     times = np.asarray(times, dtype=float)
     y = np.asarray(y, dtype=float)

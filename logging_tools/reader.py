@@ -14,9 +14,8 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import os
-import struct
-import zlib
 from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
@@ -25,14 +24,12 @@ import numpy as np
 
 from . import schemas
 from .mcap_format import (
-    FOOTER_LENGTH,
-    FOOTER_RECORD,
-    MAGIC,
-    OP_FOOTER,
     CorruptRecordingError,
     NotMcapError,
     RecordingError,
     TruncatedRecordingError,
+    check_file,
+    recover_hint,
 )
 from .salvage import recover_bytes
 from .topics import (
@@ -56,58 +53,34 @@ __all__ = [
     "read_recording",
 ]
 
-def _recover_hint(path: Path) -> str:
-    return f"salvage it with `tlp recover {path} -o {path.with_suffix('')}-recovered.mcap`"
+#: Metadata values nested deeper than this are kept as their JSON text [levels].
+MAX_METADATA_DEPTH = 64
 
 
-def check_file(path: str | os.PathLike[str]) -> Path:
-    """Check that ``path`` exists and is a complete MCAP file (magic at both ends, a footer);
-    raise the matching :class:`RecordingError` otherwise."""
-    path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"no such recording: {path}")
-    if path.is_dir():
-        raise RecordingError(f"{path} is a directory, not an MCAP recording")
-    size = path.stat().st_size
-    with open(path, "rb") as fh:
-        head = fh.read(len(MAGIC))
-        if head != MAGIC:
-            what = "is empty" if size == 0 else f"starts with {head[:8]!r}"
-            raise NotMcapError(f"{path} is not an MCAP file: it {what}, not the MCAP magic "
-                               f"{MAGIC!r}")
-        if size < 2 * len(MAGIC) + FOOTER_RECORD:
-            raise TruncatedRecordingError(
-                f"{path} is truncated ({size} bytes, no footer): the recording was not "
-                f"finished; {_recover_hint(path)}")
-        fh.seek(size - len(MAGIC) - FOOTER_RECORD)
-        tail = fh.read()
-    if tail[-len(MAGIC):] != MAGIC or tail[0] != OP_FOOTER:
-        raise TruncatedRecordingError(
-            f"{path} ends without an MCAP footer: the recording was not finished (was the "
-            f"process killed?); {_recover_hint(path)}")
-    length, summary_start, offset_start, crc = struct.unpack("<QQQI", tail[1:FOOTER_RECORD])
-    if length != FOOTER_LENGTH or summary_start > size or offset_start > size:
-        raise CorruptRecordingError(f"{path} has an invalid MCAP footer; {_recover_hint(path)}")
-    if crc:
-        summary = b""
-        if summary_start:
-            with open(path, "rb") as fh:
-                fh.seek(summary_start)
-                summary = fh.read(size - len(MAGIC) - FOOTER_RECORD - summary_start)
-        if zlib.crc32(tail[: FOOTER_RECORD - 4], zlib.crc32(summary)) != crc:
-            raise CorruptRecordingError(
-                f"{path}: the CRC of the MCAP summary does not match (the file is damaged); "
-                f"{_recover_hint(path)}")
-    return path
+def _depth(value: Any) -> int:
+    """Nesting depth of a JSON value (iterative: no recursion limit)."""
+    deepest, todo = 0, [(value, 1)]
+    while todo:
+        item, level = todo.pop()
+        if isinstance(item, dict):
+            item = list(item.values())
+        if isinstance(item, list):
+            deepest = max(deepest, level)
+            todo.extend((v, level + 1) for v in item if isinstance(v, (dict, list)))
+    return deepest
 
 
 def _json_values(data: Mapping[str, str]) -> dict[str, Any]:
+    """JSON values of a metadata record; a value that is not JSON, or is nested deeper than
+    :data:`MAX_METADATA_DEPTH`, stays its text (readers of a field then say it is not what
+    they expect)."""
     out: dict[str, Any] = {}
     for key, text in data.items():
         try:
-            out[key] = json.loads(text)
+            value = json.loads(text)
         except (TypeError, ValueError, RecursionError):  # (nested too deep: data, kept as text)
-            out[key] = text
+            value = text
+        out[key] = text if _depth(value) > MAX_METADATA_DEPTH else value
     return out
 
 
@@ -296,7 +269,7 @@ class Recording:
         except Exception as exc:
             raise CorruptRecordingError(
                 f"{path}: cannot read the MCAP summary or metadata ({type(exc).__name__}: "
-                f"{exc}); {_recover_hint(path)}") from exc
+                f"{exc}); {recover_hint(path)}") from exc
         self.message_counts: dict[str, int] = {}
         self._channels: dict[int, Any] = {}
         if summary is not None:
@@ -355,7 +328,7 @@ class Recording:
 
     def load(self, topics: Iterable[str]) -> None:
         """Decode several topics in one pass over the file (cached)."""
-        wanted = [t for t in topics if t not in self._cache]
+        wanted = [t for t in self._topic_list(topics) or () if t not in self._cache]
         if not wanted:
             return
         unknown = [t for t in wanted if t not in self.message_counts]
@@ -374,7 +347,8 @@ class Recording:
             Topic -> field -> array (the SceneUpdate topic gives ``time`` and the raw
             ``messages``).
         """
-        topics = list(self.message_counts) if topics is None else list(topics)
+        given = self._topic_list(topics)
+        topics = list(self.message_counts) if given is None else given
         columns: dict[str, Columns] = {}
         times: dict[str, list[float]] = {t: [] for t in topics}
         raw: dict[str, list[Any]] = {}
@@ -405,9 +379,11 @@ class Recording:
         """Yield ``(topic, log time [s], decoded message)`` in file order."""
         from mcap.reader import make_reader
 
-        topic_list = None if topics is None else list(topics)
-        starting_at = None if start is None else max(0, round(start * 1e9))
-        ending_before = None if end is None else max(0, round(end * 1e9))
+        topic_list = self._topic_list(topics)
+        starting_at = _nanoseconds("start", start)
+        ending_before = _nanoseconds("end", end)
+        if starting_at is not None and ending_before is not None and starting_at > ending_before:
+            raise ValueError(f"read: start ({start:g} s) must not be after end ({end:g} s)")
         try:
             with self._open() as fh:
                 reader = make_reader(fh, validate_crcs=True)
@@ -422,8 +398,21 @@ class Recording:
         except Exception as exc:
             raise CorruptRecordingError(
                 f"{self.path}: a chunk or message cannot be decoded ({type(exc).__name__}: "
-                f"{exc}); the file is damaged; {_recover_hint(self.path)} (it skips "
+                f"{exc}); the file is damaged; {recover_hint(self.path)} (it skips "
                 f"damaged chunks)") from exc
+
+    @staticmethod
+    def _topic_list(topics: Iterable[str] | str | None) -> list[str] | None:
+        """``topics`` as a list (one topic may be given as a string)."""
+        if topics is None:
+            return None
+        if isinstance(topics, str):
+            return [topics]
+        out = list(topics)
+        bad = next((t for t in out if not isinstance(t, str)), None)
+        if bad is not None:
+            raise ValueError(f"topics must be topic names (str), got {bad!r}")
+        return out
 
     # ------------------------------------------------------------------ conversions
     def to_xarray(self) -> Any:
@@ -462,6 +451,18 @@ class Recording:
             state = "recovered"
         return (f"Recording({str(self.path)!r}, {self.n_steps} steps, {state}, "
                 f"topics={self.topics})")
+
+
+def _nanoseconds(name: str, seconds: float | None) -> int | None:
+    """A time window's bound [s] as MCAP nanoseconds (clipped at 0), checked."""
+    if seconds is None:
+        return None
+    if isinstance(seconds, bool) or not isinstance(seconds, (int, float, np.integer,
+                                                             np.floating)):
+        raise ValueError(f"read: {name} must be a time in seconds, got {seconds!r}")
+    if not math.isfinite(seconds):
+        raise ValueError(f"read: {name} must be a finite time in seconds, got {seconds!r}")
+    return max(0, round(float(seconds) * 1e9))
 
 
 def read_recording(path: str | os.PathLike[str], *, recover: bool = False) -> Recording:

@@ -6,12 +6,11 @@ and is finished when the episode terminates or is truncated, at the next ``reset
 with SIGKILL leaves a file whose last ``flush_interval`` simulated seconds are missing at
 most; ``tlp recover`` salvages it (:mod:`logging_tools.salvage`).
 
-The wrapper keeps the episode lifecycle and chooses the writer of each step (the compiled
-fast path of :mod:`logging_tools.fastpath` for a ``TLPEnv``, else the generic
-:func:`~logging_tools.fields.step_fields`); the open file is
-:class:`~logging_tools.episode_file.EpisodeFile`, the process-wide finishing on SIGTERM and
-at exit :mod:`logging_tools.signals`. See ``docs/telemetry.md`` for the topics, schemas and
-metadata.
+The wrapper keeps the episode lifecycle and turns each step into the fields of a
+``Step`` message (:func:`~logging_tools.fields.step_fields`, from the environment's public
+telemetry); the open file is :class:`~logging_tools.episode_file.EpisodeFile` (``mcap``'s
+writer), the process-wide finishing on SIGTERM and at exit :mod:`logging_tools.signals`.
+See ``docs/telemetry.md`` for the topics, schemas and metadata.
 """
 
 from __future__ import annotations
@@ -21,31 +20,39 @@ import itertools
 import os
 import re
 import time
+import unicodedata
 import weakref
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
-from numba.core.errors import NumbaError
 
 from tlp_env.paths import check_file_name
 
-from . import schemas, signals, wire
+from . import schemas, signals
 from .episode_file import EpisodeFile
-from .fastpath import CRC_AT, HEAD, STATE_KEYS, FastFrames
-from .fields import doubles, dumps_json, json_safe, package_versions, step_fields
-from .scene import log_time
+from .fields import dumps_json, json_safe, package_versions, step_fields
 from .signals import CRITICAL
 from .topics import FILE_FORMAT_VERSION, METADATA_EPISODE, METADATA_EPISODE_END
 
-__all__ = ["McapRecorder", "json_safe", "make_recording_vec_env", "package_versions",
-           "step_fields"]
+__all__ = ["McapRecorder", "check_recording_name", "json_safe", "make_recording_vec_env",
+           "package_versions", "step_fields"]
 
 _COMPRESSION = ("zstd", "lz4", "none")
 _instance_counter = itertools.count()
-_points3 = wire.points3  # (an old import of the tests)
+
+
+def check_recording_name(name: Any, flag: str = "name") -> str:
+    """``name`` if it is a plain file name without control characters (a newline, a NUL, an
+    escape sequence would garble a terminal or a listing), else a ValueError naming
+    ``flag``."""
+    check_file_name(name, flag)
+    bad = next((c for c in name if unicodedata.category(c) in ("Cc", "Cf", "Zl", "Zp")), None)
+    if bad is not None:
+        raise ValueError(f"{flag} must not contain control characters, got {name!r} "
+                         f"(character U+{ord(bad):04X})")
+    return name
 
 
 # ============================================================================ the wrapper
@@ -59,8 +66,9 @@ class McapRecorder(gym.Wrapper):
     (``/tlp/hull/transform``), and every ``scene_interval`` simulated seconds a
     ``foxglove.SceneUpdate`` of tendon, hull and water surface (``/tlp/scene``); and
     metadata enough to re-simulate the episode (``TLPConfig.to_dict()``, sea state, seed,
-    env id and kwargs, package versions). A ``TLPEnv`` is written by a compiled fast path
-    (:mod:`logging_tools.fastpath`), any other environment through ``telemetry()``.
+    env id and kwargs, package versions). The values come from the environment's public
+    telemetry (``telemetry_scalars()`` and ``tendon_arrays()`` where it has them, as
+    ``TLPEnv`` does, else ``telemetry()``).
 
     Wrap the environment directly (inside any wrapper that changes actions), so that the
     recorded actions are the ones the environment receives.
@@ -79,9 +87,9 @@ class McapRecorder(gym.Wrapper):
         to the operating system): a SIGKILL loses at most this much; ``0`` flushes every
         step.
     compression : {"none", "lz4", "zstd"}
-        Chunk compression. ``none`` (default): the fast path writes a chunk per step in one
-        call (the doubles of a step barely compress: ``lz4`` makes files about 12 %
-        smaller at about 5 us per flush, ``zstd`` about 15 % at about 20 us).
+        Chunk compression. ``none`` (default; the doubles of a step barely compress:
+        ``lz4`` makes files about 12 % smaller, ``zstd`` about 15 %, at a few
+        microseconds per flush).
     chunk_size : int
         Largest uncompressed chunk [bytes] between flushes.
     scene_interval : float
@@ -98,16 +106,26 @@ class McapRecorder(gym.Wrapper):
         ``os.fsync`` after each flush (also survives a power cut; slower).
     name : str, optional
         File-name prefix in a directory (default: env id, UTC time, process and recorder
-        number): a file name, not a path (a separator, ``..``, an absolute path or an empty
-        name is a ValueError).
+        number): a file name, not a path (a separator, ``..``, an absolute path, a control
+        character or an empty name is a ValueError).
     sub_env : int, optional
         Index of this environment in a vector environment (metadata and file names).
     handle_sigterm : bool
         Finish open files on SIGTERM, then die of it as before (main thread only).
+    overwrite : bool
+        Replace an existing file of the same name (its name is unlinked first: a link there
+        is removed, never written through). Without it an existing file, or another
+        recorder writing that name, is a :class:`~tlp_env.files.WriteError`.
     fast_path : bool
-        Write the steps of a ``TLPEnv`` with the compiled fast path
-        (:mod:`logging_tools.fastpath`; the same messages); ``False``: through
-        ``telemetry()`` and the protobuf classes, as for any other environment.
+        Ignored (there is one way to write a step since the compiled writer was removed;
+        kept so that old calls still work).
+
+    Raises
+    ------
+    tlp_env.files.WriteError
+        From ``reset()`` or ``step()``: the file exists (without ``overwrite``), or a write
+        failed (full disk, file-size limit); its one line names the file and, for a file
+        already started, how ``tlp recover`` salvages it.
     """
 
     def __init__(self, env: gym.Env, path: str | os.PathLike[str], *,
@@ -116,7 +134,8 @@ class McapRecorder(gym.Wrapper):
                  water_points: int = 41,
                  water_half_width: float = 200.0, fsync: bool = False,
                  name: str | None = None, sub_env: int | None = None,
-                 handle_sigterm: bool = True, fast_path: bool = True) -> None:
+                 handle_sigterm: bool = True, overwrite: bool = False,
+                 fast_path: bool = True) -> None:
         super().__init__(env)
         if compression not in _COMPRESSION:
             raise ValueError(f"compression must be one of {_COMPRESSION}, got {compression!r}")
@@ -130,14 +149,15 @@ class McapRecorder(gym.Wrapper):
             "flush_interval": float(flush_interval), "compression": compression,
             "chunk_size": chunk_size, "scene_interval": float(scene_interval),
             "water_points": int(water_points), "water_half_width": float(water_half_width),
-            "fsync": bool(fsync), "fast_path": bool(fast_path),
+            "fsync": bool(fsync),
         }
+        self._overwrite = bool(overwrite)
         self._target = Path(path)
         self._single_file = self._target.suffix == ".mcap"
         instance = next(_instance_counter)
         self.sub_env = sub_env
         if name is not None:
-            check_file_name(name)
+            check_recording_name(name)
         else:
             env_id = getattr(getattr(env, "spec", None), "id", None) or type(env.unwrapped).__name__
             slug = re.sub(r"[^A-Za-z0-9._-]+", "_", env_id).strip("_")
@@ -153,8 +173,7 @@ class McapRecorder(gym.Wrapper):
         self._episode_cost = 0.0
         self._last: tuple[Any, ...] = (None, False, False, "")  # time, end flags, failure
         self._base: Any = env.unwrapped
-        self._fast: FastFrames | None = None
-        self._fast_state: Any = None
+        self._scalar_keys: tuple[str, ...] | None = None
         self._action_space = env.action_space
         self._observation_space = env.observation_space
         self._wall_start = 0.0
@@ -269,167 +288,77 @@ class McapRecorder(gym.Wrapper):
         meta = self._episode_metadata(seed, options)
         path = self._next_path()
         o = self._options
-        self._file = EpisodeFile(
+        file = EpisodeFile(
             path, compression=o["compression"], chunk_size=o["chunk_size"],
             flush_interval=o["flush_interval"], fsync=o["fsync"],
             scene_interval=o["scene_interval"], config=meta.get("config"),
             sea_state=meta.get("sea_state"), water_points=o["water_points"],
-            water_half_width=o["water_half_width"])
-        self._file.add_metadata(METADATA_EPISODE, {k: dumps_json(v) for k, v in meta.items()})
-        weakref.finalize(self, self._file.finish)  # a recorder dropped without close()
+            water_half_width=o["water_half_width"], overwrite=self._overwrite)
+        self._file = file
         self.paths.append(path)
-        self._last = (None, False, False, "")
-        self._setup_fast_path()
+        weakref.finalize(self, file.finish)  # a recorder dropped without close()
         if self._handle_sigterm:
             signals.install_sigterm_handler()
         signals.register(self)
-
-    def _setup_fast_path(self) -> None:
-        """Use the compiled fast path (:mod:`logging_tools.fastpath`) for a ``TLPEnv``
-        (its physics state, ``TELEMETRY_SCALARS``, ``telemetry_scalars()``,
-        ``telemetry_controls()``, ``tendon_sources()``), once a frame of the reset state
-        matches the environment's own telemetry bit for bit; otherwise every step goes
-        through ``telemetry()`` (any environment)."""
+        self._last = (None, False, False, "")
         base = self._base = self.env.unwrapped
         self._action_space = self.env.action_space
         self._observation_space = self.env.observation_space
-        self._fast = None
-        f = self._file
-        if not self._options["fast_path"]:
-            return
         keys = getattr(base, "TELEMETRY_SCALARS", None)
-        state = getattr(base, "sim_state", None)
-        if f is None or keys is None or state is None or not all(
-                callable(getattr(base, name, None)) for name in (
-                    "telemetry_scalars", "telemetry_controls", "tendon_sources",
-                    "tendon_arrays")):
-            return
+        self._scalar_keys = tuple(keys) if keys is not None and all(
+            callable(getattr(base, m, None)) for m in ("telemetry_scalars", "tendon_arrays")) \
+            else None
+        self._guard(lambda: file.add_metadata(
+            METADATA_EPISODE, {k: dumps_json(v) for k, v in meta.items()}))
+
+    def _telemetry(self) -> Mapping[str, Any]:
+        """The environment's telemetry now: ``telemetry_scalars()`` by
+        ``TELEMETRY_SCALARS`` and ``tendon_arrays()`` where it has them (the same values as
+        ``telemetry()``, without building its copies), else ``telemetry()``."""
+        keys = self._scalar_keys
+        base = self._base
+        if keys is None:
+            return base.telemetry()
+        tel = dict(zip(keys, base.telemetry_scalars(), strict=True))
+        tel["tendon_x"], tel["tendon_y"], tel["tendon_velocity"] = base.tendon_arrays()
+        return tel
+
+    def _guard(self, write: Callable[[], None]) -> None:
+        """Run ``write``; after a failed write (a WriteError) the file is closed as it is
+        and forgotten, so that nothing tries to finish it again."""
         try:
-            keys = tuple(keys)
-            values = base.telemetry_scalars()
-            layout = wire.StepLayout(keys, values, self._episode)
-            arrays = (state.z, state.zv, state.dg, state.st, base.tendon_sources()[0],
-                      state.model.fp)
-            if any(not isinstance(a, np.ndarray) or a.dtype != np.float64 or a.ndim != 1
-                   for a in arrays):
-                return
-            fast = FastFrames(layout, (f.cid_telemetry, f.cid_tendon, f.cid_transform,
-                                       f.cid_scene), f.frames, f.tendon_length, arrays,
-                              f.scene_parts())
-            controls = base.telemetry_controls()
-            k = len(keys) - len(controls)
-            if k != len(STATE_KEYS) or tuple(values[k:]) != tuple(controls) or \
-                    not fast.check(values, base.tendon_arrays()):
-                return
-        except (TypeError, ValueError, AttributeError, KeyError):
-            return
-        self._fast = fast
-        self._fast_state = state
+            write()
+        except OSError:
+            if self._file is not None:
+                self._file.abandon()
+            self._file = None
+            signals.unregister(self)
+            raise
 
     def _write_step(self, action: Any, obs: Any, reward: Any, terminated: Any,
                     truncated: Any, info: dict[str, Any], force_flush: bool = False) -> None:
-        """Record one step (and flush when due): the fast path if it can, else the generic
-        one."""
-        fast = self._fast
-        if fast is None or self._base.sim_state is not self._fast_state or \
-                not self._record_fast(self._file, fast, action, obs, reward, terminated,
-                                      truncated, info, force_flush):
-            self._record(action, obs, reward, terminated, truncated, info, force_flush)
-
-    def _record(self, action: Any, obs: Any, reward: Any, terminated: Any, truncated: Any,
-                info: dict[str, Any], force_flush: bool = False) -> None:
-        """Write the messages of one step (and flush when due) the generic way: any
-        environment, from its telemetry dict, ``step_fields`` and the protobuf classes."""
+        """Record one step (and flush when due)."""
         f = self._file
         assert f is not None
+        tel = self._telemetry()
         step = self._step
-        t, failure, cost, surge, setdown, pitch, x, y, arrays, data = self._generic(
-            action, obs, reward, terminated, truncated, info)
-        ns = log_time(t)
-        add, seq = f.writer.add_message, f.sequence
-        add(f.cid_telemetry, ns, data, seq)
-        add(f.cid_tendon, ns, wire.tendon_state(t, step, arrays), seq)
-        add(f.cid_transform, ns, wire.frame_transform(
-            ns, f.frames, surge, f.tendon_length - setdown, pitch), seq)
-        if step == 0 or t >= f.next_scene:
-            f.write_scene(step, t, x, y, seq)
-        flush = force_flush or t >= f.next_flush
-        if flush:
-            f.writer.flush()
-        self._episode_cost += cost
-        f.last_shape = (t, x, y)
-        f.sequence += 1
-        f.steps = step
-        self._last = (t, terminated, truncated, failure)
-        if flush:
-            f.flushed(t)
-
-    def _record_fast(self, f: EpisodeFile, fast: FastFrames, action: Any, obs: Any,
-                     reward: Any, terminated: Any, truncated: Any, info: dict[str, Any],
-                     force_flush: bool) -> bool:
-        """``_record`` by the compiled fast path (the kernel reads the physics state,
-        Python the controls and ``info``); False if this step cannot take it."""
-        controls = self._base.telemetry_controls()
-        cost, failure = fast.pick(controls)
-        t = float(fast.st[0])
-        step = self._step
-        ns = round(t * 1e9) if t > 0.0 else 0
-        scene = t >= f.next_scene or step == 0
-        flush = force_flush or t >= f.next_flush
-        writer = f.writer
-        chunk = flush and writer.takes_chunk and not writer.pending
-        try:
-            ends = fast.write(controls, step, ns, f.sequence, action, obs, reward, terminated,
-                              truncated, info, t, failure, scene, chunk)
-        except (TypeError, ValueError, NumbaError):  # (types the kernel cannot take)
-            return False
-        if ends is None:
-            return False
-        offsets = fast.index_offsets_scene if scene else fast.index_offsets
-        if chunk:  # one chunk per step, made by the kernel: one write()
-            writer.add_chunk(fast.view, ends[0], ends[1], ns, offsets, CRC_AT)
-        else:
-            writer.add_frame(fast.view, HEAD, ends[0], ends[1], lambda: fast.entries(scene),
-                             offsets, ns, flush)
-        if scene:
-            f.scene_written(step, t)
-        if flush:
-            f.next_flush = t + f.flush_interval - 1e-9
-            if f.fsync:
-                os.fsync(writer.fileno())
-        self._episode_cost += cost
-        f.last_shape = None  # (the scene at the end asks the environment)
-        f.sequence += 1
-        f.steps = step
-        self._last = (t, terminated, truncated, failure)
-        return True
-
-    def _generic(self, action: Any, obs: Any, reward: Any, terminated: Any, truncated: Any,
-                 info: dict[str, Any]) -> tuple[Any, ...]:
-        """One step from ``telemetry()`` (any environment): the values ``_record`` uses."""
-        tel = self._base.telemetry()
-        fields = step_fields(tel, step=self._step, episode=self._episode, action=action,
+        fields = step_fields(tel, step=step, episode=self._episode, action=action,
                              observation=obs, reward=reward, terminated=terminated,
                              truncated=truncated, info=info, action_space=self._action_space,
                              observation_space=self._observation_space)
-        x = np.asarray(tel.get("tendon_x", ()), dtype="<f8")
-        y = np.asarray(tel.get("tendon_y", ()), dtype="<f8")
-        arrays = (doubles(x), doubles(y), doubles(tel.get("tendon_velocity")),
-                  doubles(tel.get("tendon_tension")))
-        return (fields["time"], fields["failure"], fields.get("cost", 0.0),
-                float(tel.get("surge", 0.0)), float(tel.get("setdown", 0.0)),
-                float(tel.get("pitch", 0.0)), x, y, arrays,
-                schemas.Step(**fields).SerializeToString())
+        t = fields["time"]
+        data = schemas.Step(**fields).SerializeToString()
+        self._guard(lambda: f.write_step(
+            step, t, data, tel, fields.get("surge", 0.0), fields.get("setdown", 0.0),
+            fields.get("pitch", 0.0), force_flush))
+        self._episode_cost += fields.get("cost", 0.0)
+        self._last = (t, terminated, truncated, fields["failure"])
 
     def _current_shape(self) -> tuple[Any, ...] | None:
         """``(t, tendon x, tendon y)`` of the environment now (for the scene at the end)."""
         try:
-            if self._fast is not None:
-                x, y, _ = self._base.tendon_arrays()
-                return float(self._fast.st[0]), x, y
-            tel = self._base.telemetry()
-            return (float(tel["time"]), np.asarray(tel.get("tendon_x", ()), dtype="<f8"),
-                    np.asarray(tel.get("tendon_y", ()), dtype="<f8"))
+            tel = self._telemetry()
+            return float(tel["time"]), tel.get("tendon_x", ()), tel.get("tendon_y", ())
         except Exception:  # no scene rather than no file
             return None
 
@@ -449,8 +378,10 @@ class McapRecorder(gym.Wrapper):
             }
             f.end_scene(time_end, self._current_shape)
             f.add_metadata(METADATA_EPISODE_END, {k: dumps_json(v) for k, v in end.items()})
-        finally:
             f.finish()
+        except OSError:
+            f.abandon()
+            raise
 
 
 # ============================================================================ vector envs

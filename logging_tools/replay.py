@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from tlp_env.files import atomic_write
 from tlp_env.paths import check_output_file
 
 from . import geometry
@@ -132,38 +133,51 @@ def to_rerun(path: str | os.PathLike[str] | Recording, *, save: str | os.PathLik
     ------
     ValueError
         ``save`` is in a directory that does not exist, or is a directory (checked before
-        any work).
+        any work); the recording's ``config`` or ``sea_state`` metadata is not a JSON
+        object (the message names the field).
+    tlp_env.files.WriteError
+        ``save`` could not be written (full disk, file-size limit): the ``.rrd`` is made in
+        memory and written by :func:`tlp_env.files.atomic_write`, so nothing is left under
+        its name.
     """
     if save is not None and recording is None:
         check_output_file(save, "save")
+    if recording is None and save is None and not spawn:
+        raise ValueError("to_rerun: give save=PATH, spawn=True or recording=STREAM")
     rr = _rerun()
     rec_file = path if isinstance(path, Recording) else read_recording(path)
     meta = rec_file.metadata
+    cfg = meta.get("config") or {}
+    sea = meta.get("sea_state")
+    for name, value in (("config", cfg), ("sea_state", sea or {})):
+        if not isinstance(value, dict) or not all(isinstance(v, dict) for v in (
+                value.values() if name == "config" else ())):
+            raise ValueError(f"{rec_file.path}: the recording's metadata field {name!r} is "
+                             f"not a JSON object of {name} values (got "
+                             f"{type(value).__name__}); the file is damaged or was not "
+                             "written by tlp-env")
     rec_file.load([t for t in (TOPIC_TELEMETRY, TOPIC_TENDON) if t in rec_file])
     tel = rec_file.telemetry
     times = tel["time"]
     n = times.shape[0]
-    cfg = meta.get("config") or {}
-    sea = meta.get("sea_state")
+    if n == 0:
+        raise ValueError(f"{rec_file.path} holds no steps (an empty salvaged recording): "
+                         "nothing to replay")
     depth = float(cfg.get("site", {}).get("depth", 0.0))
     tendon_length = float(cfg.get("tendon", {}).get("length", 0.0))
     hull_length = float(cfg.get("hull", {}).get("length", 0.0))
     hull_diameter = float(cfg.get("hull", {}).get("outer_diameter", 0.0))
 
     stream = recording
+    buffer = None
     if stream is None:
         stream = rr.RecordingStream(APPLICATION_ID,
                                     recording_id=f"{Path(rec_file.path).stem}")
-        bp = blueprint()
-        if save is not None:
-            stream.save(save, default_blueprint=bp)
-        elif spawn:
-            rr.spawn(default_blueprint=bp, executable_path=_viewer_executable(),
-                     recording=stream)
+        if save is not None:  # in memory, then one safe write (no writer thread's errors)
+            buffer = stream.binary_stream()
+            stream.send_blueprint(blueprint())
         else:
-            raise ValueError("to_rerun: give save=PATH, spawn=True or recording=STREAM")
-        if save is not None and spawn:  # pragma: no cover - needs a display
-            rr.spawn(default_blueprint=bp, executable_path=_viewer_executable(),
+            rr.spawn(default_blueprint=blueprint(), executable_path=_viewer_executable(),
                      recording=stream)
     index = [rr.TimeColumn("sim_time", duration=times),
              rr.TimeColumn("step", sequence=tel["step"].astype(np.int64))]
@@ -241,6 +255,13 @@ def to_rerun(path: str | os.PathLike[str] | Recording, *, save: str | os.PathLik
         _send_scalars(rr, stream, f"plots/reward/{key.removeprefix('reward_')}", index,
                       tel[key].astype(float), f"{key} [-]")
     stream.flush()
-    if save is not None and recording is None:
+    if buffer is not None:
+        data = buffer.read() or b""
         stream.disconnect()
+        with atomic_write(save) as fh:
+            fh.write(data + (buffer.read() or b""))
+        if spawn:  # pragma: no cover - needs a display
+            viewer = rr.RecordingStream(APPLICATION_ID, recording_id=stream.get_recording_id())
+            rr.spawn(executable_path=_viewer_executable(), recording=viewer)
+            viewer.log_file_from_path(save)
     return stream

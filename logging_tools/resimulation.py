@@ -23,7 +23,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from tlp_env import TLPEnv
+from tlp_env import TLPConfig, TLPEnv
 from tlp_env.validation import check_int, is_integer
 
 from . import schemas
@@ -73,6 +73,9 @@ class ResimulationReport:
         booleans and strings that differ).
     max_relative : float
         The largest of ``relative``.
+    gap : str
+        The first gap of a salvaged recording with missing steps ("" if none): the
+        comparison stops there.
     """
 
     path: str
@@ -84,16 +87,18 @@ class ResimulationReport:
     notes: list[str] = field(default_factory=list)
     relative: dict[str, float] = field(default_factory=dict)
     max_relative: float = 0.0
+    gap: str = ""
 
     @property
     def identical(self) -> bool:
-        """Every recorded value was reproduced exactly, over the whole episode."""
+        """Every recorded value compared was reproduced exactly (over the whole episode, or
+        up to the first gap of a salvaged recording: see ``gap``)."""
         return self.max_deviation == 0.0 and not self.notes
 
     @property
     def reproduced(self) -> bool:
         """Identical, or within :data:`REPRODUCE_RTOL` of every field (another CPU's
-        rounding), over the whole episode."""
+        rounding), over the part compared."""
         return self.identical or (not self.notes and self.max_relative <= REPRODUCE_RTOL)
 
     def summary(self) -> str:
@@ -106,12 +111,15 @@ class ResimulationReport:
                        "rounding of another CPU)")
         else:
             verdict = "DIFFERENT"
-        lines = [f"re-simulated {self.steps} of {self.recorded_steps} steps of {self.path}: "
-                 f"{verdict}; largest deviation {self.max_deviation:.6g}"
+        part = " (up to the first gap)" if self.gap else ""
+        lines = [f"re-simulated {self.steps} of {self.recorded_steps} steps of {self.path}"
+                 f"{part}: {verdict}; largest deviation {self.max_deviation:.6g}"
                  + (f" ({self.worst})" if self.worst else "")]
         worst = sorted(self.deviations.items(), key=lambda kv: -kv[1])[:8]
         lines += [f"  {name:<24} {dev:.6g}" for name, dev in worst if dev > 0.0]
         lines += [f"  note: {n}" for n in self.notes]
+        if self.gap:
+            lines.append(f"  gap: {self.gap}")
         return "\n".join(lines)
 
 
@@ -200,14 +208,24 @@ def make_env_from_metadata(metadata: Mapping[str, Any]) -> gym.Env:
     if entry is not None:
         if entry not in TRUSTED_ENTRY_POINTS:
             raise _refuse("env_entry_point", entry, "is not an environment of tlp_env")
-        if not isinstance(metadata.get("config"), Mapping):
-            raise ValueError("cannot rebuild the recorded environment: its metadata has no "
-                             "config (a mapping of TLPConfig.to_dict())")
+        config = metadata.get("config")
+        if not isinstance(config, Mapping):
+            what = "no config" if config is None else f"a config that is not a JSON object " \
+                f"({type(config).__name__}; damaged, or nested too deep)"
+            raise ValueError(f"cannot rebuild the recorded environment: its metadata has "
+                             f"{what}: the metadata field 'config' must be a mapping of "
+                             "TLPConfig.to_dict()")
         try:
-            base: gym.Env = TLPEnv.from_episode_metadata({**metadata, "env_kwargs": kwargs})
+            cfg = TLPConfig.from_dict(dict(config))
+        except (ValueError, TypeError, KeyError, AttributeError) as exc:
+            raise _metadata_error("config", exc) from None
+        try:
+            base: gym.Env = TLPEnv(config=cfg, **kwargs)
         except TypeError as exc:  # unknown keyword arguments
             raise ValueError(f"cannot rebuild the recorded environment: env_kwargs are not "
                              f"those of TLPEnv ({exc})") from exc
+        except ValueError as exc:
+            raise _metadata_error("env_kwargs", exc) from None
     else:
         env_id = _trusted_id(metadata.get("env_id"))
         try:
@@ -242,10 +260,38 @@ def _deviation(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(diff)) if diff.size else 0.0
 
 
+def _metadata_error(field: str, exc: Exception) -> ValueError:
+    """A value read from the recording, blamed on its metadata field (not on a flag)."""
+    text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    return ValueError(f"cannot rebuild the recorded environment: the recording's metadata "
+                      f"field {field!r} is invalid: {text}")
+
+
+def _contiguous(steps: np.ndarray) -> tuple[int, str]:
+    """The last step ``s`` such that every step ``1 .. s`` is recorded (the actions that
+    re-simulation can replay), and a note naming the first gap ("" if none)."""
+    present = set(steps.tolist())
+    last = 0
+    while last + 1 in present:
+        last += 1
+    later = steps[steps > last]
+    if later.size == 0:
+        return last, ""
+    resume = int(later.min())
+    missing = f"step {last + 1}" if resume == last + 2 else f"steps {last + 1} to {resume - 1}"
+    return last, (f"{missing} missing from the recording (a dropped chunk): verified steps "
+                  f"up to {last}, the first gap; {int(steps.max()) - last} later recorded "
+                  "step(s) cannot be replayed without the missing actions")
+
+
 def resimulate(path: str | os.PathLike[str], *,
                env_factory: Callable[[Mapping[str, Any]], gym.Env] | None = None
                ) -> ResimulationReport:
     """Re-run a recorded episode and compare it with the recording.
+
+    A salvaged recording may lack steps (chunks dropped as damaged): the episode is then
+    re-run and compared from its start up to the first missing step, and the report names
+    the gap (``gap``); the verdict is that of the part compared.
 
     Parameters
     ----------
@@ -257,36 +303,54 @@ def resimulate(path: str | os.PathLike[str], *,
     Returns
     -------
     ResimulationReport
+
+    Raises
+    ------
+    ValueError
+        The recording holds no steps or no episode metadata, or a metadata field is
+        invalid (the message names the field).
     """
     rec = read_recording(path)
     meta = rec.metadata
     if "seed" not in meta:
         raise ValueError(f"{path} has no episode metadata (seed, sea state): cannot re-simulate")
+    if rec.message_counts.get("/tlp/telemetry", 0) == 0:
+        raise ValueError(f"{path} holds no steps (an empty salvaged recording): nothing to "
+                         "re-simulate")
+    sea_state = meta.get("sea_state")
+    if sea_state is not None and not isinstance(sea_state, Mapping):
+        raise _metadata_error("sea_state", TypeError(f"not a JSON object but "
+                                                     f"{type(sea_state).__name__}"))
     env = (env_factory or make_env_from_metadata)(meta)
     tel = rec.telemetry
     tendon = rec.tendon if "/tlp/tendon" in rec else {}
-    n_rows = tel["time"].shape[0]
-    options = {"sea_state": meta["sea_state"]} if meta.get("sea_state") is not None else None
+    recorded = tel["step"].astype(np.int64)
+    last, gap = _contiguous(recorded)
+    row_of = {int(s): i for i, s in enumerate(recorded)}
+    options = {"sea_state": dict(sea_state)} if sea_state is not None else None
     base = env.unwrapped
+    notes: list[str] = []
     try:
-        obs, info = env.reset(seed=meta.get("seed"), options=options)
-        rows = [step_fields(base.telemetry(), step=0, episode=int(tel["episode"][0]),
-                            observation=obs, info=info,
-                            observation_space=env.observation_space)]
+        try:
+            obs, info = env.reset(seed=meta.get("seed"), options=options)
+        except (ValueError, TypeError) as exc:
+            raise _metadata_error("sea_state", exc) from None
+        episode = int(tel["episode"][0])
+        rows = [step_fields(base.telemetry(), step=0, episode=episode, observation=obs,
+                            info=info, observation_space=env.observation_space)]
         tendons = [base.telemetry()]
-        notes: list[str] = []
-        for i in range(1, n_rows):
-            action = _action(tel["action"][i], meta, env.action_space)
+        for i in range(1, last + 1):
+            action = _action(tel["action"][row_of[i]], meta, env.action_space)
             obs, reward, terminated, truncated, info = env.step(action)
             t = base.telemetry()
-            rows.append(step_fields(t, step=i, episode=int(tel["episode"][i]), action=action,
+            rows.append(step_fields(t, step=i, episode=episode, action=action,
                                     observation=obs, reward=reward, terminated=terminated,
                                     truncated=truncated, info=info,
                                     action_space=env.action_space,
                                     observation_space=env.observation_space))
             tendons.append(t)
-            if (terminated or truncated) and i < n_rows - 1:
-                notes.append(f"the new run ended at step {i}, the recording at {n_rows - 1}")
+            if (terminated or truncated) and i < last:
+                notes.append(f"the new run ended at step {i}, the recording at {last}")
                 break
     finally:
         env.close()
@@ -295,29 +359,33 @@ def resimulate(path: str | os.PathLike[str], *,
         cols.add(schemas.Step(**fields))
     new = cols.arrays()
     m = len(rows)
-    report = ResimulationReport(path=str(Path(path)), steps=m - 1, recorded_steps=n_rows - 1,
-                                notes=notes)
+    mine = np.flatnonzero(recorded < m)  # the recorded rows compared ...
+    theirs = recorded[mine]  # ... with these rows of the new run
+    report = ResimulationReport(path=str(Path(path)), steps=m - 1,
+                                recorded_steps=int(recorded.max()), notes=notes, gap=gap)
     for key, arr in tel.items():
         if key in _SKIP:
             continue
         if key.startswith("info.") and key[5:] in tel and key[5:] in new:
             # an info entry is written only when it differs from the telemetry value of
             # the same name: compare what the step's info held
-            base = key[5:]
-            arr = np.where(np.isnan(arr), tel[base], arr)
-            mine = new.get(key, np.full(new[base].shape, np.nan))
-            new = {**new, key: np.where(np.isnan(mine), new[base], mine)}
+            name = key[5:]
+            arr = np.where(np.isnan(arr), tel[name], arr)
+            own = new.get(key, np.full(new[name].shape, np.nan))
+            new = {**new, key: np.where(np.isnan(own), new[name], own)}
         if key not in new:
             report.notes.append(f"field {key!r} is recorded but not produced by the new run")
             continue
-        report.deviations[key] = _deviation(arr[:m], new[key])
-        report.relative[key] = _relative(report.deviations[key], arr[:m])
+        report.deviations[key] = _deviation(arr[mine], new[key][theirs])
+        report.relative[key] = _relative(report.deviations[key], arr[mine])
     for key, src in (("x", "tendon_x"), ("y", "tendon_y"), ("velocity", "tendon_velocity")):
         if key in tendon and tendon[key].size:
-            new_arr = np.array([np.asarray(t[src], dtype=float) for t in tendons])
-            report.deviations[f"tendon.{key}"] = _deviation(tendon[key][:m], new_arr)
-            report.relative[f"tendon.{key}"] = _relative(report.deviations[f"tendon.{key}"],
-                                                         tendon[key][:m])
+            rows_t = np.flatnonzero(tendon["step"].astype(np.int64) < m)
+            new_arr = np.array([np.asarray(tendons[s][src], dtype=float)
+                                for s in tendon["step"][rows_t].astype(np.int64)])
+            name = f"tendon.{key}"
+            report.deviations[name] = _deviation(tendon[key][rows_t], new_arr)
+            report.relative[name] = _relative(report.deviations[name], tendon[key][rows_t])
     if report.deviations:
         report.worst, report.max_deviation = max(report.deviations.items(),
                                                  key=lambda kv: kv[1])

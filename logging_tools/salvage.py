@@ -2,21 +2,25 @@
 out.mcap``).
 
 A recorder killed with SIGKILL leaves an MCAP file without its summary and footer, possibly
-cut inside a record; a disk or a copy may also damage bytes anywhere. :func:`recover` scans
-the data section front to back, record by record, and writes a complete, indexed file with
-a ``tlp_env.recovery`` metadata record saying what was kept and what was damaged:
+cut inside a record; a disk or a copy may also damage bytes anywhere. :func:`recover` reads
+the data section front to back, one record at a time with ``mcap``'s record parsers
+(``mcap.records``, ``mcap.stream_reader.breakup_chunk`` with CRC checks), and writes a
+complete, indexed file with ``mcap``'s writer and a ``tlp_env.recovery`` metadata record
+saying what was kept and what was damaged:
 
 * every chunk whose CRC holds is kept, with the schema, channel, message, metadata and
   attachment records in it or between chunks;
-* on a damaged or implausible record (unknown opcode, a length beyond the end of the file,
-  a chunk whose CRC does not hold, a record that does not parse) the scan
-  *resynchronises*: it looks forward for the next record it can verify (a chunk whose CRC
-  holds, or a schema, channel or metadata record that parses exactly to its length) and
-  goes on from there, so one damaged record costs only its own bytes;
-* a schema of this project's topics that does not parse as a protobuf
-  ``FileDescriptorSet``, or does not describe a subset of this project's message, is
-  reported and rebuilt from the project's own definition (:mod:`~logging_tools.schemas`);
-* a metadata entry of this project (``tlp_env.*``) whose value is not valid UTF-8 JSON is
+* on a record it cannot use (unknown opcode, a length beyond the end of the file, a chunk
+  whose CRC fails, a record that does not parse to its length) the scan *resynchronises*:
+  it looks forward for the next record it can verify (a chunk whose CRC holds, or a
+  schema, channel or metadata record that parses exactly to its length), so one damaged
+  record costs only its own bytes; the look-ahead reads the file in blocks (bounded
+  memory, also for a sparse file of many GiB);
+* a schema of this project's topics that does not parse or does not describe a subset of
+  this project's message, or that was lost with a damaged chunk, is reported and rebuilt
+  from the project's own definition (:mod:`~logging_tools.schemas`), as is a channel of a
+  recording of this project's recorder (which registers its topics in a fixed order);
+* a metadata entry of this project (``tlp_env.*``) whose value is not UTF-8 JSON is
   reported and left out (metadata records have no CRC: a change that stays valid JSON
   cannot be detected).
 
@@ -27,7 +31,6 @@ from __future__ import annotations
 
 import io
 import json
-import mmap
 import os
 import re
 import struct
@@ -35,35 +38,26 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
+from tlp_env.files import atomic_path, refuse_input_as_output
+
 from . import schemas
-from .mcap_format import (
-    FOOTER_LENGTH,
-    MAGIC,
-    MAX_RECORDING_BYTES,
-    OP_ATTACHMENT,
-    OP_CHANNEL,
-    OP_CHUNK,
-    OP_DATA_END,
-    OP_FOOTER,
-    OP_HEADER,
-    OP_MESSAGE,
-    OP_METADATA,
-    OP_SCHEMA,
-    OPCODES,
-    RECORD_PREFIX,
-    NotMcapError,
-)
+from .mcap_format import MAGIC, MAX_RECORD_BYTES, MAX_RECORDING_BYTES, RECORD_PREFIX, NotMcapError
 from .topics import METADATA_RECOVERY, PROFILE, TOPIC_TELEMETRY, TOPICS
 
 __all__ = ["RecoveryReport", "recover", "recover_bytes"]
 
 #: Entries kept in each list of :class:`RecoveryReport` (the counts are complete).
 MAX_NOTES = 100
-#: Opcodes the resynchronising scan looks for (records it can verify).
-_VERIFIABLE = (OP_CHUNK, OP_METADATA, OP_SCHEMA, OP_CHANNEL, OP_DATA_END, OP_FOOTER)
-_CANDIDATE = re.compile(b"[" + b"".join(re.escape(bytes((op,))) for op in _VERIFIABLE) + b"]")
+_OPCODES = range(0x01, 0x10)  # every opcode of the specification
+_CHUNK, _METADATA, _DATA_END, _FOOTER, _CHUNK_INDEX = 0x06, 0x0C, 0x0F, 0x02, 0x08
+#: Records the resynchronising scan can verify: chunk, metadata, schema, channel, ends.
+_VERIFIABLE = (_CHUNK, _METADATA, 0x03, 0x04, _DATA_END, _FOOTER)
+_CANDIDATE = re.compile(b"[" + re.escape(bytes(_VERIFIABLE)) + b"]")
+_BLOCK = 1 << 20  # bytes read at a time by the look-ahead
+_PREFIX = struct.Struct("<BQ")
 _U32 = struct.Struct("<I")
-_U64 = struct.Struct("<Q")
+#: The recorder registers the topics in this order: channel and schema ids 1, 2, ...
+_RECORDER_TOPICS = tuple(TOPICS)
 
 
 @dataclass
@@ -85,18 +79,21 @@ class RecoveryReport:
     time_end : float or None
         Simulated time [s] of the last message kept.
     chunks, chunks_dropped : int
-        Chunks kept and chunks skipped as damaged (bad CRC, undecodable, implausible
-        length).
+        Chunks kept and chunks dropped (damaged, cut short, or indexed in the summary but
+        not found intact).
     bytes_read, bytes_dropped : int
         Bytes of the source, and bytes of its data section that could not be used
         (damaged records and a cut-off end) [bytes].
+    trailing_bytes : int
+        Bytes after the footer's closing magic (appended to a finished file).
     stopped : str
         Why the scan ended.
     damaged : list of str
         Each damaged region: where it starts, why, and where the scan resumed (at most
         :data:`MAX_NOTES` entries).
     schemas_rebuilt : list of str
-        Schemas that were damaged and rebuilt from this project's definitions.
+        Schemas and channels that were damaged or lost and rebuilt from this project's
+        definitions.
     metadata_damaged : list of str
         Metadata entries left out because their value was not valid UTF-8 JSON.
     """
@@ -112,6 +109,7 @@ class RecoveryReport:
     chunks_dropped: int = 0
     bytes_read: int = 0
     bytes_dropped: int = 0
+    trailing_bytes: int = 0
     stopped: str = ""
     damaged: list[str] = field(default_factory=list)
     schemas_rebuilt: list[str] = field(default_factory=list)
@@ -139,6 +137,9 @@ class RecoveryReport:
             f"in {self.chunks} chunks; dropped {self.chunks_dropped} damaged chunk(s) and "
             f"{self.bytes_dropped} byte(s) of {self.bytes_read}",
         ]
+        if self.trailing_bytes:
+            lines.append(f"  {self.trailing_bytes} trailing byte(s) after the footer (not "
+                         "MCAP; left out)")
         lines += [f"  {topic}: {n}" for topic, n in sorted(self.messages_by_topic.items())]
         lines += [f"  damaged: {text}" for text in self.damaged[:10]]
         if len(self.damaged) > 10:
@@ -154,22 +155,19 @@ class _DamagedError(Exception):
     """A record that cannot be used (the message says why)."""
 
 
+class _DamagedChunkError(_DamagedError):
+    """A chunk whose frame is intact but whose content is not (its CRC fails)."""
+
+
 # ============================================================================ schemas
-def _our_schemas() -> dict[str, tuple[str, bytes]]:
-    """Topic -> (schema name, FileDescriptorSet bytes) of this project."""
-    return {topic: (spec.schema, schemas.file_descriptor_set(schemas.message_class(topic)))
-            for topic, spec in TOPICS.items()}
-
-
 def _message_fields(data: bytes) -> dict[str, set[tuple[str, int, int, int]]]:
     """Full message name -> its fields ``(name, number, type, label)`` of a serialized
     ``FileDescriptorSet`` (raises ``_DamagedError`` if it does not parse)."""
     from google.protobuf import descriptor_pb2
-    from google.protobuf.message import DecodeError
 
     try:
         fds = descriptor_pb2.FileDescriptorSet.FromString(data)
-    except (DecodeError, ValueError, RuntimeError) as exc:
+    except Exception as exc:  # (DecodeError and friends)
         raise _DamagedError(f"not a FileDescriptorSet ({exc})") from None
     out: dict[str, set[tuple[str, int, int, int]]] = {}
 
@@ -181,25 +179,23 @@ def _message_fields(data: bytes) -> dict[str, set[tuple[str, int, int, int]]]:
 
     for file in fds.file:
         walk(file.package, file.message_type)
-    if not out:
-        raise _DamagedError("a FileDescriptorSet without messages")
     return out
 
 
-def _schema_problem(name: str, data: bytes, ours: tuple[str, bytes]) -> str | None:
-    """Why the recorded schema ``name``/``data`` of one of our topics cannot be used, or
-    None: it must be our message and describe a subset of our fields (an older file of the
-    same schema version may lack later fields)."""
-    our_name, our_data = ours
-    if name != our_name:
-        return f"its name {name!r} is not {our_name!r}"
-    if data == our_data:
+def _schema_problem(name: str, data: bytes, topic: str) -> str | None:
+    """Why the recorded schema ``name``/``data`` of our ``topic`` cannot be used, or None:
+    it must be our message and describe a subset of our fields (an older file of the same
+    schema version may lack later fields)."""
+    ours = schemas.file_descriptor_set(schemas.message_class(topic))
+    if name != TOPICS[topic].schema:
+        return f"its name {name!r} is not {TOPICS[topic].schema!r}"
+    if data == ours:
         return None
     try:
         got = _message_fields(data)
     except _DamagedError as exc:
         return str(exc)
-    mine = _message_fields(our_data)
+    mine = _message_fields(ours)
     if name not in got:
         return f"it does not define {name}"
     for message, fields in got.items():
@@ -210,7 +206,7 @@ def _schema_problem(name: str, data: bytes, ours: tuple[str, bytes]) -> str | No
 
 # ============================================================================ the output
 class _Salvager:
-    """Copies the readable records of a damaged file into a new MCAP writer."""
+    """Copies the usable records of a damaged file into ``mcap``'s writer."""
 
     def __init__(self, out: IO[bytes], report: RecoveryReport) -> None:
         from mcap.writer import CompressionType, Writer
@@ -220,48 +216,42 @@ class _Salvager:
         self.started = False
         self.schemas: dict[int, Any] = {}  # recorded schema id -> Schema record
         self.registered: dict[tuple[str, str, bytes], int] = {}  # -> output schema id
-        self.channels: dict[int, Any] = {}
-        self.channel_map: dict[int, int] = {}
+        self.topics: dict[int, str] = {}  # recorded channel id -> topic
+        self.channel_map: dict[int, int] = {}  # recorded channel id -> output channel id
         self.header: tuple[str, str] = (PROFILE, "")
-        self.ours = _our_schemas()
 
     def start(self) -> None:
         if not self.started:
             self.started = True
             profile, library = self.header
-            self.writer.start(profile=profile,
-                              library=(library + " tlp-env-recover").strip())
+            self.writer.start(profile=profile, library=(library + " tlp-env-recover").strip())
 
     def _schema_id(self, name: str, encoding: str, data: bytes) -> int:
         key = (name, encoding, data)
         if key not in self.registered:
-            self.registered[key] = self.writer.register_schema(name=name, encoding=encoding,
-                                                               data=data)
+            self.registered[key] = self.writer.register_schema(name, encoding, data)
         return self.registered[key]
 
-    def _channel_schema(self, rec: Any) -> int:
-        """The output schema id of channel ``rec``: its recorded schema, checked (and
-        rebuilt from this project's definition for our topics when damaged or lost)."""
-        schema = self.schemas.get(rec.schema_id)
-        ours = self.ours.get(rec.topic)
-        if ours is not None:
-            if schema is None:
-                problem = f"schema id {rec.schema_id} is missing (a damaged record)"
-            else:
-                problem = _schema_problem(schema.name, schema.data, ours)
+    def _channel(self, cid: int, topic: str, encoding: str, schema_id: int,
+                 metadata: dict[str, str]) -> None:
+        """Register the recorded channel ``cid``; our topics' schemas are checked (and
+        rebuilt from this project's definition when damaged or lost)."""
+        schema = self.schemas.get(schema_id)
+        if topic in TOPICS:
+            problem = (f"schema id {schema_id} is missing (in a damaged chunk)" if schema is None
+                       else _schema_problem(schema.name, schema.data, topic))
             if problem is not None:
                 self.report.note(self.report.schemas_rebuilt,
-                                 f"{ours[0]} of {rec.topic}: {problem}")
-                return self._schema_id(ours[0], "protobuf", ours[1])
-        if schema is None:
-            return 0
-        if schema.encoding == "protobuf" and ours is None:
-            try:
-                _message_fields(schema.data)
-            except _DamagedError as exc:
-                self.report.note(self.report.damaged,
-                                 f"schema {schema.name!r} of {rec.topic}: {exc} (kept as is)")
-        return self._schema_id(schema.name, schema.encoding, schema.data)
+                                 f"{TOPICS[topic].schema} of {topic}: {problem}")
+                from mcap.records import Schema
+
+                schema = Schema(id=0, name=TOPICS[topic].schema, encoding="protobuf",
+                                data=schemas.file_descriptor_set(schemas.message_class(topic)))
+        out_schema = 0 if schema is None else self._schema_id(schema.name, schema.encoding,
+                                                              schema.data)
+        self.topics[cid] = topic
+        self.channel_map[cid] = self.writer.register_channel(topic, encoding, out_schema,
+                                                             metadata)
 
     def record(self, rec: Any) -> None:
         from mcap.records import Attachment, Channel, Header, Message, Metadata, Schema
@@ -274,60 +264,65 @@ class _Salvager:
             self.schemas.setdefault(rec.id, rec)
         elif isinstance(rec, Channel):
             if rec.id not in self.channel_map:
-                self.channels[rec.id] = rec
-                self.channel_map[rec.id] = self.writer.register_channel(
-                    topic=rec.topic, message_encoding=rec.message_encoding,
-                    schema_id=self._channel_schema(rec), metadata=dict(rec.metadata))
+                self._channel(rec.id, rec.topic, rec.message_encoding, rec.schema_id,
+                              dict(rec.metadata))
         elif isinstance(rec, Message):
-            cid = self.channel_map.get(rec.channel_id)
-            if cid is None:  # its channel was in a lost chunk
-                return
-            self.writer.add_message(channel_id=cid, log_time=rec.log_time, data=rec.data,
-                                    publish_time=rec.publish_time, sequence=rec.sequence)
-            topic = self.channels[rec.channel_id].topic
+            cid = rec.channel_id
+            if cid not in self.channel_map:  # its channel was in a lost chunk
+                if not (self.header[1].startswith("tlp-env/")
+                        and 1 <= cid <= len(_RECORDER_TOPICS)):
+                    return
+                topic = _RECORDER_TOPICS[cid - 1]  # our recorder's fixed layout
+                self.report.note(self.report.schemas_rebuilt,
+                                 f"channel {cid} ({topic}): in a damaged chunk; rebuilt "
+                                 "from the recorder's layout")
+                self._channel(cid, topic, "protobuf", cid, schemas.channel_metadata(topic))
+            self.writer.add_message(self.channel_map[cid], rec.log_time, rec.data,
+                                    rec.publish_time, rec.sequence)
             counts = self.report.messages_by_topic
+            topic = self.topics[cid]
             counts[topic] = counts.get(topic, 0) + 1
             self.report.messages += 1
             t = rec.log_time * 1e-9
-            self.report.time_end = t if self.report.time_end is None else max(
-                t, self.report.time_end)
+            end = self.report.time_end
+            self.report.time_end = t if end is None else max(t, end)
         elif isinstance(rec, Metadata):
             self.writer.add_metadata(rec.name, dict(rec.metadata))
         elif isinstance(rec, Attachment):
-            self.writer.add_attachment(create_time=rec.create_time, log_time=rec.log_time,
-                                       name=rec.name, media_type=rec.media_type, data=rec.data)
+            self.writer.add_attachment(rec.create_time, rec.log_time, rec.name,
+                                       rec.media_type, rec.data)
 
     def finish(self) -> None:
         self.start()
         r = self.report
         r.steps = max(0, r.messages_by_topic.get(TOPIC_TELEMETRY, 0) - 1)
-        info = asdict(r)
-        self.writer.add_metadata(METADATA_RECOVERY,
-                                 {k: json.dumps(v, sort_keys=True) for k, v in info.items()})
+        self.writer.add_metadata(METADATA_RECOVERY, {k: json.dumps(v, sort_keys=True)
+                                                     for k, v in asdict(r).items()})
         self.writer.finish()
 
 
-# ============================================================================ the scan
+# ============================================================================ records
 def _metadata(body: bytes, report: RecoveryReport, pos: int) -> Any:
-    """A Metadata record parsed by hand: its structure must fill ``body`` exactly; entries of
+    """A Metadata record parsed entry by entry (``mcap``'s parser drops a whole record for
+    one undecodable value): its structure must fill ``body`` exactly; entries of
     ``tlp_env.*`` records whose value is not UTF-8 JSON are reported and left out."""
     from mcap.records import Metadata
 
-    def text(at: int) -> tuple[bytes, int]:
+    def length(at: int) -> int:
         if at + 4 > len(body):
-            raise _DamagedError("a metadata string runs past its record")
-        (n,) = _U32.unpack_from(body, at)
+            raise _DamagedError("a metadata length runs past its record")
+        return _U32.unpack_from(body, at)[0]
+
+    def text(at: int) -> tuple[bytes, int]:
+        n = length(at)
         if at + 4 + n > len(body):
             raise _DamagedError("a metadata string runs past its record")
         return body[at + 4: at + 4 + n], at + 4 + n
 
     raw_name, at = text(0)
-    if at + 4 > len(body):
-        raise _DamagedError("the metadata map runs past its record")
-    (map_len,) = _U32.unpack_from(body, at)
-    at += 4
-    if at + map_len != len(body):
+    if at + 4 + length(at) != len(body):
         raise _DamagedError("the metadata map does not fill its record")
+    at += 4
     try:
         name = raw_name.decode()
     except UnicodeDecodeError:
@@ -337,155 +332,158 @@ def _metadata(body: bytes, report: RecoveryReport, pos: int) -> Any:
         raw_key, at = text(at)
         raw_value, at = text(at)
         try:
-            key = raw_key.decode()
-            value = raw_value.decode()
+            key, value = raw_key.decode(), raw_value.decode()
             if name.startswith("tlp_env."):
                 json.loads(value)
         except (ValueError, RecursionError):  # (UnicodeDecodeError, JSONDecodeError)
-            shown = raw_key.decode(errors="replace")
-            report.note(report.metadata_damaged,
-                        f"{name} {shown!r} at byte {pos} (not UTF-8 JSON)")
+            report.note(report.metadata_damaged, f"{name} {raw_key.decode(errors='replace')!r}"
+                                                 f" at byte {pos} (not UTF-8 JSON)")
             continue
         entries[key] = value
     return Metadata(name=name, metadata=entries)
 
 
 class _Scanner:
-    """Walks the records of ``data`` (bytes-like), feeding the usable ones to a salvager."""
+    """Reads the records of an open file one at a time (bounded memory)."""
 
-    def __init__(self, data: Any, salvager: _Salvager, report: RecoveryReport) -> None:
-        self.data = data
-        self.size = len(data)
-        self.salvager = salvager
-        self.report = report
-        self.used = 0  # bytes of the records used
-        self.seen: dict[int, int] = {}  # start -> end of the records used
-        self.failed: set[int] = set()
+    def __init__(self, fh: IO[bytes], size: int, report: RecoveryReport) -> None:
+        self.fh, self.size, self.report = fh, size, report
 
-    def _parse(self, pos: int, strict: bool) -> tuple[int, list[Any], str]:
-        """The record at ``pos``: ``(end, records, kind)``; ``kind`` is ``"chunk"``,
-        ``"end"`` (data end or footer) or ``""``. ``strict``: only records that can be
-        verified (after damage). Raises ``_DamagedError``."""
+    def parse(self, pos: int, strict: bool) -> tuple[int, int, list[Any]]:
+        """The record at ``pos``: ``(end, opcode, records)``. ``strict``: only records that
+        can be verified (after damage). Raises ``_DamagedError``."""
         from mcap.data_stream import ReadDataStream
         from mcap.records import Attachment, Channel, Chunk, Header, Message, Schema
         from mcap.stream_reader import breakup_chunk
 
-        data, size = self.data, self.size
-        if pos + RECORD_PREFIX > size:
+        self.fh.seek(pos)
+        head = self.fh.read(RECORD_PREFIX)
+        if len(head) < RECORD_PREFIX:
             raise _DamagedError(f"incomplete record header at byte {pos}")
-        opcode = data[pos]
-        (length,) = _U64.unpack_from(data, pos + 1)
-        if opcode not in OPCODES:
+        opcode, length = _PREFIX.unpack(head)
+        if opcode not in _OPCODES:
             raise _DamagedError(f"unknown record opcode 0x{opcode:02x} at byte {pos}")
-        end = pos + RECORD_PREFIX + length
-        if end > size:
+        left = self.size - pos - RECORD_PREFIX
+        if length > left or length > MAX_RECORD_BYTES:
             raise _DamagedError(f"record 0x{opcode:02x} at byte {pos} is cut short or has an "
-                           f"implausible length ({size - pos - RECORD_PREFIX} of {length} "
-                           "bytes)")
+                           f"implausible length ({min(left, length)} of {length} bytes)")
         if strict and opcode not in _VERIFIABLE:
             raise _DamagedError(f"record 0x{opcode:02x} at byte {pos} cannot be verified")
-        body = bytes(data[pos + RECORD_PREFIX:end])
+        end = pos + RECORD_PREFIX + length
+        body = self.fh.read(length)
         stream = ReadDataStream(io.BytesIO(body))
+        readers = {0x01: Header.read, 0x03: Schema.read, 0x04: Channel.read,
+                   0x09: Attachment.read}
         try:
-            if opcode == OP_CHUNK:
+            if opcode == _CHUNK:
                 chunk = Chunk.read(stream)
                 if stream.count != length or (strict and not chunk.uncompressed_crc):
                     raise _DamagedError("a chunk that does not fill its record")
-                return end, breakup_chunk(chunk, validate_crc=True), "chunk"
-            if opcode == OP_METADATA:
-                return end, [_metadata(body, self.report, pos)], ""
-            if opcode in (OP_DATA_END, OP_FOOTER):
-                if strict and (length != (4 if opcode == OP_DATA_END else FOOTER_LENGTH)
-                               or bytes(data[size - len(MAGIC):]) != MAGIC):
+                try:
+                    return end, opcode, breakup_chunk(chunk, validate_crc=True)
+                except Exception as exc:  # (CRC, decompression, inner records)
+                    raise _DamagedChunkError(f"{type(exc).__name__}: {exc}") from None
+            if opcode == _METADATA:
+                return end, opcode, [_metadata(body, self.report, pos)]
+            if opcode in (_DATA_END, _FOOTER):
+                if length != (4 if opcode == _DATA_END else 20):
                     raise _DamagedError("not a data end or footer")
-                return end, [], "end"
-            if opcode == OP_MESSAGE:
-                return end, [Message.read(stream, length)], ""
-            readers = {OP_HEADER: Header.read, OP_SCHEMA: Schema.read,
-                       OP_CHANNEL: Channel.read, OP_ATTACHMENT: Attachment.read}
+                return end, opcode, []
+            if opcode == 0x05:
+                return end, opcode, [Message.read(stream, length)]
             if opcode in readers:
                 rec = readers[opcode](stream)
-                if stream.count != length and (strict or opcode != OP_HEADER):
+                if stream.count != length and (strict or opcode != 0x01):
                     raise _DamagedError("a record that does not fill its length")
-                return end, [rec], ""
-            return end, [], ""  # indexes and statistics: rebuilt by the writer
+                return end, opcode, [rec]
+            return end, opcode, []  # indexes and statistics: rebuilt by the writer
         except _DamagedError as exc:
-            raise _DamagedError(f"record 0x{opcode:02x} at byte {pos}: {exc}") from None
-        except Exception as exc:
+            raise type(exc)(f"record 0x{opcode:02x} at byte {pos}: {exc}") from None
+        except Exception as exc:  # (mcap's EndOfFile, CRC, struct and UTF-8 errors)
             raise _DamagedError(f"unreadable record 0x{opcode:02x} at byte {pos} "
                            f"({type(exc).__name__}: {exc})") from None
 
-    def _resync(self, start: int) -> int | None:
-        """The first verifiable record after ``start`` not used or failed yet."""
-        data, size = self.data, self.size
-        for match in _CANDIDATE.finditer(data, start + 1):
-            pos = match.start()
-            if pos + RECORD_PREFIX > size:
-                return None
-            if pos in self.seen or pos in self.failed:
-                continue
-            (length,) = _U64.unpack_from(data, pos + 1)
-            if length > size - pos - RECORD_PREFIX:
-                continue  # (most candidates end here)
-            try:
-                self._parse(pos, strict=True)
-            except _DamagedError:
-                continue
-            return pos
+    def resync(self, start: int) -> int | None:
+        """The first verifiable record at or after ``start``, read in blocks."""
+        at = start
+        while at < self.size:
+            self.fh.seek(at)
+            block = self.fh.read(_BLOCK + RECORD_PREFIX)
+            for match in _CANDIDATE.finditer(block, 0, _BLOCK):
+                i = match.start()
+                pos = at + i
+                if pos + RECORD_PREFIX > self.size:
+                    return None
+                (length,) = struct.unpack_from("<Q", block, i + 1)
+                if length > min(self.size - pos - RECORD_PREFIX, MAX_RECORD_BYTES):
+                    continue  # (most candidates end here)
+                try:
+                    self.parse(pos, strict=True)
+                except _DamagedChunkError:  # a chunk's frame, its content damaged
+                    self.report.chunks_dropped += 1
+                    continue
+                except _DamagedError:
+                    continue
+                return pos
+            at += _BLOCK
         return None
 
-    def run(self) -> None:
-        report = self.report
-        pos = anchor = len(MAGIC)  # anchor: the end of the last verified record
-        rescanned: set[int] = set()
-        strict = False
-        data_end = self.size
+    def summary_end(self, pos: int) -> tuple[int | None, int]:
+        """Walk the summary after the data end at ``pos``: ``(end of the closing magic or
+        None, chunk indexes seen)``."""
+        indexes = 0
         while True:
-            if pos >= self.size:
-                if not report.stopped:
-                    report.stopped = "end of file (no footer)"
-                break
             try:
-                end, records, kind = self._parse(pos, strict)
+                end, opcode, _ = self.parse(pos, strict=False)
+            except _DamagedError:
+                return None, indexes
+            indexes += opcode == _CHUNK_INDEX
+            if opcode == _FOOTER:
+                self.fh.seek(end)
+                return (end + len(MAGIC) if self.fh.read(len(MAGIC)) == MAGIC else None,
+                        indexes)
+            pos = end
+
+    def run(self, salvager: _Salvager) -> None:
+        report = self.report
+        pos, used, data_end = len(MAGIC), 0, self.size
+        while pos < self.size:
+            try:
+                end, opcode, records = self.parse(pos, strict=False)
             except _DamagedError as exc:
-                reason = str(exc)
-                if pos not in self.failed and self.data[pos] == OP_CHUNK and not strict:
+                self.fh.seek(pos)
+                if self.fh.read(1) == bytes((_CHUNK,)):
                     report.chunks_dropped += 1
-                self.failed.add(pos)
-                # from the last verified record (a wrong length may have skipped good
-                # records), once; then onwards
-                start = anchor - 1 if anchor not in rescanned else pos
-                rescanned.add(anchor)
-                nxt = self._resync(start)
+                nxt = self.resync(pos + 1)
                 if nxt is None:
-                    report.stopped = reason
+                    report.stopped = str(exc)
                     break
-                report.note(report.damaged, f"{reason}; resumed at byte {nxt}")
-                pos, strict = nxt, True
+                report.note(report.damaged, f"{exc}; resumed at byte {nxt}")
+                pos = nxt
                 continue
-            strict = False
-            if pos not in self.seen:
-                self.seen[pos] = end
-                self.used += end - pos
-                for rec in records:
-                    self.salvager.record(rec)
-                if kind == "chunk":
-                    report.chunks += 1
-            if kind == "chunk":
-                anchor = end
-            if kind == "end":
+            used += end - pos
+            for rec in records:
+                salvager.record(rec)
+            report.chunks += opcode == _CHUNK
+            if opcode in (_DATA_END, _FOOTER):
                 report.complete = True
-                report.stopped = ("data end (the summary is rebuilt)"
-                                  if self.data[pos] == OP_DATA_END else "footer")
+                report.stopped = ("data end (the summary is rebuilt)" if opcode == _DATA_END
+                                  else "footer")
                 data_end = end
+                closing, indexed = self.summary_end(pos)
+                if closing is not None:
+                    report.trailing_bytes = self.size - closing
+                # a finished file indexes its chunks: those not kept were dropped
+                report.chunks_dropped = max(report.chunks_dropped, indexed - report.chunks)
                 break
             pos = end
+        else:
+            report.stopped = "end of file (no footer)"
         report.bytes_read = self.size
-        report.bytes_dropped = max(0, data_end - len(MAGIC) - self.used)
+        report.bytes_dropped = max(0, data_end - len(MAGIC) - used)
 
 
 def _recover_into(source: Path, out: IO[bytes], output_name: str | None) -> RecoveryReport:
-    source = Path(source)
     if not source.exists():
         raise FileNotFoundError(f"no such recording: {source}")
     if source.is_dir():
@@ -500,8 +498,7 @@ def _recover_into(source: Path, out: IO[bytes], output_name: str | None) -> Reco
             raise NotMcapError(f"{source} is not an MCAP file (no MCAP magic at its start): "
                                "there is nothing to recover")
         salvager = _Salvager(out, report)
-        with mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as data:
-            _Scanner(data, salvager, report).run()
+        _Scanner(fh, size, report).run(salvager)
         salvager.finish()
     return report
 
@@ -514,8 +511,10 @@ def recover(source: str | os.PathLike[str], output: str | os.PathLike[str]) -> R
     source : str or Path
         A recording that was not finished (or is damaged). It is only read.
     output : str or Path
-        Where to write the salvaged recording: a file (not a directory, not ``source``)
-        in an existing or creatable directory.
+        Where to write the salvaged recording: a file (not a directory, not ``source``, also
+        not through a link) in an existing or creatable directory. It is written to a
+        temporary file of an unpredictable name beside it and renamed at the end
+        (:func:`tlp_env.files.atomic_path`); an existing ``output`` is replaced.
 
     Returns
     -------
@@ -532,6 +531,9 @@ def recover(source: str | os.PathLike[str], output: str | os.PathLike[str]) -> R
     ValueError
         ``source`` or ``output`` is a directory, ``output`` is ``source``, or ``source`` is
         larger than :data:`~logging_tools.mcap_format.MAX_RECORDING_BYTES`.
+    tlp_env.files.WriteError
+        ``output`` could not be written (full disk, file-size limit); nothing is left
+        under its name.
     """
     source, output = Path(source), Path(output)
     if source.is_dir():
@@ -539,19 +541,14 @@ def recover(source: str | os.PathLike[str], output: str | os.PathLike[str]) -> R
     if output.is_dir():
         raise ValueError(f"recover: the output {output} is a directory; name a file, e.g. "
                          f"{output / (source.stem + '-recovered.mcap')}")
-    if source.resolve() == output.resolve():
-        raise ValueError("recover: the output must be a different file than the input "
-                         f"({source})")
-    output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = output.with_name(output.name + ".part")
     try:
-        with open(tmp, "wb") as out:
-            report = _recover_into(source, out, str(output))
-        os.replace(tmp, output)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return report
+        refuse_input_as_output(output, {"input": source}, "output")
+    except ValueError as exc:
+        raise ValueError(f"recover: {exc} (the output must be a different file than the "
+                         "input)") from None
+    output.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(output) as tmp, open(tmp, "wb") as out:
+        return _recover_into(source, out, str(output))
 
 
 def recover_bytes(source: str | os.PathLike[str]) -> tuple[bytes, RecoveryReport]:

@@ -4,7 +4,8 @@ The scene shows, in the ``anchor`` frame (:mod:`~logging_tools.geometry`), the t
 line through its nodes, the hull column locked to the ``hull`` frame, and the water surface
 as a line: the ramped linear-wave elevation of the episode's sea state (the ramp of
 :func:`logging_tools.geometry.ramp`) above the mean water level ``depth`` [m]. The constant
-parts are serialized once; :meth:`SceneGeometry.scene` adds the points of a step.
+entities are built once; :meth:`SceneGeometry.scene` adds the timestamp and the points of a
+step (the protobuf classes of ``foxglove-schemas-protobuf``).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from . import geometry, wire
+from . import geometry
 from .topics import ANCHOR_FRAME, HULL_FRAME
 
 __all__ = ["SceneGeometry", "log_time"]
@@ -55,12 +56,13 @@ class SceneGeometry:
         self.hull_diameter = float(cfg.get("hull", {}).get("outer_diameter", 0.0))
         self.depth = float(cfg.get("site", {}).get("depth", 0.0))
         self._water: tuple[Any, np.ndarray, np.ndarray, float] | None = None
+        self._entities: tuple[Any, ...] | None = None
         if sea_state and cfg and water_points >= 2:
             self._setup_water(sea_state, cfg, water_points, water_half_width)
 
     def _setup_water(self, sea_state: Mapping[str, Any], cfg: Mapping[str, Any],
                      points: int, half_width: float) -> None:
-        from tlp_env import waves
+        from tlp_env import sea as waves
 
         sea = waves.SeaState.from_dict(dict(sea_state))
         ys = np.linspace(-half_width, half_width, points)
@@ -84,59 +86,53 @@ class SceneGeometry:
             comps.amplitude * np.sin(wt))
         return ys, self.depth + float(geometry.ramp(t, ramp)) * eta
 
-    def _static_scene(self) -> None:
-        """Pre-serialized parts of the SceneUpdate that do not change."""
-        from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
-        from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
+    def _templates(self) -> tuple[Any, ...]:
+        """The entities of the SceneUpdate without their timestamps and points (built once)."""
+        if self._entities is None:
+            from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
+            from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
 
-        def line(thickness: float, scale_invariant: bool, rgba: tuple[float, ...]) -> bytes:
-            msg = LinePrimitive(type=LinePrimitive.LINE_STRIP, thickness=thickness,
-                                scale_invariant=scale_invariant)
-            msg.pose.orientation.w = 1.0
-            msg.color.r, msg.color.g, msg.color.b, msg.color.a = rgba
-            return msg.SerializeToString()
+            def line(entity: Any, thickness: float, scale_invariant: bool,
+                     rgba: tuple[float, ...]) -> None:
+                msg = entity.lines.add(type=LinePrimitive.LINE_STRIP, thickness=thickness,
+                                       scale_invariant=scale_invariant)
+                msg.pose.orientation.w = 1.0
+                msg.color.r, msg.color.g, msg.color.b, msg.color.a = rgba
 
-        self._tendon_entity = SceneEntity(frame_id=ANCHOR_FRAME, id="tendon").SerializeToString()
-        self._tendon_line = line(self.tendon_diameter, False, (0.85, 0.35, 0.1, 1.0))
-        self._water_entity = SceneEntity(frame_id=ANCHOR_FRAME, id="water").SerializeToString()
-        self._water_line = line(2.0, True, (0.1, 0.4, 0.9, 1.0))
-        hull = SceneEntity(frame_id=HULL_FRAME, id="hull", frame_locked=True)
-        if self.hull_length > 0.0:  # the column, keel at the frame origin
-            cyl = hull.cylinders.add(bottom_scale=1.0, top_scale=1.0)
-            cyl.pose.position.z = 0.5 * self.hull_length
-            cyl.pose.orientation.w = 1.0
-            cyl.size.x = cyl.size.y = self.hull_diameter
-            cyl.size.z = self.hull_length
-            cyl.color.r, cyl.color.g, cyl.color.b, cyl.color.a = 0.8, 0.8, 0.85, 1.0
-        self._hull_entity = hull.SerializeToString()
-
-    def scene_parts(self) -> dict[str, Any]:
-        """The constant parts of the SceneUpdate and the water line's tables (for the
-        compiled fast path, which writes the same message)."""
-        if not hasattr(self, "_hull_entity"):
-            self._static_scene()
-        water = None
-        if self._water is not None:
-            comps, ys, tables, ramp = self._water
-            water = (ys, self.depth, tables, comps, ramp)
-        return {"tendon_entity": self._tendon_entity, "tendon_line": self._tendon_line,
-                "hull_entity": self._hull_entity, "water_entity": self._water_entity,
-                "water_line": self._water_line, "water": water}
+            tendon = SceneEntity(frame_id=ANCHOR_FRAME, id="tendon")
+            line(tendon, self.tendon_diameter, False, (0.85, 0.35, 0.1, 1.0))
+            water = SceneEntity(frame_id=ANCHOR_FRAME, id="water")
+            line(water, 2.0, True, (0.1, 0.4, 0.9, 1.0))
+            hull = SceneEntity(frame_id=HULL_FRAME, id="hull", frame_locked=True)
+            if self.hull_length > 0.0:  # the column, keel at the frame origin
+                cyl = hull.cylinders.add(bottom_scale=1.0, top_scale=1.0)
+                cyl.pose.position.z = 0.5 * self.hull_length
+                cyl.pose.orientation.w = 1.0
+                cyl.size.x = cyl.size.y = self.hull_diameter
+                cyl.size.z = self.hull_length
+                cyl.color.r, cyl.color.g, cyl.color.b, cyl.color.a = 0.8, 0.8, 0.85, 1.0
+            self._entities = (tendon, hull, water)
+        return self._entities
 
     def scene(self, t: float, x: np.ndarray, y: np.ndarray) -> bytes:
-        """A serialized ``foxglove.SceneUpdate``: tendon and water lines in the anchor frame,
-        the hull column locked to the hull frame (assembled from protobuf fields: the points
-        are encoded with numpy, 50 times faster than message by message)."""
-        if not hasattr(self, "_hull_entity"):
-            self._static_scene()
-        ns = log_time(t)
-        stamp = wire.len_field(1, wire.timestamp(ns))
-        tendon = wire.len_field(11, self._tendon_line + wire.points3(y, x))
-        parts = [wire.len_field(2, stamp + self._tendon_entity + tendon),
-                 wire.len_field(2, stamp + self._hull_entity)]
+        """A serialized ``foxglove.SceneUpdate`` at ``t`` [s]: the tendon line through the
+        nodes (heights ``x``, lateral displacements ``y`` [m]) and the water line in the
+        anchor frame, the hull column locked to the hull frame."""
+        from foxglove_schemas_protobuf.Point3_pb2 import Point3
+        from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+
+        tendon, hull, water = self._templates()
+        sec, nanos = divmod(log_time(t), 1_000_000_000)
+        msg = SceneUpdate()
+        lines = [(tendon, zip(np.asarray(y).tolist(), np.asarray(x).tolist(), strict=True)),
+                 (hull, None)]
         if self._water is not None:
             ys, zs = self.water_line(t)
-            water = wire.len_field(11, self._water_line + wire.points3(ys, zs))
-            parts.append(wire.len_field(2, stamp + self._water_entity + water))
-        return b"".join(parts)
-
+            lines.append((water, zip(ys.tolist(), zs.tolist(), strict=True)))
+        for template, points in lines:
+            entity = msg.entities.add()
+            entity.CopyFrom(template)
+            entity.timestamp.seconds, entity.timestamp.nanos = sec, nanos
+            if points is not None:
+                entity.lines[0].points.extend(Point3(x=p, z=q) for p, q in points)
+        return msg.SerializeToString()

@@ -30,6 +30,7 @@ __all__ = [
     "FieldSpec",
     "Step",
     "TendonState",
+    "channel_metadata",
     "file_descriptor_set",
     "message_class",
     "proto_source",
@@ -202,6 +203,18 @@ def units(topic: str) -> dict[str, str]:
     in metres and radians as quaternions)."""
     specs = {TOPIC_TELEMETRY: STEP_FIELDS, TOPIC_TENDON: TENDON_FIELDS}.get(topic, ())
     return {s.name: s.unit for s in specs}
+
+
+def channel_metadata(topic: str) -> dict[str, str]:
+    """The MCAP channel metadata of a topic: ``schema_version`` and, for the project's
+    topics, ``units`` (JSON, field -> unit)."""
+    import json
+
+    meta = {"schema_version": str(TOPICS[topic].version)}
+    unit = units(topic)
+    if unit:
+        meta["units"] = json.dumps(unit, sort_keys=True)
+    return meta
 
 
 def proto_source() -> str:

@@ -20,6 +20,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from mcap.reader import make_reader
 
 import tlp_env
 from logging_tools import (
@@ -33,7 +34,6 @@ from logging_tools import (
     schemas,
     topics,
 )
-from logging_tools.recorder import _points3
 from tlp_env import SeaState, TLPConfig
 from tlp_env.cli import main
 
@@ -155,160 +155,62 @@ def test_hull_transform_and_scene_geometry(recorded):
     assert np.all(np.abs(water_z - depth) < 3 * SEA.hs)
 
 
-def test_wire_format_helpers_decode_as_protobuf():
-    from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
+# ============================================================================ messages
+def test_step_fields_follow_the_documented_rules():
+    """Hand-made telemetry and info against the rules of docs/telemetry.md (fields 21-30):
+    scalars by name, the applied action, ``reward_*`` terms, other numbers in ``extra``,
+    info entries only where the telemetry does not hold the same value."""
+    from logging_tools.fields import step_fields
 
-    x, z = np.array([0.0, -1.5, 2e-9]), np.array([3.0, 0.0, 450.25])
-    line = LinePrimitive.FromString(_points3(x, z))
-    assert [(p.x, p.y, p.z) for p in line.points] == list(zip(x, [0.0] * 3, z, strict=True))
-    assert "double surge = 4;" in schemas.proto_source()
-    assert schemas.units(topics.TOPIC_TELEMETRY)["tension_top"] == "N"
-
-
-# ============================================================================ fast path
-def _messages_of(path: Path) -> dict[str, list]:
-    """Every message of a file by topic: (log time, publish time, sequence, decoded)."""
-    from mcap.reader import make_reader
-
-    out: dict[str, list] = {}
-    with open(path, "rb") as fh:
-        for _, channel, message in make_reader(fh).iter_messages(log_time_order=False):
-            cls = schemas.message_class(channel.topic)
-            out.setdefault(channel.topic, []).append(
-                (message.log_time, message.publish_time, message.sequence,
-                 cls.FromString(message.data)))
-    return out
-
-
-def _repeated(fd) -> bool:
-    return fd.is_repeated if hasattr(fd, "is_repeated") else fd.label == fd.LABEL_REPEATED
-
-
-def _assert_same_message(a, b, path: str = "", *, rtol: float = 0.0) -> None:
-    """Field-by-field equality of two decoded protobuf messages (NaN equals NaN; doubles
-    within ``rtol`` if given), and equal deterministic serializations when exact."""
-    assert type(a) is type(b), path
-    fields_a = {fd.name: v for fd, v in a.ListFields()}
-    fields_b = {fd.name: v for fd, v in b.ListFields()}
-    # proto3 scalars have no presence: a field written as 0 reads like one left out
-    for fd in a.DESCRIPTOR.fields:
-        va, vb = getattr(a, fd.name), getattr(b, fd.name)
-        where = f"{path}.{fd.name}"
-        if fd.message_type is not None and fd.message_type.GetOptions().map_entry:
-            assert set(va) == set(vb), (where, set(va) ^ set(vb))
-            for key in va:
-                x, y = va[key], vb[key]
-                assert (x == y) or (x != x and y != y), (where, key, x, y)
-        elif fd.message_type is not None:
-            if _repeated(fd):
-                assert len(va) == len(vb), where
-                for i, (x, y) in enumerate(zip(va, vb, strict=True)):
-                    _assert_same_message(x, y, f"{where}[{i}]", rtol=rtol)
-            else:
-                assert (fd.name in fields_a) == (fd.name in fields_b) or not (
-                    fields_a.get(fd.name) or fields_b.get(fd.name)), where
-                _assert_same_message(va, vb, where, rtol=rtol)
-        elif _repeated(fd):
-            x, y = np.asarray(list(va)), np.asarray(list(vb))
-            assert x.shape == y.shape, where
-            if rtol and x.dtype.kind == "f":
-                np.testing.assert_allclose(x, y, rtol=rtol, atol=rtol, err_msg=where)
-            else:
-                np.testing.assert_array_equal(x, y, err_msg=where)
-        elif rtol and isinstance(va, float):
-            assert va == pytest.approx(vb, rel=rtol, abs=rtol, nan_ok=True), where
-        else:
-            assert (va == vb) or (va != va and vb != vb), (where, va, vb)
-    if not rtol:
-        assert a.SerializeToString(deterministic=True) == b.SerializeToString(
-            deterministic=True), path
+    nan = math.nan
+    tel = {"time": 2.0, "surge": 1.5, "keel_dry": 0, "action": np.array([0.25]),
+           "reward": 0.5, "reward_alive": 1.0, "episode_min_tension": 3.0, "failure": "slack",
+           "both_nan": nan, "tendon_x": np.zeros(3), "sea_state": {"hs": 1.0}, "label": "x"}
+    info = {"surge": np.float32(1.5), "tension_min": 7.0, "flag": True, "both_nan": nan,
+            "only_nan": nan, "text": "t", "none": None, "nested": {"a": 1}}
+    fields = step_fields(tel, step=3, episode=1, action=np.array([[0.5]], np.float32),
+                         observation=(1, 2), reward=0.75, terminated=True, info=info)
+    extra = fields.pop("extra")
+    assert fields == {"time": 2.0, "step": 3, "episode": 1, "reward": 0.75, "terminated": True,
+                      "truncated": False, "failure": "slack", "action": [0.5],
+                      "observation": [1.0, 2.0], "surge": 1.5, "keel_dry": False,
+                      "action_applied": 0.25, "reward_terms": {"reward_alive": 1.0}}
+    assert set(extra) == {"episode_min_tension", "both_nan", "info.tension_min", "info.flag",
+                          "info.only_nan"}
+    assert extra["episode_min_tension"] == 3.0 and extra["info.tension_min"] == 7.0
+    assert extra["info.flag"] == 1.0 and math.isnan(extra["info.only_nan"])
+    assert isinstance(fields["keel_dry"], bool)
 
 
 def _validate_mcap(path: Path) -> dict[int, int]:
-    """Walk every record of a finished file: chunk CRCs, message index entries that point
-    at their messages, summary chunk indexes that point at the chunks and indexes, the
-    statistics. Returns the messages per channel id."""
-    import io
-    import struct
-    import zlib
+    """``mcap``'s readers with every CRC checked: the data section record by record (chunk
+    and data-section CRCs), every message through the indexes, the statistics."""
+    from mcap.stream_reader import StreamReader
 
-    from mcap.data_stream import ReadDataStream
-    from mcap.opcode import Opcode
-    from mcap.reader import make_reader
-    from mcap.records import Chunk, MessageIndex
-    from mcap.stream_reader import get_chunk_data_stream
-
-    data = path.read_bytes()
-    assert data[:8] == data[-8:] == b"\x89MCAP0\r\n"
-    pos = 8
-    chunks: dict[int, tuple[int, dict[int, tuple[int, int]]]] = {}
-    indexes: dict[int, tuple[int, int]] = {}  # offset -> (channel, record length)
-    counts: dict[int, int] = {}
-    current = None
-    while True:
-        opcode = data[pos]
-        (length,) = struct.unpack_from("<Q", data, pos + 1)
-        body = data[pos + 9: pos + 9 + length]
-        if opcode == Opcode.CHUNK:
-            chunk = Chunk.read(ReadDataStream(io.BytesIO(body)))
-            stream, size = get_chunk_data_stream(chunk, validate_crc=True)
-            records = stream.read(size)
-            assert zlib.crc32(records) == chunk.uncompressed_crc != 0
-            messages = {}
-            at = 0
-            while at < len(records):
-                op = records[at]
-                (n,) = struct.unpack_from("<Q", records, at + 1)
-                assert op == Opcode.MESSAGE, op
-                cid, _seq, log_time, publish_time = struct.unpack_from("<HIQQ", records, at + 9)
-                assert publish_time == log_time
-                assert chunk.message_start_time <= log_time <= chunk.message_end_time
-                messages[at] = (cid, log_time)
-                counts[cid] = counts.get(cid, 0) + 1
-                at += 9 + n
-            assert at == len(records)
-            chunks[pos] = (9 + length, messages)
-            current = messages
-        elif opcode == Opcode.MESSAGE_INDEX:
-            index = MessageIndex.read(ReadDataStream(io.BytesIO(body)))
-            assert index.records and current is not None
-            for log_time, offset in index.records:
-                assert current[offset] == (index.channel_id, log_time)
-            indexes[pos] = (index.channel_id, 9 + length)
-        elif opcode == Opcode.DATA_END:
-            break
-        else:
-            current = None if opcode != Opcode.MESSAGE_INDEX else current
-        pos += 9 + length
-    n_indexed = sum(len(m) for _, m in chunks.values())
-    assert sum(len(v) for v in indexes.values()) and n_indexed
     with open(path, "rb") as fh:
-        summary = make_reader(fh).get_summary()
-    assert summary is not None and summary.statistics is not None
-    assert sorted(ci.chunk_start_offset for ci in summary.chunk_indexes) == sorted(chunks)
-    for ci in summary.chunk_indexes:
-        length, messages = chunks[ci.chunk_start_offset]
-        assert ci.chunk_length == length
-        assert {cid for cid, _ in messages.values()} == set(ci.message_index_offsets)
-        for cid, offset in ci.message_index_offsets.items():
-            assert indexes[offset][0] == cid
-        assert ci.message_index_length == sum(indexes[o][1] for o in
-                                              ci.message_index_offsets.values())
-        times = [t for _, t in messages.values()]
-        assert (ci.message_start_time, ci.message_end_time) == (min(times), max(times))
+        records = list(StreamReader(fh, validate_crcs=True).records)
+    assert sum(type(r).__name__ == "Message" for r in records) > 0
+    counts: dict[int, int] = {}
+    with open(path, "rb") as fh:
+        reader = make_reader(fh, validate_crcs=True)
+        summary = reader.get_summary()
+        for _, channel, message in reader.iter_messages(log_time_order=False):
+            assert message.publish_time == message.log_time
+            counts[channel.id] = counts.get(channel.id, 0) + 1
     stats = summary.statistics
     assert dict(stats.channel_message_counts) == counts
-    assert stats.message_count == sum(counts.values()) and stats.chunk_count == len(chunks)
+    assert stats.message_count == sum(counts.values())
+    assert stats.chunk_count == len(summary.chunk_indexes) > 0
+    assert [c.topic for c in summary.channels.values()] == list(topics.TOPICS)
     return counts
 
 
 @pytest.mark.parametrize("kwargs", [
-    {"control_dt": 1.0},  # a chunk per step, written by the compiled kernel
+    {"control_dt": 1.0},  # a chunk per step
     {"control_dt": 0.5},  # two steps per chunk
     {"control_dt": 1.0, "compression": "lz4"},
     {"control_dt": 0.5, "compression": "zstd", "scene_interval": 0.0},
-    {"control_dt": 1.0, "fast_path": False},
-], ids=["dt1", "dt0.5", "lz4", "zstd-scene", "generic"])
+], ids=["dt1", "dt0.5", "lz4", "zstd-scene"])
 def test_recordings_are_valid_indexed_mcap(tmp_path, kwargs):
     kwargs = dict(kwargs)
     dt = kwargs.pop("control_dt")
@@ -325,173 +227,6 @@ def test_recordings_are_valid_indexed_mcap(tmp_path, kwargs):
         26 if kwargs.get("scene_interval") == 0.0 else len({0.0, *np.arange(
             10.0, 25 * dt + 1e-9, 10.0), 25 * dt}))
     assert rec.metadata["recorder"]["compression"] == kwargs.get("compression", "none")
-
-
-def _record_pair(tmp_path: Path, *, n_steps: int, control_dt: float,
-                 sea: SeaState = SEA, **kwargs) -> tuple[Path, Path]:
-    paths = []
-    for fast in (True, False):
-        path = tmp_path / f"{'fast' if fast else 'generic'}.mcap"
-        env = McapRecorder(gym.make(ENV_ID, control_dt=control_dt, episode_seconds=1e4),
-                           path, fast_path=fast, **kwargs)
-        env.reset(seed=5, options={"sea_state": sea.to_dict()})
-        assert (env._fast is not None) == fast
-        rng = np.random.default_rng(5)
-        for _ in range(n_steps):
-            env.step(rng.uniform(-1.5, 1.5, size=(1,)).astype(np.float32))
-        env.close()
-        paths.append(path)
-    return paths[0], paths[1]
-
-
-@pytest.mark.parametrize(("control_dt", "sea", "water_points"), [
-    (1.0, SEA, 41), (0.25, SEA, 41), (1.0, SeaState(hs=0.0, current_tidal=0.5), 41),
-    (0.5, SEA, 0)], ids=["dt1", "dt0.25", "calm", "no-water-line"])
-def test_fast_path_writes_the_messages_of_the_generic_path(tmp_path, control_dt, sea,
-                                                          water_points):
-    fast, generic = _record_pair(tmp_path, n_steps=60, control_dt=control_dt, sea=sea,
-                                 scene_interval=3.0, water_points=water_points)
-    a, b = _messages_of(fast), _messages_of(generic)
-    assert {t: len(v) for t, v in a.items()} == {t: len(v) for t, v in b.items()}
-    for topic in a:
-        for i, (x, y) in enumerate(zip(a[topic], b[topic], strict=True)):
-            assert x[:3] == y[:3], (topic, i)  # log time, publish time, sequence
-            # the water line of the scene: the same sums in another order
-            _assert_same_message(x[3], y[3], f"{topic}[{i}]",
-                                 rtol=1e-12 if topic == topics.TOPIC_SCENE else 0.0)
-    ra, rb = read_recording(fast), read_recording(generic)
-    for key in ("config", "sea_state", "seed", "env_kwargs"):
-        assert ra.metadata[key] == rb.metadata[key]
-    assert {k: v for k, v in ra.end.items() if k != "wall_time"} == \
-        {k: v for k, v in rb.end.items() if k != "wall_time"}
-
-
-def _random_info(rng: np.random.Generator, tel: dict) -> dict:
-    """An info dict of every kind step_fields meets: numbers equal to the telemetry or
-    not, NaN, bools, numpy scalars, ints, strings, None, nested values."""
-    info: dict = {}
-    keys = [k for k in tel if not isinstance(tel[k], (np.ndarray, dict))]
-    for key in rng.permutation([*keys[:20], "tension_max", "action_clipped", "extra_x"]):
-        known = tel.get(key)
-        kind = rng.integers(9)
-        if kind == 0 and isinstance(known, (bool, float)):
-            info[key] = known  # equal: left out
-        elif kind == 1:
-            info[key] = float(rng.normal())
-        elif kind == 2:
-            info[key] = math.nan
-        elif kind == 3:
-            info[key] = bool(rng.integers(2))
-        elif kind == 4 and isinstance(known, float):
-            info[key] = np.float32(known)  # equal only as float32
-        elif kind == 5:
-            info[key] = int(rng.integers(-3, 3))
-        elif kind == 6:
-            info[key] = "text"
-        elif kind == 7:
-            info[key] = None
-        else:
-            info[key] = np.float64(rng.normal())
-    if rng.integers(2):
-        info["sea_state"] = {"hs": 1.0}
-    return info
-
-
-def test_fast_path_kernel_encodes_random_states_as_step_fields(tmp_path):
-    """The compiled writer against the protobuf classes for random physics states,
-    controls, actions, observations and info dicts: every message decodes to what
-    ``step_fields`` and the generic encoders give for the same telemetry."""
-    import struct
-
-    from logging_tools import wire
-    from logging_tools.fastpath import CRC_AT, HEAD
-    from logging_tools.recorder import step_fields
-    from tlp_env.physics import layout as lay
-
-    env = tlp_env.TLPEnv(control_dt=1.0)
-    rec = McapRecorder(env, tmp_path / "kernel.mcap")
-    rec.reset(seed=3, options={"sea_state": SEA.to_dict()})
-    fast, f = rec._fast, rec._file
-    assert fast is not None
-    state = env.sim_state
-    rng = np.random.default_rng(11)
-    actions = [lambda: rng.uniform(-2, 2, (1,)).astype(np.float32), lambda: rng.normal(size=1),
-               lambda: [float(rng.normal())], lambda: float(rng.normal()),
-               lambda: rng.normal(size=(1, 1)), lambda: None]
-    failures = ["", "slack", "tension_max", "non_finite"]
-    for trial in range(200):
-        state.z[:] = rng.normal(size=state.z.shape) * rng.choice([1e-3, 1.0, 30.0])
-        state.zv[:] = rng.normal(size=state.zv.shape)
-        state.dg[:] = rng.normal(size=state.dg.shape) * 1e6
-        state.dg[lay.DG_KEEL_DRY] = float(rng.integers(2))
-        state.dg[lay.DG_DECK_WET] = float(rng.integers(2))
-        state.st[:] = rng.normal(size=state.st.shape)
-        state.st[lay.ST_TIME] = rng.choice([float(trial), rng.uniform(0, 5e4), 0.0])
-        heights = env.tendon_sources()[0]
-        heights[:] = rng.uniform(0, 20, size=heights.shape)
-        env._terms = tuple(rng.normal(size=5))
-        env._cost, env._action = float(rng.uniform(0, 3)), float(rng.uniform(-1, 1))
-        env._failure = failures[trial % 4]
-        env._ep_min_tension, env._ep_max_tension = rng.normal(size=2) * 1e7
-        if trial % 17 == 0:
-            state.dg[lay.DG_T_TOP] = math.nan
-        tel = env.telemetry()
-        info = _random_info(rng, tel) if trial % 5 else {}
-        action = actions[trial % len(actions)]()
-        obs = rng.normal(size=12).astype(np.float32 if trial % 2 else np.float64)
-        reward, terminated, truncated = float(rng.normal()), bool(trial % 3 == 0), \
-            bool(trial % 7 == 0)
-        step, seq = int(rng.integers(0, 1 << 20)), int(rng.integers(0, 1 << 30))
-        t = float(state.st[lay.ST_TIME])
-        ns = max(0, round(t * 1e9))
-        scene, chunk = bool(trial % 2), bool(trial % 3)
-        ends = fast.write(env.telemetry_controls(), step, ns, seq, action, obs, reward,
-                          terminated, truncated, info, t, env._failure, scene, chunk)
-        assert ends is not None
-        records_end, end = ends
-        out = bytes(fast.out[:end])
-        # the MCAP records: messages, then their index records
-        got, at = [], HEAD
-        while at < records_end:
-            op, length, cid, sequence, log_time, publish = struct.unpack_from(
-                "<BQHIQQ", out, at)
-            assert (op, sequence, log_time, publish) == (5, seq, ns, ns)
-            got.append((cid, at - HEAD, out[at + 31: at + 9 + length]))
-            at += 9 + length
-        assert at == records_end
-        for m, (cid, offset, _) in enumerate(got):
-            assert struct.unpack_from("<BQHIQQ", out, records_end + 31 * m) == (
-                7, 22, cid, 16, ns, offset)
-        assert end == records_end + 31 * len(got)
-        if chunk:
-            assert struct.unpack_from("<BQQQQIIQ", out, 0) == (
-                6, records_end - 9, ns, ns, records_end - HEAD, 0, 0, records_end - HEAD)
-            assert CRC_AT == 33
-        channels = [f.cid_telemetry, f.cid_tendon, f.cid_transform] + (
-            [f.cid_scene] if scene else [])
-        assert [cid for cid, _, _ in got] == channels
-        # the messages, against the generic encoders
-        fields = step_fields(tel, step=step, episode=0, action=action, observation=obs,
-                             reward=reward, terminated=terminated, truncated=truncated,
-                             info=info, action_space=env.action_space,
-                             observation_space=env.observation_space)
-        expected = [
-            schemas.Step(**fields),
-            schemas.TendonState.FromString(wire.tendon_state(t, step, [
-                tel["tendon_x"].tobytes(), tel["tendon_y"].tobytes(),
-                tel["tendon_velocity"].tobytes()])),
-            schemas.message_class(topics.TOPIC_TRANSFORM).FromString(wire.frame_transform(
-                ns, f.frames, tel["surge"], f.tendon_length - tel["setdown"], tel["pitch"])),
-        ]
-        if scene:
-            expected.append(schemas.message_class(topics.TOPIC_SCENE).FromString(
-                f.scene(t, tel["tendon_x"], tel["tendon_y"])))
-        for m, (msg, (_, _, data)) in enumerate(zip(expected, got, strict=True)):
-            decoded = type(msg)()
-            decoded.ParseFromString(data)
-            _assert_same_message(decoded, msg, f"trial {trial} message {m}",
-                                 rtol=1e-9 if m == 3 else 0.0)
-    rec.close()
 
 
 def test_scene_every_ten_seconds_and_at_the_end(tmp_path):
@@ -897,14 +632,17 @@ def test_example_recording_is_small_finished_and_readable():
     assert (ROOT / "recordings" / "README.md").exists()
 
 
-def test_a_recording_of_an_earlier_version_re_simulates_identically():
+def test_a_recording_of_an_earlier_version_re_simulates():
     """The committed example was recorded before the low-frequency loads and the hull-level
-    option existed: its config has no ``numerics.hull_level_span`` (so the earlier
-    placement is restored) and its schema no fields 31-34 (read with the file's own
-    schema, so no field appears with protobuf's default value)."""
+    option existed, under other library versions: its config has no
+    ``numerics.hull_level_span`` (so the earlier placement is restored) and its schema no
+    fields 31-34 (read with the file's own schema, so no field appears with protobuf's
+    default value). It was computed elsewhere, so it is compared within
+    ``REPRODUCE_RTOL`` (another CPU's or library's rounding), not bit for bit."""
     path = ROOT / "recordings" / "example-passive-hs9.mcap"
     rec = read_recording(path)
     assert "hull_level_span" not in rec.metadata["config"]["numerics"]
     assert "current_surface" not in rec.telemetry and "surge" in rec.telemetry
     report = resimulate(path)
-    assert report.identical, report.summary()
+    assert report.reproduced, report.summary()
+    assert report.steps == report.recorded_steps == 300 and not report.gap

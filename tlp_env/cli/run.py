@@ -11,9 +11,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import shutil
-import subprocess
-import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -22,13 +21,13 @@ import numpy as np
 
 from agents.baselines import ScheduledController
 
+from ..files import WriteError
 from ..physics import kernels
 from ..sea.current_variation import MAX_HORIZON, check_ramp_within
 from .common import (
     MAX_TIME_STEPS,
     HelpFormatter,
     add_sea_state_arguments,
-    check_file_name,
     check_output_dir,
     check_positive,
     format_size,
@@ -48,7 +47,7 @@ DEFAULT_HS = 9.0
 DEFAULT_CURRENT = 1.0
 DEFAULT_SEED = 1
 DEFAULT_DURATION = 600.0
-#: Cold compile of the simulator and the recorder [s] per second of :func:`speed_probe`:
+#: Cold compile of the simulator [s] per second of :func:`speed_probe`:
 #: numba's typing and lowering are CPython work, so the compile scales with the machine's
 #: CPython speed, which on the 2-core reference machine varies from day to day by a factor of
 #: about 4 (cold `tlp run`, ``NUMBA_CACHE_DIR`` a new directory each: compile 34-35 s on
@@ -183,25 +182,13 @@ def run_episode(rec_env: Any, agent: str, seed: int, options: dict[str, Any], du
     return t1 - t0, time.perf_counter() - t1, k
 
 
-def _precompile_writer() -> subprocess.Popen | None:
-    """Start compiling the recorder's frame writer in a subprocess (None if it cannot
-    start): on two cores it compiles while this process compiles the simulator."""
-    code = "import logging_tools.frame_kernel as k; k.precompile()"
-    try:
-        return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL)
-    except OSError:
-        return None
-
-
 def run_run(args: argparse.Namespace) -> int:
     """Run ``tlp run``: one recorded episode."""
     import gymnasium as gym  # optional extra: telemetry
     import mcap  # noqa: F401  optional extra: telemetry
 
-    import logging_tools.fastpath  # optional extra: telemetry (the compiled writer)
     from logging_tools.reader import read_recording  # optional extra: telemetry
-    from logging_tools.recorder import McapRecorder  # optional extra: telemetry
+    from logging_tools.recorder import McapRecorder, check_recording_name  # (telemetry)
 
     if not args.no_rrd:
         import rerun  # noqa: F401  optional extra: telemetry (the .rrd file)
@@ -216,12 +203,16 @@ def run_run(args: argparse.Namespace) -> int:
         raise UsageError(named_value_error(exc, args)) from None
     env_id = args.env or ("tlp_env/StationKeeping-v0" if args.agent == "baseline"
                           else DEFAULT_ENV)
-    name = check_file_name(args.name, "--name") if args.name is not None else \
-        default_name(env_id, args.agent, sea, duration)
+    try:
+        name = check_recording_name(args.name, "--name") if args.name is not None else \
+            default_name(env_id, args.agent, sea, duration)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
     out_dir = check_output_dir(args.out, "--out")
     mcap_path = out_dir / f"{name}.mcap"
     rrd_path = mcap_path.with_suffix(".rrd")
-    existing = [p for p in (mcap_path, *(() if args.no_rrd else (rrd_path,))) if p.exists()]
+    existing = [p for p in (mcap_path, *(() if args.no_rrd else (rrd_path,)))
+                if os.path.lexists(p)]  # (a link too, also a dangling one)
     if existing and not args.force:
         raise UsageError(f"{existing[0]} exists (another run of the same name); give --name "
                          "or --force to overwrite it")
@@ -229,9 +220,7 @@ def run_run(args: argparse.Namespace) -> int:
         raise UsageError(f"{existing[0]} is a directory; give another --name")
     env = _make_env(gym, env_id, duration)
     options = {"sea_state": sea.to_dict()}
-    cold = numba_cache_is_cold([kernels, logging_tools.frame_kernel])
-    # the recorder's compiled writer compiles in a subprocess meanwhile (into the cache)
-    writer = _precompile_writer() if cold else None
+    cold = numba_cache_is_cold([kernels])
     print(f"tlp run: {env_id}, Hs {sea.hs:g} m, current {sea.current_tidal:g} m/s, "
           f"seed {sea.seed}, {duration:g} s, agent {args.agent}", flush=True)
     if cold:
@@ -248,14 +237,18 @@ def run_run(args: argparse.Namespace) -> int:
     if note:
         warn(note)
     out_dir.mkdir(parents=True, exist_ok=True)
-    if writer is not None:
-        writer.wait()  # its cache entry is complete (if it failed: compiled here)
-    rec_env = McapRecorder(env, mcap_path, flush_interval=args.flush_interval)
+    # the recording is created exclusively (a link or another run's file there is refused;
+    # --force unlinks the old one first); a failed write is one line naming tlp recover
+    rec_env = McapRecorder(env, mcap_path, flush_interval=args.flush_interval,
+                           overwrite=args.force)
     try:
-        first, rest, steps = run_episode(rec_env, args.agent, sea.seed, options, duration,
-                                         _control_steps(env, duration))
-    finally:
-        rec_env.close()
+        try:
+            first, rest, steps = run_episode(rec_env, args.agent, sea.seed, options, duration,
+                                             _control_steps(env, duration))
+        finally:
+            rec_env.close()
+    except WriteError as exc:
+        raise UsageError(str(exc)) from None
     rec = read_recording(mcap_path)
     ramp = float((rec.metadata.get("config") or {}).get("numerics", {})
                  .get("ramp_duration", 0.0))
@@ -277,7 +270,11 @@ def run_run(args: argparse.Namespace) -> int:
     if not args.no_rrd:
         from logging_tools.replay import to_rerun  # optional extra: telemetry (rerun)
 
-        to_rerun(rec, save=rrd_path)
+        try:
+            to_rerun(rec, save=rrd_path)
+        except WriteError as exc:
+            raise UsageError(f"{exc}; the recording {mcap_path} is complete: write the .rrd "
+                             f"later with `tlp replay {mcap_path} --save OUT.rrd`") from None
         print(f"wrote {rrd_path} ({format_size(rrd_path.stat().st_size)}); view it with "
               f"`rerun {rrd_path}` or `tlp replay {mcap_path}`")
     return 0
