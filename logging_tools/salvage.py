@@ -156,7 +156,12 @@ class _DamagedError(Exception):
 
 
 class _DamagedChunkError(_DamagedError):
-    """A chunk whose frame is intact but whose content is not (its CRC fails)."""
+    """A chunk whose frame is intact (it fills its record) but whose content is not (its
+    CRC fails): the scan resumes at its end, so its records are never read unverified."""
+
+    def __init__(self, message: str, end: int = 0) -> None:
+        super().__init__(message)
+        self.end = end
 
 
 # ============================================================================ schemas
@@ -382,7 +387,7 @@ class _Scanner:
                 try:
                     return end, opcode, breakup_chunk(chunk, validate_crc=True)
                 except Exception as exc:  # (CRC, decompression, inner records)
-                    raise _DamagedChunkError(f"{type(exc).__name__}: {exc}") from None
+                    raise _DamagedChunkError(f"{type(exc).__name__}: {exc}", end) from None
             if opcode == _METADATA:
                 return end, opcode, [_metadata(body, self.report, pos)]
             if opcode in (_DATA_END, _FOOTER):
@@ -397,8 +402,10 @@ class _Scanner:
                     raise _DamagedError("a record that does not fill its length")
                 return end, opcode, [rec]
             return end, opcode, []  # indexes and statistics: rebuilt by the writer
+        except _DamagedChunkError as exc:
+            raise _DamagedChunkError(f"chunk at byte {pos}: {exc}", exc.end) from None
         except _DamagedError as exc:
-            raise type(exc)(f"record 0x{opcode:02x} at byte {pos}: {exc}") from None
+            raise _DamagedError(f"record 0x{opcode:02x} at byte {pos}: {exc}") from None
         except Exception as exc:  # (mcap's EndOfFile, CRC, struct and UTF-8 errors)
             raise _DamagedError(f"unreadable record 0x{opcode:02x} at byte {pos} "
                            f"({type(exc).__name__}: {exc})") from None
@@ -447,20 +454,23 @@ class _Scanner:
     def run(self, salvager: _Salvager) -> None:
         report = self.report
         pos, used, data_end = len(MAGIC), 0, self.size
+        strict = False  # after damage: only verifiable records until a chunk or metadata
         while pos < self.size:
             try:
-                end, opcode, records = self.parse(pos, strict=False)
+                end, opcode, records = self.parse(pos, strict)
             except _DamagedError as exc:
                 self.fh.seek(pos)
                 if self.fh.read(1) == bytes((_CHUNK,)):
                     report.chunks_dropped += 1
-                nxt = self.resync(pos + 1)
+                framed = isinstance(exc, _DamagedChunkError)
+                nxt = exc.end if framed else self.resync(pos + 1)
                 if nxt is None:
                     report.stopped = str(exc)
                     break
                 report.note(report.damaged, f"{exc}; resumed at byte {nxt}")
-                pos = nxt
+                pos, strict = nxt, not framed
                 continue
+            strict = strict and opcode not in (_CHUNK, _METADATA, _DATA_END, _FOOTER)
             used += end - pos
             for rec in records:
                 salvager.record(rec)

@@ -18,6 +18,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
 from mcap.reader import make_reader
 from mcap.records import Chunk
 from mcap.stream_reader import breakup_chunk
@@ -25,11 +26,12 @@ from mcap.writer import Writer
 
 import tlp_env
 from logging_tools import McapRecorder, read_recording, recover, resimulate, schemas, topics
-from logging_tools.mcap_format import MAGIC, OP_CHUNK, OP_DATA_END, OP_METADATA, OP_SCHEMA
+from logging_tools.mcap_format import MAGIC
 from logging_tools.replay import to_rerun
 from logging_tools.resimulation import make_env_from_metadata
 from tlp_env import SeaState
 
+OP_CHUNK, OP_DATA_END, OP_METADATA = Opcode.CHUNK, Opcode.DATA_END, Opcode.METADATA
 ENV_ID = "tlp_env/StationKeeping-v0"
 SEA = SeaState(hs=6.0, current_tidal=0.8, n_components=60, seed=3)
 N_STEPS = 60
@@ -162,7 +164,7 @@ def test_metadata_nested_too_deep_is_text_and_refused(one_chunk_per_step, tmp_pa
                           config=b"[" * 100_000)
     meta = read_recording(deep).metadata  # no RecursionError: the value stays text
     assert isinstance(meta["config"], str) and meta["seed"] == 7
-    with pytest.raises(ValueError, match="no config"):
+    with pytest.raises(ValueError, match="config that is not a JSON object"):
         resimulate(deep)
 
 
@@ -270,19 +272,47 @@ def test_a_damaged_middle_chunk_costs_only_that_chunk(four_steps_per_chunk, tmp_
     assert rec.metadata["seed"] == 7
 
 
+def _unchunked_copy(src: Path, dst: Path, schema_data) -> Path:
+    """A copy of ``src`` written without chunks (schemas, channels and messages as
+    top-level records, which have no CRC, as other writers do), its schemas passed through
+    ``schema_data(name, data)``."""
+    with open(src, "rb") as fh, open(dst, "wb") as out:
+        reader = make_reader(fh)
+        summary = reader.get_summary()
+        writer = Writer(out, use_chunking=False)
+        writer.start(profile="", library="other-writer")
+        ids = {sid: writer.register_schema(sc.name, sc.encoding, schema_data(sc.name, sc.data))
+               for sid, sc in summary.schemas.items()}
+        cids = {cid: writer.register_channel(ch.topic, ch.message_encoding, ids[ch.schema_id],
+                                             dict(ch.metadata))
+                for cid, ch in summary.channels.items()}
+        for record in reader.iter_metadata():
+            writer.add_metadata(record.name, dict(record.metadata))
+        for _, channel, msg in reader.iter_messages(log_time_order=False):
+            writer.add_message(cids[channel.id], msg.log_time, msg.data, msg.publish_time,
+                               msg.sequence)
+        writer.finish()
+    return dst
+
+
 @pytest.mark.parametrize("damage", ["field-name", "length"])
 def test_a_damaged_schema_is_detected_and_rebuilt(one_chunk_per_step, tmp_path, damage):
-    original = one_chunk_per_step.read_bytes()
-    pos = next(p for p, op, _ in _records(original) if op == OP_SCHEMA)
+    """A schema record outside chunks has no CRC: its content is checked against this
+    project's definition and rebuilt from it."""
     ours = schemas.file_descriptor_set(schemas.message_class(topics.TOPIC_TELEMETRY))
-    data = bytearray(original)
-    start = data.index(ours, pos)
-    if damage == "field-name":
-        at = data.index(b"tension_top", start)
-        data[at] ^= 0x02  # "vension_top": still a valid FileDescriptorSet
-    else:
-        data[start + 1] = 0xFF  # the first file's length: no longer parses
-    report, rec = _recover(bytes(data[: len(_killed(original))]), tmp_path, damage)
+
+    def damaged(name: str, data: bytes) -> bytes:
+        if name != "tlp_env.telemetry.Step":
+            return data
+        data = bytearray(data)
+        if damage == "field-name":
+            data[data.index(b"tension_top")] ^= 0x02  # "vension_top": still a descriptor
+        else:
+            data[1] = 0xFF  # the first file's length: no longer parses
+        return bytes(data)
+
+    src = _unchunked_copy(one_chunk_per_step, tmp_path / "other.mcap", damaged)
+    report, rec = _recover(_killed(src.read_bytes()), tmp_path, damage)
     assert any("tlp_env.telemetry.Step" in text for text in report.schemas_rebuilt), \
         report.summary()
     with open(tmp_path / f"{damage}-recovered.mcap", "rb") as fh:
@@ -292,6 +322,24 @@ def test_a_damaged_schema_is_detected_and_rebuilt(one_chunk_per_step, tmp_path, 
     assert rec.n_steps == N_STEPS
     np.testing.assert_array_equal(rec.telemetry["tension_top"],
                                   read_recording(one_chunk_per_step).telemetry["tension_top"])
+
+
+def test_a_lost_first_chunk_keeps_the_later_steps(one_chunk_per_step, tmp_path):
+    """The recorder's first chunk holds the schemas and channels (mcap's writer puts them
+    there) and step 0: when it is damaged, the later chunks are kept, their channels and
+    schemas rebuilt from the recorder's fixed layout."""
+    original = one_chunk_per_step.read_bytes()
+    first, length = next((pos, n) for pos, op, n in _records(original) if op == OP_CHUNK)
+    data = bytearray(original)
+    data[first + length // 2] ^= 0xFF  # inside the chunk: its CRC fails
+    report, rec = _recover(bytes(data[: len(_killed(original))]), tmp_path, "first")
+    assert report.chunks_dropped == 1
+    assert any("channel 1 (/tlp/telemetry)" in text for text in report.schemas_rebuilt), \
+        report.summary()
+    np.testing.assert_array_equal(rec.telemetry["step"], np.arange(1, N_STEPS + 1))
+    np.testing.assert_array_equal(rec.telemetry["surge"],
+                                  read_recording(one_chunk_per_step).telemetry["surge"][1:])
+    assert rec.metadata["seed"] == 7
 
 
 def test_an_intact_file_recovers_with_nothing_damaged(one_chunk_per_step, tmp_path):

@@ -4,14 +4,35 @@
 from __future__ import annotations
 
 import argparse
+import os
+import stat
 import time
 from pathlib import Path
 from typing import Any
 
+from ..files import WriteError, refuse_input_as_output
 from .common import HelpFormatter, check_input_file, check_output_file, format_size
 from .errors import UsageError
 
 __all__ = ["build_recover", "build_replay", "run_recover", "run_replay"]
+
+
+def _input_file(path: str, flag: str) -> Path:
+    """An existing regular file (a pipe or a device is refused before it is opened)."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        mode = None
+    if mode is not None and not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+        raise UsageError(f"{flag} {path!r} is not a regular file (a pipe or a device)")
+    return check_input_file(path, flag)
+
+
+def _output_file(path: Path | str, flag: str, inputs: dict[str, Any], force: bool) -> Path:
+    """An output that is not one of the ``inputs`` (also through a link) and, without
+    ``--force``, does not exist yet."""
+    refuse_input_as_output(path, inputs, flag)
+    return check_output_file(path, flag, force=force)
 
 
 def run_replay(args: argparse.Namespace) -> int:
@@ -20,9 +41,9 @@ def run_replay(args: argparse.Namespace) -> int:
 
     from logging_tools.reader import RecordingError, read_recording  # optional extra: telemetry
 
-    check_input_file(args.recording, "the recording")
+    _input_file(args.recording, "the recording")
     if args.save:
-        check_output_file(args.save, "--save")
+        _output_file(args.save, "--save", {"the recording": args.recording}, args.force)
     if args.save or not args.resimulate:
         from logging_tools.replay import to_rerun  # optional extra: telemetry (rerun)
     try:
@@ -33,13 +54,19 @@ def run_replay(args: argparse.Namespace) -> int:
     if args.resimulate:
         from logging_tools.resimulation import resimulate  # optional extra: telemetry
 
-        report = resimulate(args.recording)
+        try:  # (a value read from the recording names its metadata field, never a flag)
+            report = resimulate(args.recording)
+        except ValueError as exc:
+            raise UsageError(f"{args.recording}: {str(exc).splitlines()[0]}") from None
         print(report.summary())
         status = 0 if report.reproduced else 1
     if args.save or not args.resimulate:
         t0 = time.perf_counter()
         if args.save:
-            to_rerun(rec, save=args.save, lateral_scale=args.lateral_scale)
+            try:
+                to_rerun(rec, save=args.save, lateral_scale=args.lateral_scale)
+            except (WriteError, ValueError) as exc:  # full disk; metadata not readable
+                raise UsageError(str(exc).splitlines()[0]) from None
             print(f"wrote {args.save} ({format_size(args.save.stat().st_size)}) in "
                   f"{time.perf_counter() - t0:.2f} s: {rec.n_steps} steps")
         else:
@@ -59,9 +86,12 @@ def build_replay(sub: Any) -> None:
         "replay", help="view a recording in rerun (or save an .rrd; or re-simulate it)",
         formatter_class=HelpFormatter,
         description="Replay an MCAP recording in the rerun viewer (spawned), or write it to "
-                    "an .rrd file with --save (headless machines). --resimulate re-runs the "
-                    "episode from the recorded metadata and actions and reports the largest "
-                    "deviation from the recording (exit status 1 if any).",
+                    "an .rrd file with --save (headless machines; an existing file only with "
+                    "--force). --resimulate re-runs the episode from the recorded metadata "
+                    "and actions and reports the largest deviation from the recording (exit "
+                    "status 1 if any; a salvaged recording with missing steps is compared "
+                    "up to its first gap). A failed write (full disk) is one line, exit "
+                    "status 2, and leaves no .rrd.",
     )
     p.add_argument("recording", help="the .mcap file")
     p.add_argument("--save", "--out", dest="save", metavar="OUT.rrd", type=Path, default=None,
@@ -70,6 +100,7 @@ def build_replay(sub: Any) -> None:
                    help="re-run the episode and compare (no viewer unless --save)")
     p.add_argument("--lateral-scale", type=float, default=10.0,
                    help="magnification of lateral displacements in the side view [-]")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --save file")
     p.set_defaults(func=run_replay, extra="telemetry")
     p.set_defaults(_parser=p)
 
@@ -81,12 +112,15 @@ def run_recover(args: argparse.Namespace) -> int:
     from logging_tools.reader import RecordingError  # optional extra: telemetry
     from logging_tools.salvage import recover  # optional extra: telemetry
 
-    check_input_file(args.input, "the input recording")
-    check_output_file(args.out, "--out")
+    _input_file(args.input, "the input recording")
+    _output_file(args.out, "--out", {"the input recording": args.input}, args.force)
     try:
         report = recover(args.input, args.out)
     except RecordingError as exc:
         raise UsageError(str(exc)) from None
+    except WriteError as exc:  # full disk: nothing under --out, the input unchanged
+        raise UsageError(f"{exc}; nothing was written to --out and the input is "
+                         "unchanged") from None
     print(report.summary())
     return 0 if report.messages else 1
 
@@ -98,10 +132,12 @@ def build_recover(sub: Any) -> None:
         formatter_class=HelpFormatter,
         description="Salvage an MCAP recording that was not finished (its process was "
                     "killed) or is damaged: keep every complete chunk whose CRC checks and "
-                    "write a complete, indexed file. The input is only read.",
+                    "write a complete, indexed file (an existing one only with --force). "
+                    "The input is only read, and never named as the output.",
     )
     p.add_argument("input", help="the damaged .mcap file")
     p.add_argument("--out", "-o", "--output", dest="out", required=True, metavar="OUT.mcap",
-                   help="the salvaged .mcap file to write")
+                   help="the salvaged .mcap file to write (not the input)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     p.set_defaults(func=run_recover, extra="telemetry")
     p.set_defaults(_parser=p)
