@@ -156,13 +156,13 @@ def to_rerun(path: str | os.PathLike[str] | Recording, *, save: str | os.PathLik
                              f"not a JSON object of {name} values (got "
                              f"{type(value).__name__}); the file is damaged or was not "
                              "written by tlp-env")
+    if not rec_file.message_counts.get(TOPIC_TELEMETRY):
+        raise ValueError(f"{rec_file.path} holds no steps (an empty salvaged recording): "
+                         "nothing to replay")
     rec_file.load([t for t in (TOPIC_TELEMETRY, TOPIC_TENDON) if t in rec_file])
     tel = rec_file.telemetry
     times = tel["time"]
     n = times.shape[0]
-    if n == 0:
-        raise ValueError(f"{rec_file.path} holds no steps (an empty salvaged recording): "
-                         "nothing to replay")
     depth = float(cfg.get("site", {}).get("depth", 0.0))
     tendon_length = float(cfg.get("tendon", {}).get("length", 0.0))
     hull_length = float(cfg.get("hull", {}).get("length", 0.0))

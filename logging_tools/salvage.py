@@ -4,9 +4,8 @@ out.mcap``).
 A recorder killed with SIGKILL leaves an MCAP file without its summary and footer, possibly
 cut inside a record; a disk or a copy may also damage bytes anywhere. :func:`recover` reads
 the data section front to back, one record at a time with ``mcap``'s record parsers
-(``mcap.records``, ``mcap.stream_reader.breakup_chunk`` with CRC checks), and writes a
-complete, indexed file with ``mcap``'s writer and a ``tlp_env.recovery`` metadata record
-saying what was kept and what was damaged:
+(:mod:`~logging_tools.scan`), and writes a complete, indexed file with ``mcap``'s writer
+and a ``tlp_env.recovery`` metadata record saying what was kept and what was damaged:
 
 * every chunk whose CRC holds is kept, with the schema, channel, message, metadata and
   attachment records in it or between chunks;
@@ -32,8 +31,6 @@ from __future__ import annotations
 import io
 import json
 import os
-import re
-import struct
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -41,21 +38,14 @@ from typing import IO, Any
 from tlp_env.files import atomic_path, refuse_input_as_output
 
 from . import schemas
-from .mcap_format import MAGIC, MAX_RECORD_BYTES, MAX_RECORDING_BYTES, RECORD_PREFIX, NotMcapError
+from .mcap_format import MAGIC, MAX_RECORDING_BYTES, NotMcapError
+from .scan import DamagedError, Scanner
 from .topics import METADATA_RECOVERY, PROFILE, TOPIC_TELEMETRY, TOPICS
 
 __all__ = ["RecoveryReport", "recover", "recover_bytes"]
 
 #: Entries kept in each list of :class:`RecoveryReport` (the counts are complete).
 MAX_NOTES = 100
-_OPCODES = range(0x01, 0x10)  # every opcode of the specification
-_CHUNK, _METADATA, _DATA_END, _FOOTER, _CHUNK_INDEX = 0x06, 0x0C, 0x0F, 0x02, 0x08
-#: Records the resynchronising scan can verify: chunk, metadata, schema, channel, ends.
-_VERIFIABLE = (_CHUNK, _METADATA, 0x03, 0x04, _DATA_END, _FOOTER)
-_CANDIDATE = re.compile(b"[" + re.escape(bytes(_VERIFIABLE)) + b"]")
-_BLOCK = 1 << 20  # bytes read at a time by the look-ahead
-_PREFIX = struct.Struct("<BQ")
-_U32 = struct.Struct("<I")
 #: The recorder registers the topics in this order: channel and schema ids 1, 2, ...
 _RECORDER_TOPICS = tuple(TOPICS)
 
@@ -151,29 +141,16 @@ class RecoveryReport:
         return "\n".join(lines)
 
 
-class _DamagedError(Exception):
-    """A record that cannot be used (the message says why)."""
-
-
-class _DamagedChunkError(_DamagedError):
-    """A chunk whose frame is intact (it fills its record) but whose content is not (its
-    CRC fails): the scan resumes at its end, so its records are never read unverified."""
-
-    def __init__(self, message: str, end: int = 0) -> None:
-        super().__init__(message)
-        self.end = end
-
-
 # ============================================================================ schemas
 def _message_fields(data: bytes) -> dict[str, set[tuple[str, int, int, int]]]:
     """Full message name -> its fields ``(name, number, type, label)`` of a serialized
-    ``FileDescriptorSet`` (raises ``_DamagedError`` if it does not parse)."""
+    ``FileDescriptorSet`` (raises ``DamagedError`` if it does not parse)."""
     from google.protobuf import descriptor_pb2
 
     try:
         fds = descriptor_pb2.FileDescriptorSet.FromString(data)
     except Exception as exc:  # (DecodeError and friends)
-        raise _DamagedError(f"not a FileDescriptorSet ({exc})") from None
+        raise DamagedError(f"not a FileDescriptorSet ({exc})") from None
     out: dict[str, set[tuple[str, int, int, int]]] = {}
 
     def walk(prefix: str, messages: Any) -> None:
@@ -198,7 +175,7 @@ def _schema_problem(name: str, data: bytes, topic: str) -> str | None:
         return None
     try:
         got = _message_fields(data)
-    except _DamagedError as exc:
+    except DamagedError as exc:
         return str(exc)
     mine = _message_fields(ours)
     if name not in got:
@@ -306,193 +283,6 @@ class _Salvager:
         self.writer.finish()
 
 
-# ============================================================================ records
-def _metadata(body: bytes, report: RecoveryReport, pos: int) -> Any:
-    """A Metadata record parsed entry by entry (``mcap``'s parser drops a whole record for
-    one undecodable value): its structure must fill ``body`` exactly; entries of
-    ``tlp_env.*`` records whose value is not UTF-8 JSON are reported and left out."""
-    from mcap.records import Metadata
-
-    def length(at: int) -> int:
-        if at + 4 > len(body):
-            raise _DamagedError("a metadata length runs past its record")
-        return _U32.unpack_from(body, at)[0]
-
-    def text(at: int) -> tuple[bytes, int]:
-        n = length(at)
-        if at + 4 + n > len(body):
-            raise _DamagedError("a metadata string runs past its record")
-        return body[at + 4: at + 4 + n], at + 4 + n
-
-    raw_name, at = text(0)
-    if at + 4 + length(at) != len(body):
-        raise _DamagedError("the metadata map does not fill its record")
-    at += 4
-    try:
-        name = raw_name.decode()
-    except UnicodeDecodeError:
-        raise _DamagedError("the metadata name is not UTF-8") from None
-    entries: dict[str, str] = {}
-    while at < len(body):
-        raw_key, at = text(at)
-        raw_value, at = text(at)
-        try:
-            key, value = raw_key.decode(), raw_value.decode()
-            if name.startswith("tlp_env."):
-                json.loads(value)
-        except (ValueError, RecursionError):  # (UnicodeDecodeError, JSONDecodeError)
-            report.note(report.metadata_damaged, f"{name} {raw_key.decode(errors='replace')!r}"
-                                                 f" at byte {pos} (not UTF-8 JSON)")
-            continue
-        entries[key] = value
-    return Metadata(name=name, metadata=entries)
-
-
-class _Scanner:
-    """Reads the records of an open file one at a time (bounded memory)."""
-
-    def __init__(self, fh: IO[bytes], size: int, report: RecoveryReport) -> None:
-        self.fh, self.size, self.report = fh, size, report
-
-    def parse(self, pos: int, strict: bool) -> tuple[int, int, list[Any]]:
-        """The record at ``pos``: ``(end, opcode, records)``. ``strict``: only records that
-        can be verified (after damage). Raises ``_DamagedError``."""
-        from mcap.data_stream import ReadDataStream
-        from mcap.records import Attachment, Channel, Chunk, Header, Message, Schema
-        from mcap.stream_reader import breakup_chunk
-
-        self.fh.seek(pos)
-        head = self.fh.read(RECORD_PREFIX)
-        if len(head) < RECORD_PREFIX:
-            raise _DamagedError(f"incomplete record header at byte {pos}")
-        opcode, length = _PREFIX.unpack(head)
-        if opcode not in _OPCODES:
-            raise _DamagedError(f"unknown record opcode 0x{opcode:02x} at byte {pos}")
-        left = self.size - pos - RECORD_PREFIX
-        if length > left or length > MAX_RECORD_BYTES:
-            raise _DamagedError(f"record 0x{opcode:02x} at byte {pos} is cut short or has an "
-                           f"implausible length ({min(left, length)} of {length} bytes)")
-        if strict and opcode not in _VERIFIABLE:
-            raise _DamagedError(f"record 0x{opcode:02x} at byte {pos} cannot be verified")
-        end = pos + RECORD_PREFIX + length
-        body = self.fh.read(length)
-        stream = ReadDataStream(io.BytesIO(body))
-        readers = {0x01: Header.read, 0x03: Schema.read, 0x04: Channel.read,
-                   0x09: Attachment.read}
-        try:
-            if opcode == _CHUNK:
-                chunk = Chunk.read(stream)
-                if stream.count != length or (strict and not chunk.uncompressed_crc):
-                    raise _DamagedError("a chunk that does not fill its record")
-                try:
-                    return end, opcode, breakup_chunk(chunk, validate_crc=True)
-                except Exception as exc:  # (CRC, decompression, inner records)
-                    raise _DamagedChunkError(f"{type(exc).__name__}: {exc}", end) from None
-            if opcode == _METADATA:
-                return end, opcode, [_metadata(body, self.report, pos)]
-            if opcode in (_DATA_END, _FOOTER):
-                if length != (4 if opcode == _DATA_END else 20):
-                    raise _DamagedError("not a data end or footer")
-                return end, opcode, []
-            if opcode == 0x05:
-                return end, opcode, [Message.read(stream, length)]
-            if opcode in readers:
-                rec = readers[opcode](stream)
-                if stream.count != length and (strict or opcode != 0x01):
-                    raise _DamagedError("a record that does not fill its length")
-                return end, opcode, [rec]
-            return end, opcode, []  # indexes and statistics: rebuilt by the writer
-        except _DamagedChunkError as exc:
-            raise _DamagedChunkError(f"chunk at byte {pos}: {exc}", exc.end) from None
-        except _DamagedError as exc:
-            raise _DamagedError(f"record 0x{opcode:02x} at byte {pos}: {exc}") from None
-        except Exception as exc:  # (mcap's EndOfFile, CRC, struct and UTF-8 errors)
-            raise _DamagedError(f"unreadable record 0x{opcode:02x} at byte {pos} "
-                           f"({type(exc).__name__}: {exc})") from None
-
-    def resync(self, start: int) -> int | None:
-        """The first verifiable record at or after ``start``, read in blocks."""
-        at = start
-        while at < self.size:
-            self.fh.seek(at)
-            block = self.fh.read(_BLOCK + RECORD_PREFIX)
-            for match in _CANDIDATE.finditer(block, 0, _BLOCK):
-                i = match.start()
-                pos = at + i
-                if pos + RECORD_PREFIX > self.size:
-                    return None
-                (length,) = struct.unpack_from("<Q", block, i + 1)
-                if length > min(self.size - pos - RECORD_PREFIX, MAX_RECORD_BYTES):
-                    continue  # (most candidates end here)
-                try:
-                    self.parse(pos, strict=True)
-                except _DamagedChunkError:  # a chunk's frame, its content damaged
-                    self.report.chunks_dropped += 1
-                    continue
-                except _DamagedError:
-                    continue
-                return pos
-            at += _BLOCK
-        return None
-
-    def summary_end(self, pos: int) -> tuple[int | None, int]:
-        """Walk the summary after the data end at ``pos``: ``(end of the closing magic or
-        None, chunk indexes seen)``."""
-        indexes = 0
-        while True:
-            try:
-                end, opcode, _ = self.parse(pos, strict=False)
-            except _DamagedError:
-                return None, indexes
-            indexes += opcode == _CHUNK_INDEX
-            if opcode == _FOOTER:
-                self.fh.seek(end)
-                return (end + len(MAGIC) if self.fh.read(len(MAGIC)) == MAGIC else None,
-                        indexes)
-            pos = end
-
-    def run(self, salvager: _Salvager) -> None:
-        report = self.report
-        pos, used, data_end = len(MAGIC), 0, self.size
-        strict = False  # after damage: only verifiable records until a chunk or metadata
-        while pos < self.size:
-            try:
-                end, opcode, records = self.parse(pos, strict)
-            except _DamagedError as exc:
-                self.fh.seek(pos)
-                if self.fh.read(1) == bytes((_CHUNK,)):
-                    report.chunks_dropped += 1
-                framed = isinstance(exc, _DamagedChunkError)
-                nxt = exc.end if framed else self.resync(pos + 1)
-                if nxt is None:
-                    report.stopped = str(exc)
-                    break
-                report.note(report.damaged, f"{exc}; resumed at byte {nxt}")
-                pos, strict = nxt, not framed
-                continue
-            strict = strict and opcode not in (_CHUNK, _METADATA, _DATA_END, _FOOTER)
-            used += end - pos
-            for rec in records:
-                salvager.record(rec)
-            report.chunks += opcode == _CHUNK
-            if opcode in (_DATA_END, _FOOTER):
-                report.complete = True
-                report.stopped = ("data end (the summary is rebuilt)" if opcode == _DATA_END
-                                  else "footer")
-                data_end = end
-                closing, indexed = self.summary_end(pos)
-                if closing is not None:
-                    report.trailing_bytes = self.size - closing
-                # a finished file indexes its chunks: those not kept were dropped
-                report.chunks_dropped = max(report.chunks_dropped, indexed - report.chunks)
-                break
-            pos = end
-        else:
-            report.stopped = "end of file (no footer)"
-        report.bytes_read = self.size
-        report.bytes_dropped = max(0, data_end - len(MAGIC) - used)
-
-
 def _recover_into(source: Path, out: IO[bytes], output_name: str | None) -> RecoveryReport:
     if not source.exists():
         raise FileNotFoundError(f"no such recording: {source}")
@@ -508,7 +298,11 @@ def _recover_into(source: Path, out: IO[bytes], output_name: str | None) -> Reco
             raise NotMcapError(f"{source} is not an MCAP file (no MCAP magic at its start): "
                                "there is nothing to recover")
         salvager = _Salvager(out, report)
-        _Scanner(fh, size, report).run(salvager)
+        scanner = Scanner(fh, size, report)
+        try:
+            scanner.run(salvager)
+        finally:
+            scanner.close()
         salvager.finish()
     return report
 
