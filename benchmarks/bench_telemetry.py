@@ -27,8 +27,8 @@ import gymnasium as gym
 import numpy as np
 
 import tlp_env  # noqa: F401 - registers the environments
-from logging_tools import McapRecorder, read_recording, to_rerun
-from logging_tools.recorder import step_fields
+from logging_tools import McapRecorder, read_recording, schemas, to_rerun
+from logging_tools.fields import step_fields
 from tlp_env import SeaState
 
 ENV_ID = "tlp_env/Passive-v0"  # timing: the physics cost does not depend on the action
@@ -39,8 +39,9 @@ VARIANTS = {
     "lz4": {"compression": "lz4"},
     "zstd": {"compression": "zstd"},
     "scene every step": {"scene_interval": 0.0},
+    "flush every 2 s": {"flush_interval": 2.0},
+    "flush every 5 s": {"flush_interval": 5.0},
     "flush every 10 s": {"flush_interval": 10.0},
-    "generic path (fast_path=False)": {"fast_path": False},
 }
 
 
@@ -48,7 +49,8 @@ def _make(control_dt: float) -> gym.Env:
     return gym.make(ENV_ID, control_dt=control_dt, episode_seconds=1e7)
 
 
-def steps_per_second(control_dt: float, steps: int, rounds: int, directory: Path) -> None:
+def steps_per_second(control_dt: float, steps: int, rounds: int, directory: Path,
+                     variants: dict[str, dict] = VARIANTS) -> None:
     print(f"\n## steps per second ({ENV_ID}, control_dt {control_dt:g} s, Hs {SEA.hs:g} m, "
           f"current {SEA.current_tidal:g} m/s; medians of {rounds} interleaved rounds of "
           f"{steps} steps)")
@@ -56,7 +58,7 @@ def steps_per_second(control_dt: float, steps: int, rounds: int, directory: Path
     plain = _make(control_dt)
     plain.reset(seed=1, options=options)
     logged = {}
-    for name, kwargs in VARIANTS.items():
+    for name, kwargs in variants.items():
         path = directory / f"dt{control_dt:g}-v{len(logged)}.mcap"
         env = McapRecorder(_make(control_dt), path, **kwargs)
         env.reset(seed=1, options=options)
@@ -93,11 +95,9 @@ def breakdown(directory: Path, n: int = 2000) -> None:
     print("\n## where a logged step's extra time goes (us, each part right after a physics "
           "step; median of 5)")
     options = {"sea_state": SEA.to_dict()}
-    fast = McapRecorder(_make(1.0), directory / "breakdown-fast.mcap")
-    generic = McapRecorder(_make(1.0), directory / "breakdown-generic.mcap", fast_path=False)
-    obs, info = fast.reset(seed=1, options=options)
-    generic.reset(seed=1, options=options)
-    base = fast.unwrapped
+    rec = McapRecorder(_make(1.0), directory / "breakdown.mcap")
+    obs, info = rec.reset(seed=1, options=options)
+    base = rec.unwrapped
     a = np.zeros(1, np.float32)
 
     def in_the_loop(fn) -> float:
@@ -122,28 +122,27 @@ def breakdown(directory: Path, n: int = 2000) -> None:
             out.append((time.perf_counter() - t0) / n)
         return 1e6 * float(np.median(out))
 
-    def fast_record() -> None:
-        fast._step += 1
-        fast._write_step(a, obs, 1.0, False, False, info)
+    def record() -> None:
+        rec._step += 1
+        rec._write_step(a, obs, 1.0, False, False, info)
 
-    def generic_record() -> None:
-        generic._step += 1
-        generic._write_step(a, obs, 1.0, False, False, info)
+    def fields() -> dict:
+        return step_fields(rec._telemetry(), step=1, episode=0, action=a, observation=obs,
+                           reward=1.0, info=info)
+
+    def message() -> bytes:
+        return schemas.Step(**fields()).SerializeToString()
 
     rows = {
         "env.step (the physics of 1 s, unlogged)": physics(),
-        "fast path: McapRecorder._write_step (all of it)": in_the_loop(fast_record),
-        "  TLPEnv.telemetry_controls()": in_the_loop(base.telemetry_controls),
-        "generic path: McapRecorder._write_step (all of it)": in_the_loop(generic_record),
-        "  TLPEnv.telemetry() (the dict)": in_the_loop(base.telemetry),
-        "  step_fields (dict -> Step fields)": in_the_loop(lambda: step_fields(
-            base.telemetry(), step=1, episode=0, action=a, observation=obs, reward=1.0,
-            info=info)),
+        "McapRecorder._write_step (all of it)": in_the_loop(record),
+        "  the telemetry (telemetry_scalars, tendon_arrays)": in_the_loop(rec._telemetry),
+        "  + step_fields (dict -> Step fields)": in_the_loop(fields),
+        "  + schemas.Step(**fields).SerializeToString()": in_the_loop(message),
     }
     for name, us in rows.items():
         print(f"{name:52} {us:8.1f}")
-    fast.close()
-    generic.close()
+    rec.close()
 
 
 def size_and_replay(hours: float, directory: Path) -> None:
@@ -185,11 +184,20 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=2000, help="steps per timing round")
     parser.add_argument("--rounds", type=int, default=9, help="interleaved timing rounds")
     parser.add_argument("--hours", type=float, default=1.0, help="simulated hours to record")
+    parser.add_argument("--default-only", action="store_true",
+                        help="only the unlogged and the default recorder, interleaved (the "
+                             "two-environment measurement; no breakdown, no long recording)")
+    parser.add_argument("--control-dt", type=float, nargs="+", default=[1.0, 0.25],
+                        help="control steps [s] of the steps-per-second tables")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         directory = Path(tmp)
-        for control_dt in (1.0, 0.25):
-            steps_per_second(control_dt, args.steps, args.rounds, directory)
+        variants = {k: v for k, v in VARIANTS.items() if k.startswith("default")} \
+            if args.default_only else VARIANTS
+        for control_dt in args.control_dt:
+            steps_per_second(control_dt, args.steps, args.rounds, directory, variants)
+        if args.default_only:
+            return
         breakdown(directory)
         size_and_replay(args.hours, directory)
 

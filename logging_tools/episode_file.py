@@ -37,6 +37,18 @@ from .topics import (
 
 __all__ = ["EpisodeFile", "salvage_hint"]
 
+#: ``TendonState`` field -> telemetry key.
+_TENDON_FIELDS = (("x", "tendon_x"), ("y", "tendon_y"), ("velocity", "tendon_velocity"),
+                  ("tension", "tendon_tension"))
+
+
+def _floats(values: Any) -> list[float]:
+    """An array of numbers as a list of floats (``ndarray.tolist()``: the fastest way into a
+    protobuf repeated field)."""
+    if type(values) is np.ndarray and values.dtype == np.float64:
+        return values.tolist()
+    return np.asarray(values, dtype=float).ravel().tolist()
+
 
 def salvage_hint(path: Path) -> str:
     """The command that salvages an unfinished recording ``path``."""
@@ -143,9 +155,8 @@ class EpisodeFile:
         and a flush when due."""
         ns = log_time(t)
         seq = self.sequence
-        arrays = {key: np.asarray(tendon[src], dtype=float).tolist() for key, src in (
-            ("x", "tendon_x"), ("y", "tendon_y"), ("velocity", "tendon_velocity"),
-            ("tension", "tendon_tension")) if tendon.get(src) is not None}
+        arrays = {key: _floats(value) for key, src in _TENDON_FIELDS
+                  if (value := tendon.get(src)) is not None}
         tendon_bytes = schemas.TendonState(time=t, step=step, **arrays).SerializeToString()
         tf = self._transform
         tf.timestamp.seconds, tf.timestamp.nanos = divmod(ns, 1_000_000_000)
@@ -154,7 +165,7 @@ class EpisodeFile:
         tf.rotation.y = math.sin(0.5 * pitch)
         tf.rotation.w = math.cos(0.5 * pitch)
         add, (c_step, c_tendon, c_transform) = self._add, self._ids
-        with self.writing():
+        try:  # (as ``with self.writing():``, inline: this runs every step)
             add(c_step, ns, step_message, ns, seq)
             add(c_tendon, ns, tendon_bytes, ns, seq)
             add(c_transform, ns, tf.SerializeToString(), ns, seq)
@@ -166,6 +177,9 @@ class EpisodeFile:
                 if self.fsync:
                     os.fsync(self._fh.fileno())
                 self.next_flush = t + self.flush_interval - 1e-9
+        except OSError as exc:
+            with self.writing():
+                raise exc from None
         self.last_shape = (t, tendon.get("tendon_x", ()), tendon.get("tendon_y", ()))
         self.sequence = seq + 1
         self.steps = step

@@ -17,7 +17,7 @@ import numpy as np
 from . import schemas
 
 __all__ = ["OTHER_KEYS", "SCALAR_KEYS", "dumps_json", "flat_numbers", "is_number", "json_safe",
-           "package_versions", "step_fields"]
+           "package_versions", "step_fields", "step_message"]
 
 #: Telemetry keys with their own scalar ``Step`` field (in field order).
 SCALAR_KEYS = (*(s.name for s in schemas.QUANTITY_FIELDS), "cost")
@@ -30,6 +30,20 @@ _FLAGS = frozenset({"keel_dry", "deck_wet"})
 _NOT_EXTRA = OTHER_KEYS | {"step", "episode", "reward", "terminated", "truncated",
                            "observation", "action_applied"}
 _NUMBERS = (bool, int, float, np.bool_, np.integer, np.floating)
+#: Telemetry key tuple -> (scalar fields, flags, reward terms, candidates for ``extra``).
+_PLANS: dict[tuple[str, ...], tuple[tuple[str, ...], ...]] = {}
+
+
+def _plan(keys: tuple[str, ...]) -> tuple[tuple[str, ...], ...]:
+    """Where each telemetry key goes in a ``Step`` (computed once per key set)."""
+    scalars = tuple(k for k in keys if k in _SCALARS and k not in _FLAGS)
+    flags = tuple(k for k in keys if k in _FLAGS)
+    rest = [k for k in keys if k not in _SCALARS and k not in _NOT_EXTRA]
+    plan = (scalars, flags, tuple(k for k in rest if k.startswith("reward_")),
+            tuple(k for k in rest if not k.startswith("reward_")))
+    if len(_PLANS) < 64:  # (a few environments per process)
+        _PLANS[keys] = plan
+    return plan
 
 
 def json_safe(obj: Any) -> Any:
@@ -129,17 +143,14 @@ def step_fields(telemetry: Mapping[str, Any], *, step: int, episode: int,
         "action": flat_numbers(action, action_space),
         "observation": flat_numbers(observation, observation_space),
     }
-    terms: dict[str, float] = {}
-    extra: dict[str, float] = {}
-    for key, value in tel.items():
-        if key in _SCALARS:
-            fields[key] = bool(value) if key in _FLAGS else float(value)
-        elif key in _NOT_EXTRA or not isinstance(value, _NUMBERS):
-            continue
-        elif key.startswith("reward_"):
-            terms[key] = float(value)
-        else:
-            extra[key] = float(value)
+    keys = tuple(tel)
+    plan = _PLANS.get(keys) or _plan(keys)
+    for key in plan[0]:
+        fields[key] = float(tel[key])
+    for key in plan[1]:
+        fields[key] = bool(tel[key])
+    terms = {key: float(v) for key in plan[2] if isinstance(v := tel[key], _NUMBERS)}
+    extra = {key: float(v) for key in plan[3] if isinstance(v := tel[key], _NUMBERS)}
     applied = tel.get("action")
     if isinstance(applied, _NUMBERS):
         fields["action_applied"] = float(applied)
@@ -148,15 +159,30 @@ def step_fields(telemetry: Mapping[str, Any], *, step: int, episode: int,
         if a.size == 1:
             fields["action_applied"] = float(a[0])
     if info:  # info entries that the telemetry does not already hold with the same value
+        get = tel.get
         for key, value in info.items():
-            if not isinstance(value, _NUMBERS):
-                continue
-            value = float(value)
-            known = tel.get(key)
-            if isinstance(known, _NUMBERS) and (float(known) == value or
-                                                (value != value and known != known)):
-                continue  # (equal, or both NaN)
-            extra[f"info.{key}"] = value
+            if type(value) is not float:
+                if not isinstance(value, _NUMBERS):
+                    continue
+                value = float(value)
+            known = get(key)
+            if known is not None and isinstance(known, _NUMBERS):
+                known = float(known)
+                if known == value or (value != value and known != known):
+                    continue  # (equal, or both NaN)
+            extra["info." + key] = value
     fields["reward_terms"] = terms
     fields["extra"] = extra
     return fields
+
+
+def step_message(fields: Mapping[str, Any]) -> Any:
+    """A ``tlp_env.telemetry.Step`` of :func:`step_fields` (the maps filled entry by entry:
+    protobuf's map keyword arguments go through a slow generic ``update``)."""
+    kwargs = dict(fields)
+    terms, extra = kwargs.pop("reward_terms", {}), kwargs.pop("extra", {})
+    msg = schemas.Step(**kwargs)
+    for target, entries in ((msg.reward_terms, terms), (msg.extra, extra)):
+        for key, value in entries.items():
+            target[key] = value
+    return msg

@@ -30,9 +30,9 @@ import gymnasium as gym
 
 from tlp_env.paths import check_file_name
 
-from . import schemas, signals
+from . import signals
 from .episode_file import EpisodeFile
-from .fields import dumps_json, json_safe, package_versions, step_fields
+from .fields import dumps_json, json_safe, package_versions, step_fields, step_message
 from .signals import CRITICAL
 from .topics import FILE_FORMAT_VERSION, METADATA_EPISODE, METADATA_EPISODE_END
 
@@ -347,7 +347,7 @@ class McapRecorder(gym.Wrapper):
                              truncated=truncated, info=info, action_space=self._action_space,
                              observation_space=self._observation_space)
         t = fields["time"]
-        data = schemas.Step(**fields).SerializeToString()
+        data = step_message(fields).SerializeToString()
         self._guard(lambda: f.write_step(
             step, t, data, tel, fields.get("surge", 0.0), fields.get("setdown", 0.0),
             fields.get("pitch", 0.0), force_flush))

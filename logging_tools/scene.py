@@ -57,6 +57,7 @@ class SceneGeometry:
         self.depth = float(cfg.get("site", {}).get("depth", 0.0))
         self._water: tuple[Any, np.ndarray, np.ndarray, float] | None = None
         self._entities: tuple[Any, ...] | None = None
+        self._message: Any = None
         if sea_state and cfg and water_points >= 2:
             self._setup_water(sea_state, cfg, water_points, water_half_width)
 
@@ -117,22 +118,33 @@ class SceneGeometry:
     def scene(self, t: float, x: np.ndarray, y: np.ndarray) -> bytes:
         """A serialized ``foxglove.SceneUpdate`` at ``t`` [s]: the tendon line through the
         nodes (heights ``x``, lateral displacements ``y`` [m]) and the water line in the
-        anchor frame, the hull column locked to the hull frame."""
-        from foxglove_schemas_protobuf.Point3_pb2 import Point3
-        from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+        anchor frame, the hull column locked to the hull frame (one message kept and
+        updated in place: its points are set, not rebuilt)."""
+        if self._message is None:
+            from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 
-        tendon, hull, water = self._templates()
+            self._message = SceneUpdate()
+            entities = self._templates()
+            for template in entities if self._water is not None else entities[:2]:
+                self._message.entities.add().CopyFrom(template)
+        msg = self._message
         sec, nanos = divmod(log_time(t), 1_000_000_000)
-        msg = SceneUpdate()
-        lines = [(tendon, zip(np.asarray(y).tolist(), np.asarray(x).tolist(), strict=True)),
-                 (hull, None)]
+        for entity in msg.entities:
+            entity.timestamp.seconds, entity.timestamp.nanos = sec, nanos
+        _set_points(msg.entities[0].lines[0].points, np.asarray(y, dtype=float).tolist(),
+                    np.asarray(x, dtype=float).tolist())
         if self._water is not None:
             ys, zs = self.water_line(t)
-            lines.append((water, zip(ys.tolist(), zs.tolist(), strict=True)))
-        for template, points in lines:
-            entity = msg.entities.add()
-            entity.CopyFrom(template)
-            entity.timestamp.seconds, entity.timestamp.nanos = sec, nanos
-            if points is not None:
-                entity.lines[0].points.extend(Point3(x=p, z=q) for p, q in points)
+            _set_points(msg.entities[2].lines[0].points, ys.tolist(), zs.tolist())
         return msg.SerializeToString()
+
+
+def _set_points(points: Any, xs: list[float], zs: list[float]) -> None:
+    """Set a repeated ``foxglove.Point3`` field to ``(x, 0, z)`` points."""
+    if len(points) != len(xs):
+        del points[:]
+        for _ in xs:
+            points.add()
+    for point, px, pz in zip(points, xs, zs, strict=True):
+        point.x = px
+        point.z = pz
