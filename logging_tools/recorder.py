@@ -324,16 +324,20 @@ class McapRecorder(gym.Wrapper):
         return tel
 
     def _guard(self, write: Callable[[], None]) -> None:
-        """Run ``write``; after a failed write (a WriteError) the file is closed as it is
-        and forgotten, so that nothing tries to finish it again."""
+        """Run ``write``; after a failed write (a WriteError) drop the file."""
         try:
             write()
         except OSError:
-            if self._file is not None:
-                self._file.abandon()
-            self._file = None
-            signals.unregister(self)
+            self._drop_file()
             raise
+
+    def _drop_file(self) -> None:
+        """Close the file as it is and forget it (after a failed write), so that nothing
+        tries to finish it again; what was written stays for ``tlp recover``."""
+        if self._file is not None:
+            self._file.abandon()
+        self._file = None
+        signals.unregister(self)
 
     def _write_step(self, action: Any, obs: Any, reward: Any, terminated: Any,
                     truncated: Any, info: dict[str, Any], force_flush: bool = False) -> None:
@@ -348,9 +352,13 @@ class McapRecorder(gym.Wrapper):
                              observation_space=self._observation_space)
         t = fields["time"]
         data = step_message(fields).SerializeToString()
-        self._guard(lambda: f.write_step(
-            step, t, data, tel, fields.get("surge", 0.0), fields.get("setdown", 0.0),
-            fields.get("pitch", 0.0), force_flush))
+        get = fields.get
+        try:
+            f.write_step(step, t, data, tel, get("surge", 0.0), get("setdown", 0.0),
+                         get("pitch", 0.0), force_flush)
+        except OSError:
+            self._drop_file()
+            raise
         self._episode_cost += fields.get("cost", 0.0)
         self._last = (t, terminated, truncated, fields["failure"])
 
