@@ -7,7 +7,7 @@ once more with that cache warm. Prints, as medians over the rounds:
 
 * end to end [s]: the process's wall time, interpreter start to exit;
 * compile [s]: what ``tlp run`` reports as "compiling" (the static equilibrium's and the
-  first step's JIT, the recorder's compiled writer in a subprocess meanwhile);
+  first step's JIT; the recorder compiles nothing);
 * the warm run's end to end [s];
 * :func:`tlp_env.cli.run.speed_probe` [ms] in this process before each round, and the
   ratio compile / probe, which calibrates the compile estimate ``tlp run`` announces

@@ -15,17 +15,15 @@ salvaged after a crash, replayed in rerun, re-simulated bit for bit.
 
 Modules, from the top down: :mod:`~logging_tools.recorder` (the ``gymnasium.Wrapper`` and
 its episode lifecycle) over :mod:`~logging_tools.signals` (SIGTERM, critical sections,
-``atexit``), :mod:`~logging_tools.episode_file` (the open MCAP file, channels, flush clock),
-:mod:`~logging_tools.scene` (Foxglove scene geometry), :mod:`~logging_tools.fields`
-(``step_fields``: the generic path), :mod:`~logging_tools.fastpath` and
-:mod:`~logging_tools.frame_kernel` (the compiled per-step writer),
-:mod:`~logging_tools.wire` (protobuf wire format) and :mod:`~logging_tools.mcap_writer`
-(MCAP records); :mod:`~logging_tools.reader`, :mod:`~logging_tools.salvage` (``recover``;
-:mod:`~logging_tools.salvage` (``tlp recover``), :mod:`~logging_tools.resimulation`,
-:mod:`~logging_tools.replay` (the only one importing rerun); at the bottom
-:mod:`~logging_tools.mcap_format` (magic, opcodes, record layouts, limits, the
-``RecordingError`` classes), :mod:`~logging_tools.topics` (topic names, schema versions,
-frames), :mod:`~logging_tools.schemas` (protobuf messages) and
+``atexit``), :mod:`~logging_tools.episode_file` (the open file on ``mcap``'s writer, its
+channels and per-step messages, the flush clock), :mod:`~logging_tools.scene` (Foxglove
+scene geometry) and :mod:`~logging_tools.fields` (``step_fields``);
+:mod:`~logging_tools.reader` (on ``mcap``'s reader), :mod:`~logging_tools.salvage`
+(``tlp recover``) over :mod:`~logging_tools.scan` (its forward scan),
+:mod:`~logging_tools.resimulation`, :mod:`~logging_tools.replay` (the only one importing
+rerun); at the bottom :mod:`~logging_tools.mcap_format` (magic, limits, ``check_file``,
+the ``RecordingError`` classes), :mod:`~logging_tools.topics` (topic names, schema
+versions, frames), :mod:`~logging_tools.schemas` (protobuf messages) and
 :mod:`~logging_tools.geometry` (frames of the viewers, the numpy wave ramp). Recordings are
 data: nothing read from one is imported or called (``docs/telemetry.md``, "Trust"). Needs
 the ``telemetry`` extra: ``pip install 'tlp-env[telemetry]'``.

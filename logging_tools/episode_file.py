@@ -37,6 +37,8 @@ from .topics import (
 
 __all__ = ["EpisodeFile", "salvage_hint"]
 
+#: Further keyword arguments of ``mcap.writer.Writer`` (its defaults: every index).
+WRITER_OPTIONS: dict[str, Any] = {}
 #: ``TendonState`` field -> telemetry key.
 _TENDON_FIELDS = (("x", "tendon_x"), ("y", "tendon_y"), ("velocity", "tendon_velocity"),
                   ("tension", "tendon_tension"))
@@ -107,10 +109,12 @@ class EpisodeFile:
         self.steps = 0
         self.finished = False
         self._transform = FrameTransform(parent_frame_id=ANCHOR_FRAME, child_frame_id=HULL_FRAME)
+        self._tendon = schemas.TendonState()
         self._fh = open_stream(path, force=overwrite)  # buffered: one write() per flush
         with self.writing():
             self.writer = Writer(self._fh, chunk_size=chunk_size,
-                                 compression=CompressionType[compression.upper()])
+                                 compression=CompressionType[compression.upper()],
+                                 **WRITER_OPTIONS)
             self.writer.start(profile=PROFILE, library=f"tlp-env/{tlp_version}")
             self.channels: dict[str, int] = {}
             for topic, spec in TOPICS.items():
@@ -155,9 +159,12 @@ class EpisodeFile:
         and a flush when due."""
         ns = log_time(t)
         seq = self.sequence
-        arrays = {key: _floats(value) for key, src in _TENDON_FIELDS
-                  if (value := tendon.get(src)) is not None}
-        tendon_bytes = schemas.TendonState(time=t, step=step, **arrays).SerializeToString()
+        msg = self._tendon  # one message, its fields set (faster than a new one)
+        msg.time, msg.step = t, step
+        for key, src in _TENDON_FIELDS:
+            value = tendon.get(src)
+            getattr(msg, key)[:] = () if value is None else _floats(value)
+        tendon_bytes = msg.SerializeToString()
         tf = self._transform
         tf.timestamp.seconds, tf.timestamp.nanos = divmod(ns, 1_000_000_000)
         tf.translation.x = surge

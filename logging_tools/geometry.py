@@ -74,7 +74,7 @@ def tendon_points(x: Any, y: Any) -> np.ndarray:
 def ramp(t: Any, duration: float) -> np.ndarray:
     """The half-cosine wave ramp ``r(t)`` [-] at times ``t`` [s] (1 after ``duration`` [s]):
     the numpy version, for arrays, of ``tlp_env.physics.kinematics.ramp_factor`` (the one the
-    physics uses; the compiled fast path calls that one)."""
+    physics uses)."""
     t = np.asarray(t, dtype=float)
     if duration <= 0.0:
         return np.ones_like(t)
