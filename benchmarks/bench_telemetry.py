@@ -35,12 +35,12 @@ ENV_ID = "tlp_env/Passive-v0"  # timing: the physics cost does not depend on the
 HOUR_ENV_ID = "tlp_env/StationKeeping-v0"  # the one-hour recording: a moving tensioner
 SEA = SeaState(hs=9.0, current_tidal=1.0, seed=1)
 VARIANTS = {
-    "default (flush every 1 s, scene every 10 s)": {},
+    "default (flush every 5 s, scene every 10 s)": {},
+    "flush every 1 s": {"flush_interval": 1.0},
     "lz4": {"compression": "lz4"},
     "zstd": {"compression": "zstd"},
     "scene every step": {"scene_interval": 0.0},
     "flush every 2 s": {"flush_interval": 2.0},
-    "flush every 5 s": {"flush_interval": 5.0},
     "flush every 10 s": {"flush_interval": 10.0},
 }
 
@@ -185,14 +185,15 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=9, help="interleaved timing rounds")
     parser.add_argument("--hours", type=float, default=1.0, help="simulated hours to record")
     parser.add_argument("--default-only", action="store_true",
-                        help="only the unlogged and the default recorder, interleaved (the "
-                             "two-environment measurement; no breakdown, no long recording)")
+                        help="only the unlogged, the default recorder and one flushing every "
+                             "1 s, interleaved (no breakdown, no long recording)")
     parser.add_argument("--control-dt", type=float, nargs="+", default=[1.0, 0.25],
                         help="control steps [s] of the steps-per-second tables")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         directory = Path(tmp)
-        variants = {k: v for k, v in VARIANTS.items() if k.startswith("default")} \
+        variants = {k: v for k, v in VARIANTS.items()
+                    if k.startswith(("default", "flush every 1 s"))} \
             if args.default_only else VARIANTS
         for control_dt in args.control_dt:
             steps_per_second(control_dt, args.steps, args.rounds, directory, variants)

@@ -36,10 +36,15 @@ from .fields import dumps_json, json_safe, package_versions, step_fields, step_m
 from .signals import CRITICAL
 from .topics import FILE_FORMAT_VERSION, METADATA_EPISODE, METADATA_EPISODE_END
 
-__all__ = ["McapRecorder", "check_recording_name", "json_safe", "make_recording_vec_env",
-           "package_versions", "step_fields"]
+__all__ = ["DEFAULT_FLUSH_INTERVAL", "McapRecorder", "check_recording_name", "json_safe",
+           "make_recording_vec_env", "package_versions", "step_fields"]
 
 _COMPRESSION = ("zstd", "lz4", "none")
+#: Simulated time between flushes by default [s]: a SIGKILL loses at most this much (5 of
+#: a 600-step episode at 1 s steps, within issue 22's 99 %); a flush ends a chunk, whose
+#: writing by ``mcap``'s writer costs about as much as the rest of a step's recording, so
+#: a flush every step (1 s) would cost about +210 % of a 1 s physics step, 5 s about +160 %.
+DEFAULT_FLUSH_INTERVAL = 5.0
 _instance_counter = itertools.count()
 
 
@@ -84,7 +89,8 @@ class McapRecorder(gym.Wrapper):
         episodes go to ``{stem}-ep{episode:05d}.mcap`` beside it).
     flush_interval : float
         Simulated time [s] between flushes (each ends an MCAP chunk and hands the bytes
-        to the operating system): a SIGKILL loses at most this much; ``0`` flushes every
+        to the operating system; default :data:`DEFAULT_FLUSH_INTERVAL`, 5 s): a SIGKILL
+        loses at most this much; ``0`` flushes every
         step.
     compression : {"none", "lz4", "zstd"}
         Chunk compression. ``none`` (default; the doubles of a step barely compress:
@@ -129,7 +135,7 @@ class McapRecorder(gym.Wrapper):
     """
 
     def __init__(self, env: gym.Env, path: str | os.PathLike[str], *,
-                 flush_interval: float = 1.0, compression: str = "none",
+                 flush_interval: float = DEFAULT_FLUSH_INTERVAL, compression: str = "none",
                  chunk_size: int = 256 * 1024, scene_interval: float = 10.0,
                  water_points: int = 41,
                  water_half_width: float = 200.0, fsync: bool = False,

@@ -84,7 +84,7 @@ def _record(path: Path, n_steps: int = N_STEPS, *, env_id: str = ENV_ID, seed: i
 def recorded(tmp_path_factory):
     """One recorded episode of N_STEPS steps and what the env returned."""
     path = tmp_path_factory.mktemp("rec") / "episode.mcap"
-    env, spy = _record(path, spy=True, scene_interval=0.0)
+    env, spy = _record(path, spy=True, scene_interval=0.0, flush_interval=1.0)
     return path, env, spy.rows
 
 

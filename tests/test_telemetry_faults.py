@@ -371,8 +371,9 @@ _CHILD = """
 
 
 def test_sigkill_at_the_end_of_a_600_step_episode_keeps_99_percent(tmp_path, capsys):
-    """The default recorder (control_dt 1 s, a flush every simulated second) killed after
-    600 steps (before ``close()``): ``tlp recover`` keeps at least 99 % of the steps."""
+    """The default recorder (control_dt 1 s, a flush every 5 simulated seconds) killed
+    after 600 steps (before ``close()``): ``tlp recover`` keeps at least 99 % of the steps
+    (issue 22), i.e. it loses at most the last flush interval."""
     child = subprocess.Popen([sys.executable, "-c", textwrap.dedent(_CHILD)], cwd=tmp_path,
                              env={**os.environ, "PYTHONPATH": str(ROOT)})
     progress = tmp_path / "progress.txt"

@@ -239,8 +239,8 @@ def run_run(args: argparse.Namespace) -> int:
     out_dir.mkdir(parents=True, exist_ok=True)
     # the recording is created exclusively (a link or another run's file there is refused;
     # --force unlinks the old one first); a failed write is one line naming tlp recover
-    rec_env = McapRecorder(env, mcap_path, flush_interval=args.flush_interval,
-                           overwrite=args.force)
+    flush = {} if args.flush_interval is None else {"flush_interval": args.flush_interval}
+    rec_env = McapRecorder(env, mcap_path, overwrite=args.force, **flush)
     try:
         try:
             first, rest, steps = run_episode(rec_env, args.agent, sea.seed, options, duration,
@@ -308,8 +308,9 @@ def build(sub: Any) -> None:
                    help="directory of the recordings")
     p.add_argument("--force", action="store_true",
                    help="overwrite a recording of the same name")
-    p.add_argument("--flush-interval", type=float, default=1.0,
-                   help="simulated seconds between flushes to disk [s]")
+    p.add_argument("--flush-interval", type=float, default=None,
+                   help="simulated seconds between flushes to disk [s]: a killed run loses "
+                        "at most this much (default: the recorder's, 5 s)")
     p.add_argument("--no-rrd", action="store_true", help="do not write the rerun .rrd file")
     p.set_defaults(func=run_run, extra="telemetry")
     p.set_defaults(_parser=p)
