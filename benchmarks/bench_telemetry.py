@@ -27,8 +27,8 @@ import gymnasium as gym
 import numpy as np
 
 import tlp_env  # noqa: F401 - registers the environments
-from logging_tools import McapRecorder, read_recording, schemas, to_rerun
-from logging_tools.fields import step_fields
+from logging_tools import McapRecorder, read_recording, to_rerun
+from logging_tools.fields import step_fields, step_message
 from tlp_env import SeaState
 
 ENV_ID = "tlp_env/Passive-v0"  # timing: the physics cost does not depend on the action
@@ -131,14 +131,14 @@ def breakdown(directory: Path, n: int = 2000) -> None:
                            reward=1.0, info=info)
 
     def message() -> bytes:
-        return schemas.Step(**fields()).SerializeToString()
+        return step_message(fields()).SerializeToString()
 
     rows = {
         "env.step (the physics of 1 s, unlogged)": physics(),
         "McapRecorder._write_step (all of it)": in_the_loop(record),
         "  the telemetry (telemetry_scalars, tendon_arrays)": in_the_loop(rec._telemetry),
         "  + step_fields (dict -> Step fields)": in_the_loop(fields),
-        "  + schemas.Step(**fields).SerializeToString()": in_the_loop(message),
+        "  + step_message(fields).SerializeToString()": in_the_loop(message),
     }
     for name, us in rows.items():
         print(f"{name:52} {us:8.1f}")

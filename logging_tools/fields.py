@@ -94,6 +94,8 @@ def flat_numbers(value: Any, space: gym.Space | None = None) -> list[float]:
     """An action or observation as a flat list of floats."""
     if value is None:
         return []
+    if type(value) is np.ndarray and value.dtype.kind == "f":  # (the common case, fast)
+        return value.ravel().tolist()
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
