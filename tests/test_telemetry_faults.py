@@ -152,7 +152,8 @@ def test_two_writers_of_one_name_never_both_succeed(tmp_path):
         second.reset(seed=2)
     for _ in range(3):
         first.step(first.action_space.sample())
-        second.step(second.action_space.sample())  # not recorded (no file): a warning
+    with pytest.warns(UserWarning, match="outside an episode"):  # (no file: not recorded)
+        second.step(second.action_space.sample())
     first.close()
     second.close()
     rec = read_recording(path)
