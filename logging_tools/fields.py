@@ -1,7 +1,6 @@
 """One step of any environment as the fields of a ``tlp_env.telemetry.Step``
-(:func:`step_fields`: the generic path of the recorder, and the reference of the compiled
-one), and the JSON-safe values of the episode metadata (:func:`json_safe`,
-:func:`package_versions`).
+(:func:`step_fields`: what the recorder writes and what re-simulation compares), and the
+JSON-safe values of the episode metadata (:func:`json_safe`, :func:`package_versions`).
 """
 
 from __future__ import annotations
@@ -15,10 +14,36 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from .wire import OTHER_KEYS, SCALAR_KEYS
+from . import schemas
 
-__all__ = ["doubles", "dumps_json", "flat_numbers", "is_number", "json_safe",
-           "package_versions", "step_fields"]
+__all__ = ["OTHER_KEYS", "SCALAR_KEYS", "dumps_json", "flat_numbers", "is_number", "json_safe",
+           "package_versions", "step_fields", "step_message"]
+
+#: Telemetry keys with their own scalar ``Step`` field (in field order).
+SCALAR_KEYS = (*(s.name for s in schemas.QUANTITY_FIELDS), "cost")
+#: Telemetry keys that are not copied into ``extra`` (arrays, the sea state).
+OTHER_KEYS = frozenset({"time", "action", "failure", "sea_state", "tendon_x", "tendon_y",
+                        "tendon_velocity", "tendon_tension"})
+_SCALARS = frozenset(SCALAR_KEYS)
+_FLAGS = frozenset({"keel_dry", "deck_wet"})
+#: Keys that never go to ``extra``: the above and the fields filled from ``step()``.
+_NOT_EXTRA = OTHER_KEYS | {"step", "episode", "reward", "terminated", "truncated",
+                           "observation", "action_applied"}
+_NUMBERS = (bool, int, float, np.bool_, np.integer, np.floating)
+#: Telemetry key tuple -> (scalar fields, flags, reward terms, candidates for ``extra``).
+_PLANS: dict[tuple[str, ...], tuple[tuple[str, ...], ...]] = {}
+
+
+def _plan(keys: tuple[str, ...]) -> tuple[tuple[str, ...], ...]:
+    """Where each telemetry key goes in a ``Step`` (computed once per key set)."""
+    scalars = tuple(k for k in keys if k in _SCALARS and k not in _FLAGS)
+    flags = tuple(k for k in keys if k in _FLAGS)
+    rest = [k for k in keys if k not in _SCALARS and k not in _NOT_EXTRA]
+    plan = (scalars, flags, tuple(k for k in rest if k.startswith("reward_")),
+            tuple(k for k in rest if not k.startswith("reward_")))
+    if len(_PLANS) < 64:  # (a few environments per process)
+        _PLANS[keys] = plan
+    return plan
 
 
 def json_safe(obj: Any) -> Any:
@@ -69,6 +94,8 @@ def flat_numbers(value: Any, space: gym.Space | None = None) -> list[float]:
     """An action or observation as a flat list of floats."""
     if value is None:
         return []
+    if type(value) is np.ndarray and value.dtype.kind == "f":  # (the common case, fast)
+        return value.ravel().tolist()
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -82,16 +109,6 @@ def flat_numbers(value: Any, space: gym.Space | None = None) -> list[float]:
 def is_number(value: Any) -> bool:
     """A Python or numpy bool, int or float."""
     return isinstance(value, (bool, int, float, np.bool_, np.integer, np.floating))
-
-
-def doubles(value: Any, space: gym.Space | None = None) -> bytes:
-    """An action or observation as raw little-endian doubles (:func:`flat_numbers`, packed)."""
-    if value is None:
-        return b""
-    try:
-        return np.asarray(value, dtype="<f8").tobytes()  # C order: as ravel()
-    except (TypeError, ValueError):
-        return np.asarray(flat_numbers(value, space), dtype="<f8").tobytes()
 
 
 def step_fields(telemetry: Mapping[str, Any], *, step: int, episode: int,
@@ -128,35 +145,46 @@ def step_fields(telemetry: Mapping[str, Any], *, step: int, episode: int,
         "action": flat_numbers(action, action_space),
         "observation": flat_numbers(observation, observation_space),
     }
-    for key in SCALAR_KEYS:
-        if key in tel:
-            value = tel[key]
-            fields[key] = bool(value) if key in ("keel_dry", "deck_wet") else float(value)
+    keys = tuple(tel)
+    plan = _PLANS.get(keys) or _plan(keys)
+    for key in plan[0]:
+        fields[key] = float(tel[key])
+    for key in plan[1]:
+        fields[key] = bool(tel[key])
+    terms = {key: float(v) for key in plan[2] if isinstance(v := tel[key], _NUMBERS)}
+    extra = {key: float(v) for key in plan[3] if isinstance(v := tel[key], _NUMBERS)}
     applied = tel.get("action")
-    if applied is not None:
+    if isinstance(applied, _NUMBERS):
+        fields["action_applied"] = float(applied)
+    elif applied is not None:
         a = np.asarray(applied, dtype=float).ravel()
         if a.size == 1:
             fields["action_applied"] = float(a[0])
-    terms: dict[str, float] = {}
-    extra: dict[str, float] = {}
-    for key, value in tel.items():
-        if key in OTHER_KEYS or key in fields or not is_number(value):
-            continue
-        if key.startswith("reward_"):
-            terms[key] = float(value)
-        else:
-            extra[key] = float(value)
     if info:  # info entries that the telemetry does not already hold with the same value
+        get = tel.get
         for key, value in info.items():
-            if not is_number(value):
-                continue
-            value = float(value)
-            known = tel.get(key)
-            if is_number(known) and (float(known) == value or value != value == known):
-                continue
-            extra[f"info.{key}"] = value
+            if type(value) is not float:
+                if not isinstance(value, _NUMBERS):
+                    continue
+                value = float(value)
+            known = get(key)
+            if known is not None and isinstance(known, _NUMBERS):
+                known = float(known)
+                if known == value or (value != value and known != known):
+                    continue  # (equal, or both NaN)
+            extra["info." + key] = value
     fields["reward_terms"] = terms
     fields["extra"] = extra
     return fields
 
 
+def step_message(fields: Mapping[str, Any]) -> Any:
+    """A ``tlp_env.telemetry.Step`` of :func:`step_fields` (the maps filled entry by entry:
+    protobuf's map keyword arguments go through a slow generic ``update``)."""
+    kwargs = dict(fields)
+    terms, extra = kwargs.pop("reward_terms", {}), kwargs.pop("extra", {})
+    msg = schemas.Step(**kwargs)
+    for target, entries in ((msg.reward_terms, terms), (msg.extra, extra)):
+        for key, value in entries.items():
+            target[key] = value
+    return msg

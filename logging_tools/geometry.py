@@ -74,7 +74,7 @@ def tendon_points(x: Any, y: Any) -> np.ndarray:
 def ramp(t: Any, duration: float) -> np.ndarray:
     """The half-cosine wave ramp ``r(t)`` [-] at times ``t`` [s] (1 after ``duration`` [s]):
     the numpy version, for arrays, of ``tlp_env.physics.kinematics.ramp_factor`` (the one the
-    physics uses; the compiled fast path calls that one)."""
+    physics uses)."""
     t = np.asarray(t, dtype=float)
     if duration <= 0.0:
         return np.ones_like(t)
@@ -104,7 +104,7 @@ def water_profile(sea_state: dict[str, Any], config: dict[str, Any], times: Any,
     ndarray (n, m)
         Zero without waves.
     """
-    from tlp_env import waves
+    from tlp_env import sea as waves
 
     times = np.asarray(times, dtype=float)
     y = np.asarray(y, dtype=float)
