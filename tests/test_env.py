@@ -107,7 +107,12 @@ def test_registration_and_time_limit():
     assert env.unwrapped.max_episode_steps == 120
     env.reset(seed=0, options={"sea_state": CURRENT})
     assert env.unwrapped.episode_metadata()["max_episode_steps"] == 120
-    longer = gym.make(ENV_ID_STATION_KEEPING, episode_seconds=900.0, max_episode_steps=900)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)  # given max_episode_steps: no warning
+        longer = gym.make(ENV_ID_STATION_KEEPING, episode_seconds=900.0,
+                          max_episode_steps=900)
+    with pytest.warns(UserWarning, match="pass max_episode_steps=1000 to gymnasium.make"):
+        gym.make(ENV_ID_STATION_KEEPING, episode_seconds=1000.0)  # truncated at 600
     assert longer.spec.max_episode_steps == 900
     env = gym.make(ENV_ID_STATION_KEEPING, episode_seconds=5.0)
     env.reset(seed=0, options={"sea_state": CURRENT})

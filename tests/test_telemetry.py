@@ -69,7 +69,8 @@ class Spy(gym.Wrapper):
 
 def _record(path: Path, n_steps: int = N_STEPS, *, env_id: str = ENV_ID, seed: int = 7,
             spy: bool = False, **recorder_kwargs):
-    env = McapRecorder(gym.make(env_id, control_dt=0.5, episode_seconds=1e4), path,
+    env = McapRecorder(gym.make(env_id, control_dt=0.5, episode_seconds=1e4,
+                                 max_episode_steps=20_000), path,
                        **recorder_kwargs)
     outer = Spy(env) if spy else env
     outer.reset(seed=seed, options={"sea_state": SEA.to_dict()})
@@ -214,7 +215,8 @@ def _validate_mcap(path: Path) -> dict[int, int]:
 def test_recordings_are_valid_indexed_mcap(tmp_path, kwargs):
     kwargs = dict(kwargs)
     dt = kwargs.pop("control_dt")
-    env = McapRecorder(gym.make(ENV_ID, control_dt=dt, episode_seconds=1e4),
+    env = McapRecorder(gym.make(ENV_ID, control_dt=dt, episode_seconds=1e4,
+                                 max_episode_steps=round(1e4 / dt)),
                        tmp_path / "rec.mcap", **kwargs)
     env.reset(seed=2, options={"sea_state": SEA.to_dict()})
     for _ in range(25):
@@ -230,7 +232,8 @@ def test_recordings_are_valid_indexed_mcap(tmp_path, kwargs):
 
 
 def test_scene_every_ten_seconds_and_at_the_end(tmp_path):
-    env = McapRecorder(gym.make(ENV_ID, control_dt=0.5, episode_seconds=1e4),
+    env = McapRecorder(gym.make(ENV_ID, control_dt=0.5, episode_seconds=1e4,
+                                 max_episode_steps=20_000),
                        tmp_path / "scene.mcap")
     env.reset(seed=1, options={"sea_state": SEA.to_dict()})
     for _ in range(45):
@@ -580,7 +583,8 @@ def test_rerun_mcap_loader_reads_a_recording_of_one_chunk_per_step(tmp_path):
     import rerun as rr
 
     path = tmp_path / "dt1.mcap"
-    env = McapRecorder(gym.make(ENV_ID, control_dt=1.0, episode_seconds=1e4), path)
+    env = McapRecorder(gym.make(ENV_ID, control_dt=1.0, episode_seconds=1e4,
+                                 max_episode_steps=10_000), path)
     env.reset(seed=4, options={"sea_state": SEA.to_dict()})
     for _ in range(30):
         env.step(env.action_space.sample())

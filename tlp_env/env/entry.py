@@ -13,6 +13,7 @@ limit would stop it first. The entry point cannot see that argument, so it warns
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 import gymnasium as gym
@@ -43,15 +44,32 @@ REGISTERED_STEPS: dict[str, int] = {
 _WARNED: set[tuple[int, int]] = set()
 
 
+def _make_limit() -> int | None:
+    """The ``max_episode_steps`` given to the ``gymnasium.make`` call that is building this
+    env, if any (read from its frame: gymnasium passes it to its TimeLimit, not to the
+    entry point; None if not found, e.g. another gymnasium version)."""
+    frame = sys._getframe(1)
+    while frame is not None:
+        if frame.f_code.co_name == "make" and \
+                frame.f_globals.get("__name__") == "gymnasium.envs.registration":
+            value = frame.f_locals.get("max_episode_steps")
+            return value if isinstance(value, int) else None
+        frame = frame.f_back
+    return None
+
+
 def _limited(env: TLPEnv, registered: int) -> gym.Env:
     steps = env.max_episode_steps
     if steps == registered:
         return env  # gymnasium.make's own TimeLimit is the right one
-    if steps > registered and (steps, registered) not in _WARNED:
+    given = _make_limit()
+    if steps > registered and (given is None or given < steps) and \
+            (steps, registered) not in _WARNED:
         _WARNED.add((steps, registered))
         gym.logger.warn(f"episode_seconds / control_dt = {steps} steps is longer than the "
                         f"registered time limit of {registered} steps: pass "
-                        f"max_episode_steps={steps} to gymnasium.make as well")
+                        f"max_episode_steps={steps} to gymnasium.make as well (it truncates "
+                        f"at {registered} otherwise)")
     return gym.wrappers.TimeLimit(env, max_episode_steps=steps)
 
 
