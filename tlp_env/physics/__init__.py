@@ -10,8 +10,8 @@
 
 numba's on-disk cache (``cache=True``) is invalidated when a function's own file changes,
 not when a compiled function it calls in another file does; :func:`_drop_stale_cache`
-therefore drops the cache of this package (and of the recorder's compiled writer, which
-calls :func:`.quantities.read_state`) whenever any compiled source file changed.
+therefore drops the cache of this package whenever any of its compiled source files
+changed.
 """
 
 from __future__ import annotations
@@ -26,8 +26,7 @@ _STAMP = "tlp_env_sources.stamp"
 
 def _drop_stale_cache() -> None:
     """Delete numba cache files next to the compiled sources when one of them changed."""
-    sources = sorted(_HERE.glob("*.py")) + sorted((_HERE.parent.parent / "logging_tools")
-                                                 .glob("fastpath*.py"))
+    sources = sorted(_HERE.glob("*.py"))
     digest = hashlib.sha256()
     for path in sources:
         try:

@@ -1,8 +1,8 @@
 """The named physical quantities of the model: one table, one compiled reader.
 
 Every quantity that leaves the solver (the simulation's :class:`~tlp_env.Response`, the
-environment's telemetry and ``info``, the recorder's ``tlp_env.telemetry.Step`` fields and
-its compiled writer, the campaigns' outputs) is a row of :data:`QUANTITIES`: its name, SI
+environment's telemetry and ``info``, the recorder's ``tlp_env.telemetry.Step`` fields, the
+campaigns' outputs) is a row of :data:`QUANTITIES`: its name, SI
 unit, meaning and sign, and how it is read from the solver state (:class:`Source`).
 :func:`read_state` is the one compiled function that reads them, in the table's order,
 from the state arrays of :class:`~tlp_env.physics.model.SimState`.
