@@ -399,3 +399,14 @@ def test_sigkill_at_the_end_of_a_600_step_episode_keeps_99_percent(tmp_path, cap
     assert rec.n_steps >= 0.99 * 600, rec.n_steps
     np.testing.assert_array_equal(rec.telemetry["step"], np.arange(rec.n_steps + 1))
     assert resimulate(tmp_path / "out.mcap").reproduced
+
+
+def test_replay_to_the_viewer_on_a_headless_machine_is_one_line(recording, monkeypatch,
+                                                                 capsys):
+    """No display: one line saying to write a file, before rerun's viewer tries (and logs
+    ten lines of its own while it fails)."""
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["replay", str(recording)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--save out.rrd" in err, err

@@ -26,7 +26,7 @@ from .physics import kinematics
 #: this module).
 TLPEnv = Any
 
-__all__ = ["FrameRenderer", "HeadlessViewerWarning", "RerunViewer", "scene"]
+__all__ = ["FrameRenderer", "HeadlessViewerWarning", "RerunViewer", "has_display", "scene"]
 
 _N_CURRENT_ARROWS = 9
 _WAVE_VIEW = 300.0  # half width of the wave-profile panel [m]
@@ -174,7 +174,7 @@ class HeadlessViewerWarning(UserWarning):
     """``render_mode="human"`` on a machine without a display: frames go to memory."""
 
 
-def _has_display() -> bool:
+def has_display() -> bool:
     """Whether a viewer window can open (Linux and BSD need X11 or Wayland)."""
     if not sys.platform.startswith(("linux", "freebsd", "openbsd")):
         return True
@@ -208,7 +208,7 @@ class RerunViewer:
     def connect(self) -> None:
         """Spawn a local viewer and stream to it; headless (or if spawning fails), log to
         memory with one warning (tests replace this with a memory sink)."""
-        self.headless = not _has_display()
+        self.headless = not has_display()
         if not self.headless:
             try:
                 self.rec.spawn()

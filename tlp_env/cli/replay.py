@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from ..files import WriteError, refuse_input_as_output
+from ..graphics import has_display
 from .common import HelpFormatter, check_input_file, check_output_file, format_size
 from .errors import EXIT_WRITE_FAILED, CommandFailedError, UsageError, one_line_failures
 
@@ -45,6 +46,10 @@ def run_replay(args: argparse.Namespace) -> int:
     _input_file(args.recording, "the recording")
     if args.save:
         _output_file(args.save, "--save", {"the recording": args.recording}, args.force)
+    elif not args.resimulate and not has_display():  # before rerun's viewer logs its tries
+        raise UsageError(f"no display to open the rerun viewer on (DISPLAY and WAYLAND_DISPLAY "
+                         f"are unset): write a file instead, tlp replay {args.recording} "
+                         "--save out.rrd")
     if args.save or not args.resimulate:
         from logging_tools.replay import to_rerun  # optional extra: telemetry (rerun)
     try:
