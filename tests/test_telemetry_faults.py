@@ -24,6 +24,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from mcap.opcode import Opcode
+from test_telemetry_robustness import _record as record_steps  # the same episode
 
 from logging_tools import McapRecorder, read_recording, recover, resimulate
 from logging_tools.mcap_format import MAGIC
@@ -38,13 +39,9 @@ N_STEPS = 40
 
 
 def _record(path: Path, n_steps: int = N_STEPS, **kwargs) -> Path:
-    env = McapRecorder(gym.make(ENV_ID, control_dt=0.5, episode_seconds=1e4), path, **kwargs)
-    env.reset(seed=7, options={"sea_state": SEA.to_dict()})
-    rng = np.random.default_rng(7)
-    for _ in range(n_steps):
-        env.step(rng.uniform(-1, 1, size=(1,)).astype(np.float32))
-    env.close()
-    return path
+    """``n_steps`` random-action steps of 0.5 s recorded to ``path`` (the episode of
+    tests/test_telemetry_robustness.py)."""
+    return record_steps(path, n_steps, **kwargs)
 
 
 @pytest.fixture(scope="module")

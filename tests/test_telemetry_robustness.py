@@ -39,7 +39,8 @@ N_STEPS = 60
 
 def _record(path: Path, n_steps: int = N_STEPS, *, control_dt: float = 0.5,
             **recorder_kwargs) -> Path:
-    env = McapRecorder(gym.make(ENV_ID, control_dt=control_dt, episode_seconds=1e4), path,
+    env = McapRecorder(gym.make(ENV_ID, control_dt=control_dt, episode_seconds=1e4,
+                                max_episode_steps=round(1e4 / control_dt)), path,
                        **recorder_kwargs)
     env.reset(seed=7, options={"sea_state": SEA.to_dict()})
     rng = np.random.default_rng(7)
