@@ -297,7 +297,7 @@ def test_failed_runs_are_recorded_and_the_rest_go_on(tmp_path):
     d = small_spec(**{"simulation.duration": 100.0, "outputs.profile_times": None})
     d["sea"] = {"hs": 0.0, "current_profile": "uniform"}
     d["vary"] = [{"path": "hydro.cd", "values": [1.0, -1.0]},
-                 {"path": "sea.current_tidal", "values": [-0.5, -6.0]}]
+                 {"path": "sea.current_tidal", "values": [-0.5, -10.0]}]
     d.pop("sampling")
     res = campaign.run(d, tmp_path / "f", workers=1, plots=True, report=True)
     ds = res.dataset
@@ -305,12 +305,13 @@ def test_failed_runs_are_recorded_and_the_rest_go_on(tmp_path):
     reasons = list(ds["reason"].values)
     assert status == ["ok", "failed", "failed", "failed"]
     assert reasons[0] == ""
-    assert reasons[1].startswith("diverged: geometry")  # 6 m/s current: tendon turned over
+    # 10 m/s: the equilibrium's 58 m of set-down puts the deck under water (refused before
+    # the run; 6 m/s "diverged" here before the time step used the equilibrium's tension)
+    assert reasons[1].startswith("invalid sample:") and "deck" in reasons[1]
     assert reasons[2].startswith("invalid sample:") and "hydro.cd" in reasons[2]
     assert res.failures() == [(1, reasons[1]), (2, reasons[2]), (3, reasons[3])]
     assert np.isfinite(ds["surge"].sel(statistic="mean").values[0])
     assert np.isnan(ds["surge"].values[1:]).all()
-    assert np.isfinite(ds["surge_series"].values[1, :5]).all()  # the diverged run's start
     report = (tmp_path / "f" / "report.md").read_text()
     assert "## Failed runs" in report and "invalid sample" in report
 

@@ -479,7 +479,7 @@ def test_a_strong_current_the_platform_holds_runs_stably():
 
     import numpy as np
 
-    from tlp_env import SeaState, presets, simulate, static_equilibrium
+    from tlp_env import EquilibriumError, SeaState, presets, simulate, static_equilibrium
 
     cfg = presets.quarter_issc()
     for speed in (6.0, 8.0):
@@ -492,3 +492,8 @@ def test_a_strong_current_the_platform_holds_runs_stably():
         assert res.status == "ok"
         # at rest from the equilibrium, no waves: it stays there (to 1 mm)
         assert np.max(np.abs(res.surge - static.surge)) < 1e-3
+    # 10 m/s floods the deck at equilibrium: the library refuses it (a ValueError)
+    sea = SeaState(hs=0.0, current_tidal=10.0)
+    assert "deck" in static_equilibrium(cfg, sea).broken_limit()
+    with pytest.raises(EquilibriumError, match="puts the deck .* under water"):
+        simulate(cfg, sea, 60.0)

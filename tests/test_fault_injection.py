@@ -368,7 +368,9 @@ def _interrupt(args: list[str], ready: object, timeout: float = 240) -> tuple[in
 @pytest.mark.slow
 def test_ctrl_c_ends_in_one_line_with_status_130(tmp_path):
     spec = tmp_path / "long.toml"
-    spec.write_text(_to_toml(tiny_spec(**{"simulation.duration": 3000.0,
+    # runs of some seconds each (60,000 s of a 10-node tendon), so that the interrupt
+    # surely lands while runs remain (3,000 s runs all finished before it on a quiet machine)
+    spec.write_text(_to_toml(tiny_spec(**{"simulation.duration": 60000.0,
                                           "sampling.count": 3})))
     out = tmp_path / "c"
     status, err = _interrupt(["campaign", str(spec), "--out", str(out), "--workers", "1",

@@ -21,6 +21,7 @@ from .physics import layout as lay
 from .physics.build import build_model
 from .physics.model import Model
 from .physics.quantities import INDEX, QUANTITIES, RESPONSE
+from .physics.statics import EquilibriumError
 from .progress import Progress
 from .sea import current_variation
 from .validation import check_real
@@ -124,9 +125,12 @@ def static_equilibrium(cfg: TLPConfig, sea: waves.SeaState | None = None, *,
     """
     sea = waves.SeaState() if sea is None else sea
     still = sea.replace(hs=0.0) if sea.has_waves else sea
-    model = build_model(cfg, still, tendon_loads=tendon_loads)
-    info = model.static_info
-    z = model.z_static
+    return _static_result(build_model(cfg, still, tendon_loads=tendon_loads))
+
+
+def _static_result(model: Model) -> StaticResult:
+    """The :class:`StaticResult` of a built model (its static equilibrium)."""
+    cfg, info, z = model.cfg, model.static_info, model.z_static
     return StaticResult(
         surge=float(z[model.n - 1]),
         setdown=info["setdown"],
@@ -337,6 +341,10 @@ def simulate(cfg: TLPConfig, sea: waves.SeaState | None = None, duration: float 
         current_variation.check_ramp_within(sea, duration)
     t0 = _time.perf_counter()
     model = build_model(cfg, sea, tendon_loads=tendon_loads, sync_dt=output_dt)
+    broken = _static_result(model).broken_limit()
+    if broken:  # the mean loads alone leave the model's validity: refused, not run
+        raise EquilibriumError(f"the static equilibrium {broken}, beyond what the model "
+                               "holds (a tendon in tension, the waterline on the column)")
     steps = duration / model.dt
     if steps > MAX_TIME_STEPS:
         if cfg.numerics.dt is None:  # the inputs made the stability limit tiny

@@ -9,7 +9,7 @@ import warnings
 from typing import Any
 
 from ..files import atomic_path, library_write_error
-from ..simulate import simulate, static_equilibrium
+from ..simulate import simulate
 from .common import (
     HelpFormatter,
     add_config_arguments,
@@ -21,7 +21,7 @@ from .common import (
     sea_state_from_args,
     warn,
 )
-from .errors import LOAD_FLAGS, UsageError, given_flags, one_line_failures, simulator_errors
+from .errors import UsageError, one_line_failures, simulator_errors
 from .summary import format_summary, ramp_note, response_statistics
 
 __all__ = ["build", "run_simulate"]
@@ -60,13 +60,6 @@ def run_simulate(args: argparse.Namespace) -> int:
         warn(note)
     progress = args.progress if args.progress is not None else duration >= 3600.0
     t0 = time.perf_counter()
-    with simulator_errors(args):  # a current or wind the platform cannot hold: up front
-        broken = static_equilibrium(cfg, sea, tendon_loads=loads).broken_limit()
-    if broken:
-        loads_given = given_flags(args, LOAD_FLAGS) or "the default current and wind"
-        raise UsageError(f"{loads_given}: the static equilibrium already {broken}, beyond "
-                         "what the model holds (a tendon in tension, the waterline on the "
-                         "column); give a current or wind the platform can hold")
     with simulator_errors(args), warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RuntimeWarning)
         res = simulate(cfg, sea, duration, tendon_loads=loads, start=args.start,
