@@ -495,5 +495,5 @@ def test_a_strong_current_the_platform_holds_runs_stably():
     # 10 m/s floods the deck at equilibrium: the library refuses it (a ValueError)
     sea = SeaState(hs=0.0, current_tidal=10.0)
     assert "deck" in static_equilibrium(cfg, sea).broken_limit()
-    with pytest.raises(EquilibriumError, match="puts the deck .* under water"):
+    with pytest.raises(EquilibriumError, match=r"puts the deck .* under water"):
         simulate(cfg, sea, 60.0)
