@@ -349,8 +349,11 @@ def test_campaign_out_holding_other_files_needs_force_but_resuming_does_not(tmp_
 def _interrupt(args: list[str], ready: object, timeout: float = 240) -> tuple[int, str]:
     """Start ``tlp ARGS``, send SIGINT once ``ready`` (a string) appears on stderr or
     ``ready()`` is true, and return (status, stderr)."""
+    # SIGINT handled as under a shell (a disposition of SIG_IGN is inherited through exec:
+    # if anything in this test process left SIGINT ignored, the command would never see it)
     proc = subprocess.Popen([sys.executable, "-m", "tlp_env.cli", *args], cwd=ROOT, env=ENV,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     seen: list[str] = []
     reader = threading.Thread(target=lambda: seen.extend(iter(lambda: proc.stderr.read(1),
                                                              "")), daemon=True)
