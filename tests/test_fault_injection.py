@@ -371,10 +371,11 @@ def _interrupt(args: list[str], ready: object, timeout: float = 240) -> tuple[in
 @pytest.mark.slow
 def test_ctrl_c_ends_in_one_line_with_status_130(tmp_path):
     spec = tmp_path / "long.toml"
-    # runs of some seconds each (60,000 s of a 10-node tendon), so that the interrupt
-    # surely lands while runs remain (3,000 s runs all finished before it on a quiet machine)
+    # 80 runs of 60,000 s of a 10-node tendon (0.1-0.8 s each), so that the interrupt
+    # surely lands while runs remain (6 runs of 3,000 s all finished before it on a quiet
+    # machine); the interrupted command's status is read before it could finish
     spec.write_text(_to_toml(tiny_spec(**{"simulation.duration": 60000.0,
-                                          "sampling.count": 3})))
+                                          "sampling.count": 40})))
     out = tmp_path / "c"
     status, err = _interrupt(["campaign", str(spec), "--out", str(out), "--workers", "1",
                               "--no-plots"], run_path(out, 0).exists)
