@@ -15,10 +15,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import json
-import tomllib
 from collections.abc import Callable
-from pathlib import Path
 
 from .errors import UsageError
 
@@ -82,17 +79,19 @@ def _selected(policies: str | None, name: str) -> bool:
     return policies is None or name in {n.strip() for n in policies.split(",")}
 
 
-def _config_value(path: str | None, key: str) -> str | None:
-    """``key`` of a training config file, if it can be read (the command checks it again)."""
+def _config_strings(path: str | None) -> dict[str, str]:
+    """The string values of a training config file, read once with its bounds
+    (:func:`agents.config_file.read_config_file`); empty if it cannot be read (the command
+    then says why)."""
     if not path:
-        return None
+        return {}
+    from agents.config_file import read_config_file
+
     try:
-        text = Path(path).read_text()
-        data = json.loads(text) if path.endswith(".json") else tomllib.loads(text)
-    except (OSError, ValueError, RecursionError, UnicodeDecodeError):
-        return None
-    value = data.get(key) if isinstance(data, dict) else None
-    return value if isinstance(value, str) else None
+        data = read_config_file(path)
+    except (OSError, ValueError):
+        return {}
+    return {k: v for k, v in data.items() if isinstance(v, str)}
 
 
 def _run(args: argparse.Namespace) -> list[Need]:
@@ -124,9 +123,10 @@ def _campaign(args: argparse.Namespace) -> list[Need]:
 
 
 def _train(args: argparse.Namespace) -> list[Need]:
-    algo = args.algo or _config_value(args.config, "algo")
-    env_id = args.env or _config_value(args.config, "env_id")
-    residual = args.residual or _config_value(args.config, "residual")
+    config = _config_strings(args.config)
+    algo = args.algo or config.get("algo")
+    env_id = args.env or config.get("env_id")
+    residual = args.residual or config.get("residual")
     out = _rl(algo)
     # v1 training evaluates the classical references (the LQG among them) on validation
     # sea states; a residual may ride on the LQG
