@@ -96,7 +96,7 @@ from .layout import (
 )
 from .model import Actuator, Model, parse_tendon_loads
 from .statics import solve_static
-from .timestep import resolution_message, stable_dt, wave_resolution_dt
+from .timestep import resolution_message, stable_dt, step_tension, wave_resolution_dt
 
 __all__ = ["build_model"]
 
@@ -388,9 +388,8 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
         model.z_static = z_static
         model.static_info = info
     tension = max(float(info["T_top"]), float(info["T_bottom"]))
-    if tension > 1.001 * static_tension and \
-            stable_dt(cfg, sea, actuator, mbar, h, hull_block, comps, tension) != \
-            (dt_undamped, dt_drag):
+    if step_tension(cfg, sea, actuator, tension) > \
+            1.001 * step_tension(cfg, sea, actuator, static_tension):
         # the mean loads raise the tension past the margin the step assumed: rebuild with it
         return build_model(cfg, sea, tendon_loads=tendon_loads, sync_dt=sync_dt,
                            actuator=actuator, static_tension=tension)

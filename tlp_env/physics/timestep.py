@@ -18,8 +18,17 @@ import scipy.linalg
 from .. import waves
 from .statics import EquilibriumError
 
-__all__ = ["STEPS_PER_WAVE_PERIOD", "block_drag_dt", "damped_mode_dt", "drag_speed",
-           "resolution_message", "scheme_growth", "stable_dt", "wave_resolution_dt"]
+__all__ = [
+    "STEPS_PER_WAVE_PERIOD",
+    "block_drag_dt",
+    "damped_mode_dt",
+    "drag_speed",
+    "resolution_message",
+    "scheme_growth",
+    "stable_dt",
+    "step_tension",
+    "wave_resolution_dt",
+]
 
 #: Time steps per period of the shortest wave component [-] (issue 23). With fewer, the
 #: response to short waves (the one-parameter PM sea of a tiny Hs has its peak at a fraction
@@ -117,6 +126,20 @@ def drag_speed(sea: waves.SeaState, comps: waves.WaveComponents | None, x: float
     return 1.2 * (u_c + 4.0 * sigma_u) + 0.5
 
 
+def step_tension(cfg: Any, sea: waves.SeaState, actuator: Any,
+                 static_tension: float = 0.0) -> float:
+    """The tension [N] the stability bounds of :func:`stable_dt` are taken at: the larger
+    still-water tension, or ``static_tension`` (the equilibrium's largest axial tension)
+    where it exceeds what the bounds' 20 % margin covers (the crest, stroke and dynamics
+    term ``rho g A_wp (1.5 Hs + 1 m + stroke)`` included)."""
+    still = max(cfg.tension_top_still, cfg.tension_bottom_still)
+    waves_stroke = (cfg.site.water_density * cfg.site.gravity * cfg.hull.waterplane_area
+                    * (1.5 * sea.hs + 1.0 + actuator.stroke_max))
+    if static_tension + waves_stroke > 1.2 * (still + waves_stroke):
+        return static_tension  # the mean loads leave no margin: the equilibrium's
+    return still
+
+
 def stable_dt(cfg: Any, sea: waves.SeaState, actuator: Any, mbar: float,
                h: float, hull_block: tuple[float, float, float],
                comps: waves.WaveComponents | None = None,
@@ -147,10 +170,8 @@ def stable_dt(cfg: Any, sea: waves.SeaState, actuator: Any, mbar: float,
     """
     rho, g = cfg.site.water_density, cfg.site.gravity
     awp = cfg.hull.waterplane_area
-    tension = max(cfg.tension_top_still, cfg.tension_bottom_still)
     waves_stroke = rho * g * awp * (1.5 * sea.hs + 1.0 + actuator.stroke_max)
-    if static_tension + waves_stroke > 1.2 * (tension + waves_stroke):
-        tension = static_tension  # the mean loads leave no margin: the equilibrium's
+    tension = step_tension(cfg, sea, actuator, static_tension)
     v_max = 1.2 * (tension + waves_stroke)
     omega2 = 4.0 * v_max / (mbar * h * h)
     myy, myp, mpp = hull_block
