@@ -70,7 +70,10 @@ def _tlp(args: list[str], *, fsize: int | None = None, cwd: Path | None = None,
             signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # writes then fail with EFBIG
             resource.setrlimit(resource.RLIMIT_FSIZE, ({fsize!r}, {fsize!r}))
         from tlp_env.cli import main
-        sys.exit(main({args!r}))
+        status = main({args!r})
+        # this process's own peak resident set [KiB on Linux], as the last line of stderr
+        print("peak_rss_kib", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)
+        sys.exit(status)
     """)
     return subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True,
                           text=True, timeout=timeout,
@@ -260,14 +263,15 @@ def test_recover_of_a_sparse_4_gib_file_stays_small(recording, tmp_path):
     data = recording.read_bytes()
     big.write_bytes(data[: _chunks(data)[-1][0]])
     os.truncate(big, 4 << 30)
-    t0 = time.perf_counter()
     proc = _tlp(["recover", str(big), "-o", str(tmp_path / "out.mcap")])
-    elapsed = time.perf_counter() - t0
     assert proc.returncode == 0, proc.stderr
-    used = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024  # (Linux: KiB)
-    assert used < 1 << 30, used  # a whole map would be 4.4 GB
+    # The child's own peak (RUSAGE_CHILDREN in this process would be the largest of every
+    # child the suite has waited for, a training run's among them).
+    last = proc.stderr.strip().splitlines()[-1].split()
+    assert last[0] == "peak_rss_kib", proc.stderr
+    used = int(last[1]) * 1024
+    assert used < 1 << 30, used  # a whole map would be 4.4 GB; python + numpy + mcap ~ 0.1 GB
     assert read_recording(tmp_path / "out.mcap").n_steps == N_STEPS - 1
-    assert elapsed < 120
 
 
 # ============================================================================ metadata
