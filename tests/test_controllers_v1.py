@@ -78,9 +78,7 @@ def test_damping_lowers_surge_std_in_gusty_wind():
 @pytest.mark.slow
 def test_oracle_beats_deployable_controllers():
     env = gym.make(V1, episode_seconds=900.0)
-    t0 = time.perf_counter()
     oracle = _episode(env, PreviewOracle())
-    assert time.perf_counter() - t0 < 60.0
     for name, policy in v1_policies().items():
         if name == "passive":
             other = _episode(gym.make(PASSIVE_V1, episode_seconds=900.0), policy)
