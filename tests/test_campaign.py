@@ -139,7 +139,7 @@ def _mutate(path: str, value: object) -> dict:
     ("sampling/count", KeyError, "sampling.count"),
     ("sampling/count", 0, "sampling.count"),
     ("sampling/method", "sobol", "sampling.method"),
-    ("outputs/series", ["surge", "heave"], "outputs.series"),
+    ("outputs/series", ["surge", "heave"], "outputs.series[1]"),
     ("outputs/tendon_heights", [242.0, 900.0], "outputs.tendon_heights[1]"),
     ("outputs/profile_times", [500.0], "outputs.profile_times[0]"),
     ("outputs/keep_timeseries", "yes", "outputs.keep_timeseries"),
@@ -521,3 +521,23 @@ def test_paper_current_load_cases_wave_height_and_mass_ratio(paper):
     change = np.abs(std[:, :, 0] / std[:, :, 1] - 1.0)  # all vs hull-only loads
     assert change[1].max() < 0.02  # heavy hull: < 2 %
     assert change[0, 0] > 0.1  # light hull, Hs 9 m: > 10 %
+
+
+def test_spec_json_schema_declares_every_table_and_unit():
+    """The declared schema is the one the parser uses: its tables are the spec's tables,
+    unknown keys are refused, and a field's unit travels with it."""
+    from tlp_env.campaign.schema import CampaignFile
+    schema = CampaignFile.model_json_schema()
+    assert set(schema["properties"]) == {"campaign", "simulation", "sea", "fixed", "vary",
+                                         "sampling", "outputs", "report"}
+    assert schema["required"] == ["simulation"]
+    sim = schema["$defs"]["SimulationTable"]
+    assert sim["additionalProperties"] is False
+    duration = sim["properties"]["duration"]
+    assert duration["unit"] == "s" and duration["exclusiveMinimum"] == 0
+    for table in ("campaign", "simulation", "sampling", "outputs", "report"):
+        d = small_spec()
+        d.setdefault(table, {})["no_such_key"] = 1
+        with pytest.raises(SpecError) as err:
+            load_spec(d)
+        assert err.value.key == f"{table}.no_such_key"

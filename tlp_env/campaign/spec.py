@@ -52,13 +52,13 @@ from typing import Any
 
 from .. import presets
 from ..physics.model import parse_tendon_loads
-from ..physics.quantities import RESPONSE
 from ..validation import MAX_NESTING, check_nesting
 from ..waves import SeaState
 from . import limits, sampling
 from .sampling import Distribution, GridAxis
-from .tables import SpecError, SpecFileNotFoundError, Table, read_spec_file
-from .vary import SIM_VARIABLE, check_tendon_loads, parse_vary
+from .schema import PLOTS, SERIES, STATISTICS, parse_tables
+from .tables import SpecError, SpecFileNotFoundError, read_spec_file
+from .vary import SIM_VARIABLE, parse_vary
 
 __all__ = [
     "PLOTS",
@@ -75,21 +75,6 @@ __all__ = [
 
 #: Preset names (the one list lives in :mod:`tlp_env.presets`).
 PRESETS = presets.NAMES
-
-SERIES: dict[str, tuple[str, str, str]] = {
-    q.name: (q.name, q.unit, q.description) for q in RESPONSE if q.name != "time"
-}
-"""Time-series outputs: name -> (``Response`` attribute, unit, description); every quantity
-of a simulation's response (:data:`tlp_env.physics.quantities.RESPONSE`)."""
-
-#: Statistics of every output, computed after the wave ramp (see :mod:`.stats`).
-STATISTICS = ("mean", "std", "min", "max", "highest_third", "peak_frequency")
-
-#: Plot kinds (see :mod:`.plots`); ``"auto"`` picks by the number of runs.
-PLOTS = ("overlay", "band", "range", "profiles", "psd", "scatter")
-
-_DEFAULT_SERIES = ("pitch", "surge", "setdown", "tension_top", "tension_bottom")
-
 
 def tendon_output_name(height: float) -> str:
     """Output name of the tendon surge at ``height`` [m] above the anchor, e.g.
@@ -313,65 +298,41 @@ def _check_load_cases(tendon_loads: Any, grid: list[GridAxis], paths: list[str],
 def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
                    text: str | None = None) -> CampaignSpec:
     """Validate a spec given as a (TOML-like) mapping; see :func:`load_spec`."""
-    top = Table(data, "", source)
-    camp = Table(top.get("campaign"), "campaign", source)
-    simt = Table(top.get("simulation"), "simulation", source)
-    seat = Table(top.get("sea"), "sea", source)
-    fixt = Table(top.get("fixed"), "fixed", source)
-    samt = Table(top.get("sampling"), "sampling", source)
-    outt = Table(top.get("outputs"), "outputs", source)
-    rept = Table(top.get("report"), "report", source)
-    vary = top.get("vary")
-    top.finish()
-
-    default_name = Path(source).stem if source else "campaign"
-    name = camp.plain_name("name", default_name)
-    title = camp.string("title", name)
-    if any(ord(c) < 32 or ord(c) == 127 for c in title):
-        raise camp.error("title", f"must be one line without control characters, got "
-                                  f"{title!r}")
-    description = camp.string("description", "")
-    seed = camp.integer("seed", 0)
-    wave_seeds = camp.string("wave_seeds", "per_run", sampling.WAVE_SEED_MODES)
-    camp.finish()
-
-    preset = simt.string("preset", "quarter_issc", PRESETS)
-    duration = simt.number("duration", required=True, positive=True, unit="s")
-    start = simt.string("start", "static", ("static", "rest"))
-    tendon_loads = check_tendon_loads(simt.get("tendon_loads", "all"),
-                                       "simulation.tendon_loads", source)
-    output_dt = simt.number("output_dt", None, positive=True, unit="s")
-    simt.finish()
+    tables = parse_tables(data, source)  # every key's type, range and choices
+    camp, sim, out, rep = tables.campaign, tables.simulation, tables.outputs, tables.report
+    name = camp.name if camp.name is not None else \
+        (Path(source).stem if source else "campaign")
 
     sea_fields = frozenset(f.name for f in dataclasses.fields(SeaState))
-    sea = dict(seat.data)
+    sea = dict(tables.sea)
     for k in sea:
-        seat.used.add(k)
         if k not in sea_fields:
-            raise seat.error(k, f"SeaState has no field {k!r}; fields: {sorted(sea_fields)}")
+            raise SpecError(f"sea.{k}", f"SeaState has no field {k!r}; fields: "
+                                        f"{sorted(sea_fields)}", source)
         if k == "seed":
-            raise seat.error(k, "wave seeds come from campaign.seed and campaign.wave_seeds; "
-                                "vary 'sea.seed' in a grid to set them explicitly")
+            raise SpecError("sea.seed", "wave seeds come from campaign.seed and "
+                                        "campaign.wave_seeds; vary 'sea.seed' in a grid to "
+                                        "set them explicitly", source)
     try:
         SeaState(**sea)
     except ValueError as exc:
         bad = next((k for k in sea if f"SeaState.{k} " in str(exc)), None)
         raise SpecError(f"sea.{bad}" if bad else "sea", str(exc), source) from None
 
-    fixed = dict(fixt.data)
-    fixt.used.update(fixed)
+    fixed = dict(tables.fixed)
     for k in fixed:
         if k.startswith("sea."):
             raise SpecError(f'fixed."{k}"', "put SeaState fields in the [sea] table", source)
-    cfg = _base_config(preset, fixed, source)
+    cfg = _base_config(sim.preset, fixed, source)
     ramp = cfg.numerics.ramp_duration
+    duration = sim.duration
     if duration <= ramp:
         raise SpecError("simulation.duration", f"must exceed numerics.ramp_duration "
                                                f"({ramp:g} s): statistics leave the ramp out",
                         source)
 
-    grid, sampled, paths = parse_vary(vary, source, sea_fields, preset)
-    presets_used = [preset]
+    grid, sampled, paths = parse_vary(tables.vary, source, sea_fields, sim.preset)
+    presets_used = [sim.preset]
     for axis in grid:
         if axis.path == "preset":
             presets_used = list(axis.values)
@@ -392,64 +353,59 @@ def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
         if path.startswith("sea.") and path[4:] in sea:
             raise SpecError(f"vary[{i}].path", f"{path!r} is also in [sea]", source)
 
-    if samt.has("count"):
-        count = samt.integer("count", minimum=1)
-    elif sampled:
-        raise samt.error("count", "is required when a parameter is sampled")
-    else:
+    count = tables.sampling.count
+    if count is None:
+        if sampled:
+            raise SpecError("sampling.count", "is required when a parameter is sampled",
+                            source)
         count = 1
-    method = samt.string("method", "random", sampling.METHODS)
-    samt.finish()
 
-    series = outt.strings("series", _DEFAULT_SERIES, SERIES)
-    heights = outt.numbers("tendon_heights", ())
+    heights = out.tendon_heights
     for j, h in enumerate(heights):
         if not 0.0 <= h <= cfg.tendon.length:
-            raise outt.error(f"tendon_heights[{j}]", f"must be in [0, tendon.length = "
-                                                     f"{cfg.tendon.length:g}] m, got {h:g}")
-    if len(set(heights)) != len(heights):
-        raise outt.error("tendon_heights", f"has duplicate entries: {list(heights)}")
-    if not series and not heights:
-        raise outt.error("series", "no outputs: give series or tendon_heights")
-    default_profiles = tuple(float(t) for t in
-                             [round(ramp + (duration - ramp) * (k / 5), 6) for k in range(6)])
-    profile_times = outt.numbers("profile_times", default_profiles if duration > ramp else ())
+            raise SpecError(f"outputs.tendon_heights[{j}]", f"must be in [0, tendon.length = "
+                                                            f"{cfg.tendon.length:g}] m, got "
+                                                            f"{h:g}", source)
+    if not out.series and not heights:
+        raise SpecError("outputs.series", "no outputs: give series or tendon_heights", source)
+    profile_times = out.profile_times
+    if profile_times is None:  # six, evenly from the end of the ramp to the end
+        profile_times = tuple(float(round(ramp + (duration - ramp) * (k / 5), 6))
+                              for k in range(6))
     for j, t in enumerate(profile_times):
         if not 0.0 <= t <= duration:
-            raise outt.error(f"profile_times[{j}]", f"must be in [0, duration = {duration:g}] s,"
-                                                    f" got {t:g}")
-    keep = outt.boolean("keep_timeseries", True)
-    outt.finish()
+            raise SpecError(f"outputs.profile_times[{j}]", f"must be in [0, duration = "
+                                                           f"{duration:g}] s, got {t:g}",
+                            source)
 
-    outputs = series + tuple(tendon_output_name(h) for h in heights)
-    sample_dt = output_dt if output_dt is not None else cfg.numerics.output_dt
+    outputs = out.series + tuple(tendon_output_name(h) for h in heights)
+    sample_dt = sim.output_dt if sim.output_dt is not None else cfg.numerics.output_dt
     nodes = _node_counts(presets_used, fixed, grid, source)
-    _check_load_cases(tendon_loads, grid, paths, nodes, source)
+    _check_load_cases(sim.tendon_loads, grid, paths, nodes, source)
     limits.check_spec_size(
-        duration=duration, sample_dt=sample_dt, ramp=ramp, cfg=cfg, preset=preset,
-        output_dt_given=output_dt is not None, fixed=fixed, grid=grid, count=count,
+        duration=duration, sample_dt=sample_dt, ramp=ramp, cfg=cfg, preset=sim.preset,
+        output_dt_given=sim.output_dt is not None, fixed=fixed, grid=grid, count=count,
         n_nodes=max(n for _, n in nodes), n_outputs=len(outputs),
-        n_statistics=len(STATISTICS), n_snapshots=len(profile_times), keep=keep,
-        source=source)
-    plots = rept.strings("plots", ("auto",), (*PLOTS, "auto"))
-    if "auto" in plots and len(plots) > 1:
-        raise rept.error("plots", "'auto' cannot be combined with other plot kinds")
+        n_statistics=len(STATISTICS), n_snapshots=len(profile_times),
+        keep=out.keep_timeseries, source=source)
     default_plot = tuple(o for o in outputs if o == "pitch" or o == "surge"
                          or o.startswith("tendon_surge_")) or outputs[:3]
-    plot_outputs = rept.strings("outputs", default_plot, outputs)
-    table = rept.strings("statistics", ("mean", "std", "min", "max"), STATISTICS)
-    dpi = rept.integer("dpi", 100, minimum=20)
-    rept.finish()
+    plot_outputs = rep.outputs if rep.outputs is not None else default_plot
+    for j, o in enumerate(plot_outputs):
+        if o not in outputs:
+            raise SpecError(f"report.outputs[{j}]", f"unknown output {o!r}; the spec's "
+                                                    f"outputs: {list(outputs)}", source)
 
     return CampaignSpec(
-        name=name, title=title, description=description, seed=seed, wave_seeds=wave_seeds,
-        preset=preset, duration=duration, start=start, tendon_loads=tendon_loads,
-        output_dt=output_dt, sea=sea, fixed=fixed, grid=tuple(grid), sampled=tuple(sampled),
-        count=count, method=method, series=series, tendon_heights=heights,
-        profile_times=profile_times, keep_timeseries=keep,
-        sample_dt=sample_dt,
-        ramp_duration=ramp, plots=plots,
-        plot_outputs=plot_outputs, table_statistics=table, dpi=dpi, text=text, source=source,
+        name=name, title=camp.title if camp.title is not None else name,
+        description=camp.description, seed=camp.seed, wave_seeds=camp.wave_seeds,
+        preset=sim.preset, duration=duration, start=sim.start, tendon_loads=sim.tendon_loads,
+        output_dt=sim.output_dt, sea=sea, fixed=fixed, grid=tuple(grid),
+        sampled=tuple(sampled), count=count, method=tables.sampling.method,
+        series=out.series, tendon_heights=heights, profile_times=profile_times,
+        keep_timeseries=out.keep_timeseries, sample_dt=sample_dt, ramp_duration=ramp,
+        plots=rep.plots, plot_outputs=tuple(plot_outputs), table_statistics=rep.statistics,
+        dpi=rep.dpi, text=text, source=source,
     )
 
 

@@ -18,7 +18,8 @@ from .. import presets
 from ..waves import SeaState
 from . import sampling
 from .sampling import Distribution, GridAxis
-from .tables import SpecError, Table
+from .schema import parse_vary_item
+from .tables import SpecError
 
 __all__ = ["SIM_VARIABLE", "check_tendon_loads", "parse_vary"]
 
@@ -69,83 +70,71 @@ def _field_kind(path: str, presets_used: list[str]) -> str | None:
     return None
 
 
-def _check_value_kinds(t: Table, path: str, values: list[Any], presets_used: list[str]
-                       ) -> None:
+def _check_value_kinds(key: str, path: str, values: list[Any], presets_used: list[str],
+                       source: str | None) -> None:
     kind = _field_kind(path, presets_used)
     if kind not in _ACCEPTS:
         return
     for j, v in enumerate(values):
         if _kind(v) not in _ACCEPTS[kind]:
-            raise t.error(f"values[{j}]", f"must be {_NAMES[kind]} (the kind of {path}), "
-                                          f"got {v!r}")
+            raise SpecError(f"{key}.values[{j}]", f"must be {_NAMES[kind]} (the kind of "
+                                                  f"{path}), got {v!r}", source)
 
 
 def parse_vary(items: Any, source: str | None, sea_fields: frozenset[str],
                preset: str) -> tuple[list[GridAxis], list[Distribution], list[str]]:
     """Grid axes, sampled distributions and all paths in the order of the spec (``preset``:
-    the spec's base preset, for the kinds of the fields; a grid of presets checks them all)."""
-    if items is None:
-        items = []
-    if not isinstance(items, list):
-        raise SpecError("vary", "must be an array of tables ([[vary]])", source)
+    the spec's base preset, for the kinds of the fields; a grid of presets checks them all).
+    Each item's keys, types and distribution parameters are declared by
+    :class:`~.schema.VaryItem`; what depends on the path is checked here."""
     paths: list[str] = []
     grid: list[GridAxis] = []
     sampled: list[Distribution] = []
-    seen: set[str] = set()
-    for i, item in enumerate(items):
-        t = Table(item, f"vary[{i}]", source)
-        if not t.has("path"):
-            raise t.error("path", "is required")
-        path = t.string("path")
-        if path in seen:
-            raise t.error("path", f"{path!r} is varied twice")
-        seen.add(path)
+    for i, raw in enumerate(items):
+        item = parse_vary_item(raw, i, source)
+        key = f"vary[{i}]"
+        path = item.path
+        if path in paths:
+            raise SpecError(f"{key}.path", f"{path!r} is varied twice", source)
         paths.append(path)
         group, dot, name = path.partition(".")
         if path in SIM_VARIABLE:
             pass
         elif group == "sea" and dot:
             if name not in sea_fields:
-                raise t.error("path", f"SeaState has no field {name!r}; fields: "
-                                      f"{sorted(sea_fields)}")
+                raise SpecError(f"{key}.path", f"SeaState has no field {name!r}; fields: "
+                                               f"{sorted(sea_fields)}", source)
         elif not dot:
-            raise t.error("path", f"must be a dotted TLPConfig path ('hydro.cd'), 'sea.FIELD' "
-                                  f"or one of {list(SIM_VARIABLE)}, got {path!r}")
-        if t.has("values"):
-            if t.has("distribution"):
-                raise t.error("values", "give either values (a grid) or a distribution")
-            values = t.get("values")
-            if not isinstance(values, list) or not values:
-                raise t.error("values", f"must be a non-empty list, got {values!r}")
+            raise SpecError(f"{key}.path", "must be a dotted TLPConfig path ('hydro.cd'), "
+                                           f"'sea.FIELD' or one of {list(SIM_VARIABLE)}, "
+                                           f"got {path!r}", source)
+        if item.values is not None:
+            values = item.values
+            if not values:
+                raise SpecError(f"{key}.values", "must be a non-empty list, got []", source)
             for j, v in enumerate(values):
                 if isinstance(v, (dict, list)):
-                    raise t.error(f"values[{j}]", f"must be a number or string, got {v!r}")
+                    raise SpecError(f"{key}.values[{j}]", f"must be a number or string, got "
+                                                          f"{v!r}", source)
                 if path == "preset" and v not in presets.NAMES:
-                    raise t.error(f"values[{j}]", f"unknown preset {v!r}; one of "
-                                                  f"{presets.NAMES}")
+                    raise SpecError(f"{key}.values[{j}]", f"unknown preset {v!r}; one of "
+                                                          f"{presets.NAMES}", source)
                 if path == "tendon_loads":
-                    check_tendon_loads(v, t.key(f"values[{j}]"), source)
+                    check_tendon_loads(v, f"{key}.values[{j}]", source)
             if path not in SIM_VARIABLE:
-                _check_value_kinds(t, path, values, list(axes_presets(items, preset)))
+                _check_value_kinds(key, path, values, list(axes_presets(items, preset)),
+                                   source)
             if len({json.dumps(v) for v in values}) != len(values):
-                raise t.error("values", f"has duplicate entries: {values!r}")
+                raise SpecError(f"{key}.values", f"has duplicate entries: {values!r}", source)
             grid.append(GridAxis(path, tuple(values)))
-        elif t.has("distribution"):
-            kind = t.string("distribution", None, tuple(sampling.DISTRIBUTIONS))
-            if path in SIM_VARIABLE:
-                raise t.error("distribution", f"{path} can only take grid values")
-            a_key, b_key = sampling.DISTRIBUTIONS[kind]
-            a = t.number(a_key, required=True)
-            b = t.number(b_key, required=True)
-            if kind == "uniform" and not a < b:
-                raise t.error(b_key, f"must be > {a_key} ({a:g}), got {b:g}")
-            if kind != "uniform" and b <= 0:
-                raise t.error(b_key, f"must be > 0, got {b:g}")
-            sampled.append(Distribution(path, kind, a, b))
         else:
-            raise t.error("values", "give values = [...] (a grid) or distribution = "
-                                    f"{list(sampling.DISTRIBUTIONS)}")
-        t.finish()
+            if path in SIM_VARIABLE:
+                raise SpecError(f"{key}.distribution", f"{path} can only take grid values",
+                                source)
+            assert item.distribution is not None  # (VaryItem: values or a distribution)
+            a_key, b_key = sampling.DISTRIBUTIONS[item.distribution]
+            sampled.append(Distribution(path, item.distribution, getattr(item, a_key),
+                                        getattr(item, b_key)))
     return grid, sampled, paths
 
 

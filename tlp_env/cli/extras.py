@@ -28,7 +28,7 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
     "telemetry": ("gymnasium", "mcap", "mcap_protobuf", "google.protobuf",
                   "foxglove_schemas_protobuf", "rerun"),
     "rl": ("torch", "stable_baselines3", "sb3_contrib", "gymnasium", "tqdm", "rich"),
-    "campaign": ("xarray", "netCDF4", "matplotlib", "dask", "distributed"),
+    "campaign": ("pydantic", "xarray", "netCDF4", "matplotlib", "dask", "distributed"),
     "viz": ("matplotlib",),
     "env": ("gymnasium",),
     "control": ("control", "casadi"),
@@ -113,7 +113,8 @@ def _recover(args: argparse.Namespace) -> list[Need]:
 
 
 def _campaign(args: argparse.Namespace) -> list[Need]:
-    out: list[Need] = [("xarray", "campaign", "the result file"),
+    out: list[Need] = [("pydantic", "campaign", "the spec's schema"),
+                       ("xarray", "campaign", "the result file"),
                        ("netCDF4", "campaign", "the result file")]
     if not args.no_plots:
         out.append(("matplotlib", "campaign", "the figures"))
