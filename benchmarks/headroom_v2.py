@@ -159,8 +159,8 @@ def search_feedback(env: gym.Env, seed: int, u0: float, r0: float, mean_abs: flo
     trial with ``k_v > 0`` (a damping policy), whether or not it beat the constant.
 
     The gains' scale: the slow surge velocity is about 0.05-0.1 m/s, so ``k_v`` = 1 s/m
-    modulates the stroke by about 0.1 x 3 m = 0.3 m, 0.7 MN of tension; larger gains were
-    tried and cost 10-100 x more fatigue than they save in offset (docs/agents.md)."""
+    modulates the stroke by about 0.1 x 3 m = 0.3 m, 0.7 MN of tension; gains of 10-40 s/m
+    cost 7,000-80,000 in fatigue on test seed 10000004, whose whole offset term is 517."""
     toward = -1.0 if u0 > 0 else 1.0
     best, best_run, best_r = (u0, 0.0, 0.0), None, r0
     damper: Run | None = None  # the best trial with k_v > 0, better or not
