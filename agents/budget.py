@@ -31,13 +31,13 @@ import itertools
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from tlp_env.base.validation import ValidationError
 from tlp_env.env import (
     ENV_ID_STATION_KEEPING,
     ENV_ID_STATION_KEEPING_V1,
     OBSERVATION,
     OBSERVATION_V1,
 )
-from tlp_env.validation import ValidationError
 
 __all__ = ["MAX_TRAINING_BYTES", "OBSERVATION_SIZES", "check_training_memory",
            "training_bytes"]

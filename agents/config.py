@@ -19,9 +19,9 @@ never names a module to import (gymnasium imports ``module`` of ``"module:Id-v0"
 memory the config implies (replay or rollout buffer, networks, a batch) is checked against
 :data:`agents.budget.MAX_TRAINING_BYTES` before anything is allocated; a file is read only
 if it is at most :data:`MAX_CONFIG_BYTES` and nests at most
-:data:`tlp_env.validation.MAX_NESTING` levels.
+:data:`tlp_env.base.validation.MAX_NESTING` levels.
 
-This module imports only the standard library, :mod:`tlp_env.validation` (the project's
+This module imports only the standard library, :mod:`tlp_env.base.validation` (the project's
 one wording of number and choice checks), :mod:`.env_ids` and :mod:`.budget`.
 """
 
@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from tlp_env.validation import ValidationError, check_bool, check_choice, check_int, check_real
+from tlp_env.base.validation import ValidationError, check_bool, check_choice, check_int, check_real
 
 from .budget import check_training_memory
 from .config_file import MAX_CONFIG_BYTES, read_config_file

@@ -1,11 +1,11 @@
 """Reading a training config file (``.toml`` or ``.json``), bounded before it is parsed.
 
 A file is read only if it is at most :data:`MAX_CONFIG_BYTES`, UTF-8, and nests at most
-:data:`tlp_env.validation.MAX_NESTING` levels (a 100,000-deep JSON array or a 5000-deep
+:data:`tlp_env.base.validation.MAX_NESTING` levels (a 100,000-deep JSON array or a 5000-deep
 TOML table ended in ``RecursionError`` tracebacks). Its values are checked by
 :class:`agents.config.TrainConfig`.
 
-This module imports only the standard library and :mod:`tlp_env.validation`.
+This module imports only the standard library and :mod:`tlp_env.base.validation`.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from tlp_env.validation import MAX_NESTING, ValidationError, check_nesting
+from tlp_env.base.validation import MAX_NESTING, ValidationError, check_nesting
 
 __all__ = ["MAX_CONFIG_BYTES", "read_config_file"]
 

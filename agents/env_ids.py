@@ -15,13 +15,13 @@ This module imports only :mod:`tlp_env.env.settings`'s constants and the validat
 
 from __future__ import annotations
 
+from tlp_env.base.validation import ValidationError
 from tlp_env.env import (
     ENV_ID_PASSIVE,
     ENV_ID_PASSIVE_V1,
     ENV_ID_STATION_KEEPING,
     ENV_ID_STATION_KEEPING_V1,
 )
-from tlp_env.validation import ValidationError
 
 __all__ = ["ACTIVE_IDS", "DEFAULT_ENV_ID", "check_env_id", "is_v1", "passive_id"]
 

@@ -36,7 +36,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from tlp_env.progress import Progress
+from tlp_env.base.progress import Progress
 
 from .algorithms import ON_POLICY, algo_of_policy_module, algorithm_class
 from .baselines import PassiveController, ScheduledController
@@ -269,7 +269,7 @@ def run_episode(env: gym.Env, policy: Any, sea_state: Any, seed: int, *,
     :param env: the (time-limited) environment, possibly wrapped (e.g. a recorder).
     :param policy: anything with SB3's ``predict(obs, state, episode_start, deterministic)``;
         its ``reset(env.unwrapped)``, if it has one, is called right after the reset.
-    :param sea_state: the :class:`~tlp_env.waves.SeaState` to pin.
+    :param sea_state: the :class:`~tlp_env.sea.SeaState` to pin.
     :param seed: its seed (passed to ``reset`` for the episode's metadata).
     :param regime: the episode's regime (v1, :func:`agents.sea_states.draw_episodes`):
         recorded, with the v1 metrics (``outside_s``).
@@ -352,7 +352,7 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
         the sea states are drawn from its ``sea_distribution`` (v1: with their regimes).
     :param samples: a dict filled with name -> per-episode ``(|surge|, T_top)`` arrays of
         every step (the distributions of :mod:`agents.plots`).
-    :param progress: report the episodes done on stderr (:class:`tlp_env.progress.Progress`:
+    :param progress: report the episodes done on stderr (:class:`tlp_env.base.progress.Progress`:
         a bar on a terminal, a line every 10 s elsewhere), headed ``label``.
     :return: name -> per-episode metrics, in the order of the sea states.
     """

@@ -13,7 +13,7 @@ the same sea state (``env.sea_state``; the waves, gusts and current variation ar
 by it, so the copy sees the identical disturbance). That passive response ``y_p(t)``,
 ``v_p(t)``, ``T_p(t)`` is the true simulator's response to the future wind and current
 (what :mod:`tlp_env.sea.gusts` and :mod:`tlp_env.sea.current_variation` compute, plus the
-wave drift of :mod:`tlp_env.drift`), without model error in the disturbance.
+wave drift of :mod:`tlp_env.sea.drift`), without model error in the disturbance.
 
 MPC on the deviation from the passive response
 ----------------------------------------------

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from tlp_env.files import atomic_path
+from tlp_env.base.files import atomic_path
 
 __all__ = ["OFFSET_PNG", "TENSION_PNG", "plot_distributions", "plot_learning_curve"]
 
@@ -83,7 +83,7 @@ def plot_distributions(samples: Mapping[str, Sequence[tuple[np.ndarray, np.ndarr
                      fontsize=9)
         fig.tight_layout()
         path = out / fname
-        with atomic_path(path, suffix=".png") as tmp:  # the one writer (tlp_env.files)
+        with atomic_path(path, suffix=".png") as tmp:  # the one writer (tlp_env.base.files)
             fig.savefig(tmp, dpi=110, format="png")
         plt.close(fig)
         paths.append(path)

@@ -1,7 +1,7 @@
 """Which sea states train, tune, validate and test the agents: disjoint seed ranges.
 
 Every episode of :class:`tlp_env.TLPEnv` is a sea state drawn from the env's
-:class:`~tlp_env.sea_distribution.SeaStateDistribution` with ``self.np_random``. A reset
+:class:`~tlp_env.sea.distribution.SeaStateDistribution` with ``self.np_random``. A reset
 with ``seed=s`` draws ``distribution.sample(numpy.random.default_rng(s))`` (Gymnasium seeds
 ``np_random`` with ``SeedSequence(s)``, as ``default_rng`` does), so a seed names a sea
 state. The ranges below keep the sets apart:
@@ -25,9 +25,9 @@ from typing import Any
 
 import numpy as np
 
-from tlp_env.sea_distribution import SeaStateDistribution
-from tlp_env.site_climate import SiteClimate, distribution_from
-from tlp_env.waves import SeaState
+from tlp_env.sea import SeaState
+from tlp_env.sea.climate import SiteClimate, distribution_from
+from tlp_env.sea.distribution import SeaStateDistribution
 
 from .config import MAX_EPISODES
 
@@ -93,7 +93,7 @@ def draw_sea_states(n: int, seed: int, distribution: Distribution = None) -> lis
         First seed, >= 0 (see the module's table of ranges).
     distribution : SeaStateDistribution, SiteClimate or dict, optional
         The site distribution (default: the env's default ``SeaStateDistribution()``); a
-        dict with ``"kind": "site_climate"`` is a :class:`~tlp_env.site_climate.SiteClimate`
+        dict with ``"kind": "site_climate"`` is a :class:`~tlp_env.sea.climate.SiteClimate`
         (v1), any other dict a ``SeaStateDistribution``.
     """
     return [sea for sea, _ in draw_episodes(n, seed, distribution)]
@@ -103,7 +103,7 @@ def draw_episodes(n: int, seed: int, distribution: Distribution = None
                   ) -> list[tuple[SeaState, dict[str, Any] | None]]:
     """:func:`draw_sea_states` with each episode's regime: ``(sea_state, regime)`` pairs,
     ``regime`` as ``env.reset(seed=...)``'s ``info["regime"]`` for a
-    :class:`~tlp_env.site_climate.SiteClimate` (``{"storm": bool, "eddy": str}``), None for a
+    :class:`~tlp_env.sea.climate.SiteClimate` (``{"storm": bool, "eddy": str}``), None for a
     ``SeaStateDistribution`` (which has no regimes)."""
     _check(n, seed)
     dist = _distribution(distribution)

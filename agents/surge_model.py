@@ -17,7 +17,7 @@ with
 
 * ``m`` the effective surge mass (hull, added mass, the part of the tendon that moves),
   identified as ``m = (T0 / L) (T_surge / 2 pi)^2`` from the surge period ``T_surge`` of the
-  linearised simulator (:func:`tlp_env.physics.linear.linear_modes`), so that the model has
+  linearised simulator (:func:`tlp_env.model.linear.linear_modes`), so that the model has
   the simulator's period by construction;
 * ``c`` the linearised damping. The current and wind drag ``0.5 rho C_d A |U - y'|(U - y')``
   linearised about ``y' = 0`` gives ``c = rho C_d A |U| = 2 F_mean / |U|``: with the mean
@@ -142,7 +142,7 @@ def identify_surge_model(env: Any = None, *, damping_ratio: float = 0.005) -> Su
         ``k = rho g pi D^2 / 4``.
     """
     from tlp_env.env import DEFAULT_TENSIONER
-    from tlp_env.physics.linear import linear_modes
+    from tlp_env.model.linear import linear_modes
 
     if env is None:
         import gymnasium as gym

@@ -35,8 +35,8 @@ Ctrl-C (``KeyboardInterrupt``) stops the training cleanly: the model and the nor
 are saved as above and ``run.json`` says ``"interrupted": true``.
 
 Every file of the table (SB3's checkpoints and best model too) is written through
-:mod:`tlp_env.files`: a full disk or a file-size limit raises a one-line
-:class:`~tlp_env.files.WriteError` and leaves no truncated ``model.zip``.
+:mod:`tlp_env.base.files`: a full disk or a file-size limit raises a one-line
+:class:`~tlp_env.base.files.WriteError` and leaves no truncated ``model.zip``.
 
 stable-baselines3 and torch are imported when :func:`train` runs (``pip install
 'tlp-env[rl]'``, torch first).
@@ -61,8 +61,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from tlp_env.files import atomic_path, atomic_write
-from tlp_env.progress import Progress
+from tlp_env.base.files import atomic_path, atomic_write
+from tlp_env.base.progress import Progress
 
 from .algorithms import ON_POLICY, algorithm_class, policy_name
 from .config import NOISE_KWARGS, TrainConfig
@@ -277,7 +277,7 @@ def _build_model(config: TrainConfig, venv: Any, tensorboard_log: str | None) ->
 
 
 def save_model(model: Any, path: Path) -> Path:
-    """``model.save`` through :func:`tlp_env.files.atomic_path`: a full disk or a file-size
+    """``model.save`` through :func:`tlp_env.base.files.atomic_path`: a full disk or a file-size
     limit leaves no truncated ``.zip`` under ``path``, a link there is replaced."""
     with atomic_path(path, suffix=".zip") as tmp:
         model.save(str(tmp))
@@ -285,7 +285,7 @@ def save_model(model: Any, path: Path) -> Path:
 
 
 def save_normalization(vn: Any, path: Path) -> Path:
-    """``VecNormalize.save`` through :func:`tlp_env.files.atomic_path`."""
+    """``VecNormalize.save`` through :func:`tlp_env.base.files.atomic_path`."""
     with atomic_path(path, suffix=".pkl") as tmp:
         vn.save(str(tmp))
     return path
@@ -375,7 +375,7 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
             return True
 
     class _Progress(BaseCallback):
-        """Timesteps done on stderr (:class:`tlp_env.progress.Progress`: a bar on a
+        """Timesteps done on stderr (:class:`tlp_env.base.progress.Progress`: a bar on a
         terminal, a line every 10 s elsewhere), in place of SB3's rich bar."""
 
         def __init__(self, total: int) -> None:

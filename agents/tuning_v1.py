@@ -32,10 +32,10 @@ __all__ = ["hard_seeds", "tune_grid"]
 
 
 def _v1_climate(distribution: Distribution) -> Distribution:
-    """``distribution``, or the default :class:`~tlp_env.site_climate.SiteClimate` of v1."""
+    """``distribution``, or the default :class:`~tlp_env.sea.climate.SiteClimate` of v1."""
     if distribution is not None:
         return distribution
-    from tlp_env.site_climate import SiteClimate
+    from tlp_env.sea.climate import SiteClimate
 
     return SiteClimate()
 

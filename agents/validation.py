@@ -1,6 +1,6 @@
 """Checks of the inputs of ``tlp train`` and ``tlp evaluate``, run before anything is created.
 
-Each raises a :class:`ValueError` (:class:`tlp_env.validation.ValidationError`) whose one-line
+Each raises a :class:`ValueError` (:class:`tlp_env.base.validation.ValidationError`) whose one-line
 message names the flag and what it accepts; the command line calls them right after parsing
 and before any output directory, model or environment exists:
 
@@ -9,9 +9,9 @@ and before any output directory, model or environment exists:
 :func:`check_train_out`     ``--out`` of training: not a file, not a used directory (or force)
 :func:`parse_env_kwargs`    ``--env-kwargs JSON`` -> dict of ``TLPEnv`` keyword arguments
 :func:`check_env_kwargs`    the same check of a dict (e.g. merged with the model's run.json)
-:func:`check_output_file`   ``--json FILE``: a file that can be written (:mod:`tlp_env.paths`)
+:func:`check_output_file`   ``--json FILE``: a file that can be written (:mod:`tlp_env.base.paths`)
 :func:`check_output_dir`    ``--record DIR`` / ``--plots DIR``: a directory that exists or
-                            can be created (:mod:`tlp_env.paths`)
+                            can be created (:mod:`tlp_env.base.paths`)
 :func:`check_residual`      ``--residual NAME``: a deployable controller
 ==========================  ==================================================================
 
@@ -27,9 +27,9 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from tlp_env.base.paths import check_output_dir, check_output_file
+from tlp_env.base.validation import ValidationError, parse_value
 from tlp_env.env import TLPEnv
-from tlp_env.paths import check_output_dir, check_output_file
-from tlp_env.validation import ValidationError, parse_value
 
 from .config import check_algo_kwargs
 

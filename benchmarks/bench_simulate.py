@@ -39,7 +39,7 @@ import json, time
 t0 = time.perf_counter()
 import tlp_env
 t1 = time.perf_counter()
-cfg = tlp_env.presets.quarter_issc()
+cfg = tlp_env.params.presets.quarter_issc()
 sea = tlp_env.SeaState(hs=15.0, current_tidal=1.0, seed=1)
 tlp_env.simulate(cfg, sea, 10.0)
 t2 = time.perf_counter()

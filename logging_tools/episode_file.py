@@ -1,10 +1,10 @@
 """One open episode file of :class:`~logging_tools.McapRecorder`: ``mcap``'s writer on a
-file opened by :func:`tlp_env.files.open_stream`, its schemas and channels, the per-step
+file opened by :func:`tlp_env.base.files.open_stream`, its schemas and channels, the per-step
 messages (protobuf classes), the flush clock (a chunk reaches the operating system every
 ``flush_interval`` simulated seconds) and the scene clock (a ``foxglove.SceneUpdate`` of
 :class:`~logging_tools.scene.SceneGeometry` every ``scene_interval`` simulated seconds).
 
-A failed write (full disk, file-size limit) raises :class:`~tlp_env.files.WriteError`
+A failed write (full disk, file-size limit) raises :class:`~tlp_env.base.files.WriteError`
 whose one line names the file and says that ``tlp recover`` salvages what was written; the
 file is then closed as it is (never finished half-way).
 """
@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from tlp_env.files import WriteError, open_stream, write_error_message
+from tlp_env.base.files import WriteError, open_stream, write_error_message
 
 from . import schemas
 from .scene import SceneGeometry, log_time
@@ -63,7 +63,7 @@ class EpisodeFile:
     Parameters
     ----------
     path : Path
-        The file, created exclusively (:func:`~tlp_env.files.open_stream`: a link or an
+        The file, created exclusively (:func:`~tlp_env.base.files.open_stream`: a link or an
         existing file there is refused, unless ``overwrite``, which unlinks it first).
     compression : {"none", "lz4", "zstd"}
         Chunk compression.

@@ -104,16 +104,16 @@ def water_profile(sea_state: dict[str, Any], config: dict[str, Any], times: Any,
     ndarray (n, m)
         Zero without waves.
     """
-    from tlp_env import sea as waves
+    from tlp_env.sea import SeaState, wave_components
 
     times = np.asarray(times, dtype=float)
     y = np.asarray(y, dtype=float)
     out = np.zeros((times.shape[0], y.shape[0]))
-    sea = waves.SeaState.from_dict(sea_state)
+    sea = SeaState.from_dict(sea_state)
     if not sea.has_waves:
         return out
     site = config["site"]
-    comps = waves.wave_components(sea, float(site["depth"]), float(site.get("gravity", 9.81)))
+    comps = wave_components(sea, float(site["depth"]), float(site.get("gravity", 9.81)))
     ky = comps.k[None, :] * y[:, None] + comps.phase[None, :]  # (m, N)
     ncomp = comps.n_components
     rows = max(1, max_block // max(1, y.shape[0] * ncomp))

@@ -28,7 +28,7 @@ from typing import Any
 
 import gymnasium as gym
 
-from tlp_env.paths import check_file_name
+from tlp_env.base.paths import check_file_name
 
 from . import signals
 from .episode_file import EpisodeFile
@@ -121,14 +121,14 @@ class McapRecorder(gym.Wrapper):
     overwrite : bool
         Replace an existing file of the same name (its name is unlinked first: a link there
         is removed, never written through). Without it an existing file, or another
-        recorder writing that name, is a :class:`~tlp_env.files.WriteError`.
+        recorder writing that name, is a :class:`~tlp_env.base.files.WriteError`.
     fast_path : bool
         Ignored (there is one way to write a step since the compiled writer was removed;
         kept so that old calls still work).
 
     Raises
     ------
-    tlp_env.files.WriteError
+    tlp_env.base.files.WriteError
         From ``reset()`` or ``step()``: the file exists (without ``overwrite``), or a write
         failed (full disk, file-size limit); its one line names the file and, for a file
         already started, how ``tlp recover`` salvages it.

@@ -25,8 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from tlp_env.files import atomic_write
-from tlp_env.paths import check_output_file
+from tlp_env.base.files import atomic_write
+from tlp_env.base.paths import check_output_file
 
 from . import geometry
 from .reader import Recording, read_recording
@@ -135,9 +135,9 @@ def to_rerun(path: str | os.PathLike[str] | Recording, *, save: str | os.PathLik
         ``save`` is in a directory that does not exist, or is a directory (checked before
         any work); the recording's ``config`` or ``sea_state`` metadata is not a JSON
         object (the message names the field).
-    tlp_env.files.WriteError
+    tlp_env.base.files.WriteError
         ``save`` could not be written (full disk, file-size limit): the ``.rrd`` is made in
-        memory and written by :func:`tlp_env.files.atomic_write`, so nothing is left under
+        memory and written by :func:`tlp_env.base.files.atomic_write`, so nothing is left under
         its name.
     """
     if save is not None and recording is None:

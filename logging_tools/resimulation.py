@@ -24,7 +24,7 @@ import gymnasium as gym
 import numpy as np
 
 from tlp_env import TLPConfig, TLPEnv
-from tlp_env.validation import check_int, is_integer
+from tlp_env.base.validation import check_int, is_integer
 
 from . import schemas
 from .fields import step_fields

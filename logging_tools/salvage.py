@@ -35,7 +35,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
-from tlp_env.files import atomic_path, refuse_input_as_output
+from tlp_env.base.files import atomic_path, refuse_input_as_output
 
 from . import schemas
 from .mcap_format import MAGIC, MAX_RECORDING_BYTES, NotMcapError
@@ -318,7 +318,7 @@ def recover(source: str | os.PathLike[str], output: str | os.PathLike[str]) -> R
         Where to write the salvaged recording: a file (not a directory, not ``source``, also
         not through a link) in an existing or creatable directory. It is written to a
         temporary file of an unpredictable name beside it and renamed at the end
-        (:func:`tlp_env.files.atomic_path`); an existing ``output`` is replaced.
+        (:func:`tlp_env.base.files.atomic_path`); an existing ``output`` is replaced.
 
     Returns
     -------
@@ -335,7 +335,7 @@ def recover(source: str | os.PathLike[str], output: str | os.PathLike[str]) -> R
     ValueError
         ``source`` or ``output`` is a directory, ``output`` is ``source``, or ``source`` is
         larger than :data:`~logging_tools.mcap_format.MAX_RECORDING_BYTES`.
-    tlp_env.files.WriteError
+    tlp_env.base.files.WriteError
         ``output`` could not be written (full disk, file-size limit); nothing is left
         under its name.
     """

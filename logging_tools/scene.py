@@ -63,15 +63,15 @@ class SceneGeometry:
 
     def _setup_water(self, sea_state: Mapping[str, Any], cfg: Mapping[str, Any],
                      points: int, half_width: float) -> None:
-        from tlp_env import sea as waves
+        from tlp_env.sea import SeaState, wave_components
 
-        sea = waves.SeaState.from_dict(dict(sea_state))
+        sea = SeaState.from_dict(dict(sea_state))
         ys = np.linspace(-half_width, half_width, points)
         ramp = float(cfg.get("numerics", {}).get("ramp_duration", 0.0))
         if not sea.has_waves:
             self._water = (None, ys, None, ramp)
             return
-        comps = waves.wave_components(sea, self.depth, float(cfg["site"].get("gravity", 9.81)))
+        comps = wave_components(sea, self.depth, float(cfg["site"].get("gravity", 9.81)))
         # cos(k y + eps - w t) = cos(k y + eps) cos(w t) + sin(k y + eps) sin(w t)
         phase = comps.k[None, :] * ys[:, None] + comps.phase[None, :]
         self._water = (comps, ys, (np.cos(phase), np.sin(phase)), ramp)

@@ -20,7 +20,7 @@ from agents.baselines import PassiveController, ScheduledController  # noqa: E40
 from agents.config import CONTRIB_ALGORITHMS, algo_kwarg_keys  # noqa: E402
 from logging_tools.resimulation import REPRODUCE_RTOL  # noqa: E402
 from tlp_env.cli import main  # noqa: E402
-from tlp_env.site_climate import SiteClimate  # noqa: E402
+from tlp_env.sea.climate import SiteClimate  # noqa: E402
 
 V1 = "tlp_env/StationKeeping-v1"
 SHORT = {"episode_seconds": 60.0}

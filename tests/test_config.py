@@ -190,7 +190,7 @@ def test_numerics_options_are_checked(issc, path, value, match):
 
 
 def test_numerics_option_defaults_and_round_trip(issc):
-    from tlp_env.config import NumericsParams
+    from tlp_env.params.config import NumericsParams
 
     assert NumericsParams().hull_level_span == "wetted"  # the default for new studies
     assert issc.numerics.hull_level_span == "wetted"  # the presets too (issue 19)

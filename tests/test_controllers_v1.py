@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -55,8 +53,8 @@ def test_lqg_model_matches_simulator_surge_period():
     """The model's period is the linearised simulator's in still water by construction; in a
     storm with a 1.5 m/s current (which offsets the hull) the simulator's period stays within
     5 % of it."""
-    from tlp_env.physics.linear import linear_modes
-    from tlp_env.waves import SeaState
+    from tlp_env.model.linear import linear_modes
+    from tlp_env.sea import SeaState
 
     env = gym.make(V1)
     model = identify_surge_model(env)

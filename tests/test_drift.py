@@ -24,7 +24,7 @@ from tests.reference.cylinder_drift import (
     wavenumber,
 )
 from tlp_env import presets
-from tlp_env.drift import (
+from tlp_env.sea.drift import (
     TABLE_PATH,
     DriftCoefficients,
     component_drift_coefficients,
@@ -33,7 +33,7 @@ from tlp_env.drift import (
     load_drift_tables,
     mean_drift_force,
 )
-from tlp_env.drift_bem import far_field_surge_drift
+from tlp_env.sea.drift_bem import far_field_surge_drift
 
 RHO, G = 1025.0, 9.81
 
@@ -99,7 +99,7 @@ def test_bem_bottom_mounted_cylinder_against_maccamy_fuchs():
     (about first order in the panel size). Capytaine 3.0.0's own finite-depth coefficients
     (k^2 tanh^2 kh, no 1 / tanh kh) would be 5-40 % off here."""
     pytest.importorskip("capytaine")
-    from tlp_env.drift_bem import bottom_mounted_cylinder_drift
+    from tlp_env.sea.drift_bem import bottom_mounted_cylinder_drift
 
     radius, depth = 10.0, 20.0
     omegas = [0.8, 1.0, 1.4]
@@ -118,7 +118,7 @@ def test_far_field_formula_matches_capytaine_in_deep_water():
     import xarray as xr
     from capytaine.post_pro.mean_drift_force import far_field_mean_drift_force
 
-    from tlp_env.drift_bem import _column_mesh
+    from tlp_env.sea.drift_bem import _column_mesh
 
     mesh, lid = _column_mesh(3.0, 6.0, 0.8, bottom=True)
     body = cpt.FloatingBody(mesh=mesh, lid_mesh=lid, dofs=cpt.rigid_body_dofs(only=["Surge"]))
@@ -262,7 +262,7 @@ def test_slow_drift_spectrum_matches_newman_formula():
 
 # ------------------------------------------------------------------ the whole spectrum
 def _committed_coefficient(name):
-    """``D(omega)`` [N/m^2] straight from the committed JSON (not through tlp_env.drift):
+    """``D(omega)`` [N/m^2] straight from the committed JSON (not through tlp_env.sea.drift):
     linear in the table, linear to ``D(0) = 0`` below it, held above it (the documented
     extrapolation)."""
     entry = next(h for h in json.loads(TABLE_PATH.read_text())["hulls"] if h["name"] == name)
@@ -303,7 +303,8 @@ def test_mean_drift_covers_the_whole_spectrum(hs, tp, kind):
     2 % (measured 0.2-0.4 %; without the tail 24-80 %)."""
     from scipy.integrate import quad
 
-    from tlp_env import SeaState, waves
+    from tlp_env import SeaState
+    from tlp_env.sea import wave_components
 
     cfg = presets.quarter_issc()
     coefficient, knots = _committed_coefficient("quarter_issc")
@@ -315,7 +316,7 @@ def test_mean_drift_covers_the_whole_spectrum(hs, tp, kind):
     means = {}
     for ratio in (3.0, 5.0):
         s = sea.replace(cutoff=ratio * sea.peak_frequency)
-        comps = waves.wave_components(s, cfg.site.depth, cfg.site.gravity)
+        comps = wave_components(s, cfg.site.depth, cfg.site.gravity)
         means[ratio] = mean_drift_force(component_drift_coefficients(comps, drift_table(cfg), s))
     assert means[3.0] == pytest.approx(reference, rel=0.03), (means, reference)
     assert means[5.0] == pytest.approx(means[3.0], rel=0.02), means
@@ -368,7 +369,7 @@ def test_runtime_needs_no_capytaine():
     import subprocess
     import sys
 
-    code = ("import sys, tlp_env.drift, tlp_env.drift_bem; "
+    code = ("import sys, tlp_env.sea.drift, tlp_env.sea.drift_bem; "
             "bad = [m for m in sys.modules if m.split('.')[0] in ('capytaine', 'xarray')]; "
             "print(bad); raise SystemExit(1 if bad else 0)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

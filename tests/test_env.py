@@ -27,8 +27,8 @@ from tlp_env.env import (  # noqa: E402
     FAILURE_REASONS,
     OBSERVATION,
 )
-from tlp_env.physics.model import Actuator  # noqa: E402
-from tlp_env.sea_distribution import SeaStateDistribution, jonswap_gamma_dnv  # noqa: E402
+from tlp_env.model.model import Actuator  # noqa: E402
+from tlp_env.sea.distribution import SeaStateDistribution, jonswap_gamma_dnv  # noqa: E402
 
 IDS = [ENV_ID_STATION_KEEPING, ENV_ID_PASSIVE]
 STILL = SeaState()
@@ -521,9 +521,9 @@ def test_render_human_without_rerun(monkeypatch):
 
 def test_render_human_with_rerun(monkeypatch):
     pytest.importorskip("rerun")
-    from tlp_env import graphics
+    from tlp_env.env import render
 
-    monkeypatch.setattr(graphics.RerunViewer, "connect",
+    monkeypatch.setattr(render.RerunViewer, "connect",
                         lambda self: self.rec.memory_recording())
     env = TLPEnv(render_mode="human")
     env.reset(seed=0)

@@ -29,8 +29,8 @@ from tlp_env.env import (  # noqa: E402
     v1_platform,
 )
 from tlp_env.env.reward import constraint_cost_v1, reward_terms_v1  # noqa: E402
-from tlp_env.physics.build import build_model  # noqa: E402
-from tlp_env.site_climate import EDDY_STATES, SiteClimate  # noqa: E402
+from tlp_env.model.build import build_model  # noqa: E402
+from tlp_env.sea.climate import EDDY_STATES, SiteClimate  # noqa: E402
 
 W1 = (1.0, 1.0, 1.0, 1.0, 0.1, 50.0)
 CALM_ONSET = SeaState(current_tidal=0.2, current_ramp_to=1.4, current_ramp_start=60.0,

@@ -25,7 +25,7 @@ from tlp_env.env import (
 from tlp_env.env.fatigue import RainflowDamage, TendonFatigue
 from tlp_env.env.sensors import INDEX_V2, SENSORS_V2
 from tlp_env.env.v2 import FATIGUE_CAP, MAX_STROKE, regime_weight, worst_step_reward
-from tlp_env.site_climate import EDDY_STATES, SiteClimate
+from tlp_env.sea.climate import EDDY_STATES, SiteClimate
 
 #: A winter storm inside a Loop Current eddy, with NPD gusts (the hard regime of v1's audit).
 STORM_EDDY = SeaState(hs=5.5, tp=9.0, spectrum="jonswap", gamma=2.0, current_tidal=1.5,

@@ -1,4 +1,5 @@
-"""tlp_env.files, the one writer: links never followed, nothing half-written, one-line errors."""
+"""tlp_env.base.files, the one writer: links never followed, nothing half-written, one-line
+errors."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import textwrap
 
 import pytest
 
-from tlp_env.files import (
+from tlp_env.base.files import (
     WriteError,
     atomic_path,
     atomic_write,
@@ -17,7 +18,7 @@ from tlp_env.files import (
     refuse_input_as_output,
     same_file,
 )
-from tlp_env.validation import ValidationError
+from tlp_env.base.validation import ValidationError
 
 
 def _outside(tmp_path):
@@ -101,7 +102,7 @@ def test_a_file_size_limit_ends_in_one_write_error_and_no_partial_file(tmp_path)
         import resource, signal, sys
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
-        from tlp_env.files import atomic_write, WriteError
+        from tlp_env.base.files import atomic_write, WriteError
         try:
             with atomic_write({str(tmp_path / "big.bin")!r}) as f:
                 f.write(b"x" * 100_000)

@@ -16,7 +16,7 @@ from scipy.integrate import quad
 from scipy.special import beta
 
 from tlp_env import presets
-from tlp_env.physics.build import build_model
+from tlp_env.model.build import build_model
 from tlp_env.physics.layout import FP_GUST_LEVELS, FP_GUST_LN_RATIO, FP_GUST_Z0
 from tlp_env.physics.loads import gust_at
 from tlp_env.sea import SeaState

@@ -2,7 +2,7 @@
 topsides, the slowly varying current, the wave drift force (issue: low-frequency loads).
 
 The compiled kernels are compared with the numpy references of :mod:`tlp_env.sea.gusts`,
-:mod:`tlp_env.sea.current_variation` and :mod:`tlp_env.drift` (tolerances from the cubic
+:mod:`tlp_env.sea.current_variation` and :mod:`tlp_env.sea.drift` (tolerances from the cubic
 Hermite interpolation between exact evaluations, ``numerics.kinematics_tolerance``), then
 the physics they must produce.
 """
@@ -13,11 +13,10 @@ import numpy as np
 import pytest
 from scipy.signal import butter, sosfiltfilt
 
-from tlp_env import SeaState, presets, simulate, static_equilibrium, waves
-from tlp_env import drift as drift_mod
+from tlp_env import SeaState, presets, simulate, static_equilibrium
 from tlp_env.physics.kinematics import ramp_factor
-from tlp_env.sea import current_variation, gusts
-from tlp_env.waves import wave_components
+from tlp_env.sea import WaveComponents, current_variation, dispersion, gusts, wave_components
+from tlp_env.sea import drift as drift_mod
 
 DECK = {"hull.topsides_area": 1500.0, "hull.topsides_height": 40.0, "hull.topsides_cd": 1.0}
 
@@ -205,15 +204,15 @@ def test_second_order_mean_force_is_counted_once():
     cfg = presets.quarter_issc().replace(**{"hydro.cd_hull": 0.0, "numerics.ramp_duration": 0.0,
                                             "hydro.pontoon_added_mass": False})
     omega, amplitude, depth = 2.0 * math.pi / 9.0, 4.0, cfg.site.depth
-    comps = waves.WaveComponents(
-        omega=np.array([omega]), k=np.array([float(waves.dispersion(omega, depth))]),
+    comps = WaveComponents(
+        omega=np.array([omega]), k=np.array([float(dispersion(omega, depth))]),
         amplitude=np.array([amplitude]), phase=np.array([0.3]), depth=depth)
     # the regular wave stands for the sea's components; a cut-off at 10 omega_p leaves no
     # spectral tail (0.05 N) to add
     sea = SeaState(hs=2.0 * amplitude, cutoff=10.0 * SeaState(hs=8.0).peak_frequency)
     means = {}
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(waves, "wave_components", lambda s, d, g: comps)
+        mp.setattr("tlp_env.model.build.wave_components", lambda s, d, g: comps)
         for on in (False, True):
             res = simulate(cfg.replace(**{"hydro.wave_drift": on}), sea, 600.0)
             means[on] = harmonic_fit(res.time, res.surge, omega, 360.0, 360.0 + 26 * 9.0)[0]

@@ -65,7 +65,8 @@ from benchmarks._moordyn_reference import (
     surge_decay,
     zero_crossing_period,
 )
-from tlp_env import SeaState, TLPConfig, presets, waves
+from tlp_env import SeaState, TLPConfig, presets
+from tlp_env.sea import WaveComponents, dispersion
 
 pytestmark = pytest.mark.slow
 
@@ -169,8 +170,8 @@ def _regular_wave_fits(cfg, height, period, current, segments):
     one regular wave: harmonic fits ``(mean, amplitude, phase)`` of the surge and the mean top
     tension over the fit window."""
     omega = 2.0 * math.pi / period
-    k = float(waves.dispersion(omega, cfg.site.depth, cfg.site.gravity))
-    comps = waves.WaveComponents(
+    k = float(dispersion(omega, cfg.site.depth, cfg.site.gravity))
+    comps = WaveComponents(
         omega=np.array([omega]), k=np.array([k]), amplitude=np.array([height / 2.0]),
         phase=np.array([WAVE_EPS]), depth=cfg.site.depth, g=cfg.site.gravity)
     t_end = WAVE_FIT_START + period * math.floor((WAVE_DURATION - WAVE_FIT_START) / period)
@@ -186,7 +187,7 @@ def _regular_wave_fits(cfg, height, period, current, segments):
             "eta": harmonic_fit(md["time"], md["eta"], omega, *window),
             "tension_moordyn": tension(md["time"], md["tension_top"])}
     with pytest.MonkeyPatch.context() as mp:  # one regular component instead of a spectrum
-        mp.setattr(waves, "wave_components", lambda sea, depth, g: comps)
+        mp.setattr("tlp_env.model.build.wave_components", lambda sea, depth, g: comps)
         for where in ("static", "instantaneous"):
             res = tlp_env.simulate(cfg.replace(**{"numerics.kinematics_at": where}),
                                    SeaState(hs=height, current_tidal=current),

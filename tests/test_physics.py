@@ -18,11 +18,14 @@ import tlp_env
 from tests.reference.coupled_modes import beam_string_hull_frequencies, coupled_frequencies
 from tests.reference.string_modes import bessel_frequencies
 from tests.reference.taut_string import static_offset
-from tlp_env import SeaState, presets, simulate, static_equilibrium, waves
+from tlp_env import SeaState, presets, simulate, static_equilibrium
+from tlp_env.model.build import build_model
+from tlp_env.model.linear import linear_modes
+from tlp_env.model.simulate import run_model
 from tlp_env.physics import layout as lay
-from tlp_env.physics.build import build_model
-from tlp_env.physics.linear import linear_modes
-from tlp_env.simulate import run_model
+from tlp_env.sea import current_velocity, wave_components
+from tlp_env.sea import elevation as wave_elevation_at
+from tlp_env.sea import kinematics as wave_kinematics
 
 
 def _zero_crossing_period(t: np.ndarray, y: np.ndarray) -> float:
@@ -238,19 +241,19 @@ def _frozen_state(cfg, sea, t=0.0):
 
 def test_kernel_kinematics_match_numpy_reference(issc):
     """Wave kinematics the kernel uses at the tendon nodes (Hermite between exact
-    evaluations) against the numpy Airy reference in ``tlp_env.waves`` at the same points.
+    evaluations) against the numpy Airy reference in ``tlp_env.sea`` at the same points.
     Tolerance: ``numerics.kinematics_tolerance`` (1e-3) of the largest value, plus rounding."""
     sea = SeaState(hs=9.0, seed=4)
     for t in (0.0, 137.3, 500.01):
         model, state = _frozen_state(issc, sea, t)
         comps = model.components
-        u, w, du, dw = waves.kinematics(comps, model.x_ref, model.y_ref, state.time,
+        u, w, du, dw = wave_kinematics(comps, model.x_ref, model.y_ref, state.time,
                                         stretching="none")
         now = state.nows[0]
         for col, ref in ((0, u), (1, du), (2, w), (3, dw)):
             scale = np.max(np.abs(ref))
             np.testing.assert_allclose(now[1:, col], ref[1:], atol=2e-3 * scale)
-        eta = waves.elevation(comps, model.y_ref[-1], state.time)
+        eta = wave_elevation_at(comps, model.y_ref[-1], state.time)
         assert abs(state.dg[lay.DG_ETA] - eta) < 2e-3 * 4.0 * np.sqrt(comps.variance)
 
 
@@ -265,20 +268,20 @@ def test_hull_morison_force_matches_quadrature(issc):
         model, state = _frozen_state(cfg, sea, t)
         comps = model.components
         y = model.y_ref[-1]
-        eta = float(waves.elevation(comps, y, state.time))
+        eta = float(wave_elevation_at(comps, y, state.time))
         keel = state.snapshot()["setdown"]
         keel = cfg.tendon.length - keel
         d = cfg.site.depth
         x = np.linspace(keel, d + eta, 4001)
-        u, _, du, _ = waves.kinematics(comps, x, y, state.time, stretching="wheeler")
+        u, _, du, _ = wave_kinematics(comps, x, y, state.time, stretching="wheeler")
         xs = np.minimum(x * d / (d + eta), d)  # current stretched with the column
-        uc = waves.current_velocity(sea, xs, d)
+        uc = current_velocity(sea, xs, d)
         rho, dh, a = cfg.site.water_density, cfg.hull.outer_diameter, cfg.hull.waterplane_area
         f = 0.5 * rho * cfg.hydro.hull_cd * dh * np.abs(u + uc) * (u + uc)
         f += cfg.hydro.hull_cm * rho * a * du
         force = np.trapezoid(f, x)
         xp = keel + cfg.hull.pontoon_centroid_height
-        _, _, dup, _ = waves.kinematics(comps, np.array([xp]), y, state.time,
+        _, _, dup, _ = wave_kinematics(comps, np.array([xp]), y, state.time,
                                         stretching="wheeler")
         force += cfg.hydro.hull_cm * rho * cfg.hull.pontoon_volume * dup[0]
         assert abs(state.dg[lay.DG_F_HULL] - force) < 1e-2 * np.max(np.abs(f)) * (d + eta - keel)
@@ -288,9 +291,9 @@ def test_wave_ramp(issc):
     """The elevation at the hull ramps in with the documented half-cosine."""
     sea = SeaState(hs=9.0, seed=5)
     res = simulate(issc, sea, 120.0, output_dt=0.5)
-    comps = waves.wave_components(sea, issc.site.depth)
+    comps = wave_components(sea, issc.site.depth)
     model = build_model(issc, sea)
-    exact = waves.elevation(comps, model.y_ref[-1], res.time)
+    exact = wave_elevation_at(comps, model.y_ref[-1], res.time)
     tr = issc.numerics.ramp_duration
     r = np.where(res.time < tr, 0.5 * (1 - np.cos(np.pi * res.time / tr)), 1.0)
     np.testing.assert_allclose(res.wave_elevation, r * exact, atol=5e-3 * np.max(np.abs(exact)))
@@ -416,7 +419,7 @@ def test_explicit_drag_stability_bound_of_the_scheme():
     omega^2))``: ``1 / lambda`` for drag alone, half of forward Euler's ``2 / lambda``.
     Checked here by running the scheme itself on the linear oscillator at 0.98 and 1.02 of
     the bound (growth over 3000 steps: < 1 inside, > 1e3 outside)."""
-    from tlp_env.physics.timestep import damped_mode_dt
+    from tlp_env.model.timestep import damped_mode_dt
 
     def growth(omega, lam, dt):
         x, v = 1.0, 0.0
@@ -503,15 +506,15 @@ def test_hull_kinematics_at_the_instantaneous_surge(issc, where):
     state.refresh()
     comps = model.components
     y = model.y_ref[-1] + (dy if where == "instantaneous" else 0.0)
-    eta = waves.elevation(comps, y, state.time)
+    eta = wave_elevation_at(comps, y, state.time)
     assert abs(state.dg[lay.DG_ETA] - eta) < 2e-3 * 4.0 * np.sqrt(comps.variance)
-    other = waves.elevation(comps, model.y_ref[-1] + (0.0 if where == "instantaneous" else dy),
+    other = wave_elevation_at(comps, model.y_ref[-1] + (0.0 if where == "instantaneous" else dy),
                             state.time)
     assert abs(state.dg[lay.DG_ETA] - other) > 0.1  # the two positions are distinguishable
     levels = model.fp[lay.FP_LEV0] + np.arange(model.ip[lay.IP_NLEV]) * model.fp[lay.FP_DLEV]
-    u, w, du, dw = waves.kinematics(comps, levels, y, state.time, stretching="none")
+    u, w, du, dw = wave_kinematics(comps, levels, y, state.time, stretching="none")
     for col, ref in ((0, u), (1, du), (2, w), (3, dw)):
         np.testing.assert_allclose(state.nows[1][:, col], ref, atol=2e-3 * np.max(np.abs(ref)))
-    u_t, _, _, _ = waves.kinematics(comps, model.x_ref, model.y_ref, state.time,
+    u_t, _, _, _ = wave_kinematics(comps, model.x_ref, model.y_ref, state.time,
                                     stretching="none")
     np.testing.assert_allclose(state.nows[0][1:, 0], u_t[1:], atol=2e-3 * np.max(np.abs(u_t)))

@@ -1,4 +1,4 @@
-"""Progress of long jobs on stderr, also when it is not a terminal (tlp_env.progress)."""
+"""Progress of long jobs on stderr, also when it is not a terminal (tlp_env.base.progress)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from tlp_env.progress import Progress
+from tlp_env.base.progress import Progress
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from tlp_env import SeaState, presets, simulate
+from tlp_env.model.build import build_model
+from tlp_env.model.model import Actuator
 from tlp_env.physics import layout as lay
 from tlp_env.physics import quantities
-from tlp_env.physics.build import build_model
-from tlp_env.physics.model import Actuator
 from tlp_env.physics.quantities import INDEX, QUANTITIES, SOURCES, read_state
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -169,7 +169,7 @@ def test_human_render_mode_degrades_headless(monkeypatch):
     from gymnasium.utils.env_checker import check_env
 
     import tlp_env  # noqa: F401
-    from tlp_env.graphics import HeadlessViewerWarning
+    from tlp_env.env.render import HeadlessViewerWarning
 
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)

@@ -35,15 +35,19 @@ def test_pyproject_declares_core_and_extras():
 
 
 def test_physics_imports_no_framework():
-    """The physics (and the modules it uses) import only numpy, scipy, numba (README)."""
+    """The kernels, the sea and the parameters import only numpy, scipy, numba and the
+    standard library (README, Architecture); ``sea/drift_bem.py``, the script that recomputes
+    the drift table with Capytaine, is the one exception."""
     import ast
 
     allowed = {"numpy", "scipy", "numba", "math", "dataclasses", "typing", "__future__",
                "collections", "functools", "json", "numbers", "sys", "time", "warnings",
-               "hashlib", "os", "pathlib"}  # standard library (the numba cache stamp)
+               "hashlib", "os", "pathlib", "itertools", "unicodedata", "re"}  # stdlib
     files = [*sorted((ROOT / "tlp_env" / "physics").glob("*.py")),
-             *sorted((ROOT / "tlp_env" / "sea").glob("*.py")),
-             ROOT / "tlp_env" / "waves.py", ROOT / "tlp_env" / "config.py"]
+             *sorted(p for p in (ROOT / "tlp_env" / "sea").glob("*.py")
+                     if p.name != "drift_bem.py"),
+             *sorted((ROOT / "tlp_env" / "params").glob("*.py")),
+             ROOT / "tlp_env" / "base" / "validation.py"]
     assert len(list((ROOT / "tlp_env" / "sea").glob("*.py"))) >= 8
     for path in files:
         tree = ast.parse(path.read_text())

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from tlp_env import SeaState, presets, simulate
-from tlp_env.physics.timestep import STEPS_PER_WAVE_PERIOD
-from tlp_env.waves import wave_components
+from tlp_env.model.timestep import STEPS_PER_WAVE_PERIOD
+from tlp_env.sea import wave_components
 
 DURATION, STATS_FROM = 150.0, 60.0  # statistics after the 60 s wave ramp
 

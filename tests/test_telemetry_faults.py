@@ -11,7 +11,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import resource
 import signal
 import struct
 import subprocess
@@ -29,8 +28,8 @@ from test_telemetry_robustness import _record as record_steps  # the same episod
 from logging_tools import McapRecorder, read_recording, recover, resimulate
 from logging_tools.mcap_format import MAGIC
 from tlp_env import SeaState
+from tlp_env.base.files import WriteError
 from tlp_env.cli import main
-from tlp_env.files import WriteError
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV_ID = "tlp_env/StationKeeping-v0"
@@ -200,7 +199,7 @@ def test_the_library_raises_a_write_error_not_a_thread_traceback(recording, tmp_
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (20000, 20000))
         from logging_tools import to_rerun
-        from tlp_env.files import WriteError
+        from tlp_env.base.files import WriteError
         try:
             to_rerun({str(recording)!r}, save={str(tmp_path / "x.rrd")!r})
         except WriteError as exc:

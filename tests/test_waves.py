@@ -1,4 +1,4 @@
-"""Tests of ``tlp_env.waves``: dispersion, spectra, partition, kinematics, current, wind.
+"""Tests of ``tlp_env.sea``: dispersion, spectra, partition, kinematics, current, wind.
 
 Every reference value is computed here independently of the code under test (closed forms,
 ``scipy.optimize.brentq``, ``scipy.integrate.quad``, ``scipy.signal.welch``, or hand-written
@@ -18,8 +18,8 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 from scipy.signal import welch
 
-from tlp_env import waves
-from tlp_env.waves import (
+from tlp_env.sea import (
+    G_DEFAULT,
     SeaState,
     WaveComponents,
     current_velocity,
@@ -645,23 +645,7 @@ def test_wave_components_validation():
         wave_components(SeaState(hs=3.0), math.inf)
     with pytest.raises(ValueError, match="equal lengths"):
         WaveComponents(omega=[1.0, 2.0], k=[0.1], amplitude=[1.0], phase=[0.0], depth=10.0)
-    assert waves.G_DEFAULT == 9.81
-
-
-# --------------------------------------------------------------------------------------------
-# the tlp_env.sea package and its compatibility module (issue 12)
-# --------------------------------------------------------------------------------------------
-def test_waves_module_reexports_the_sea_package():
-    """``tlp_env.waves`` re-exports the very objects of ``tlp_env.sea`` (same class)."""
-    from tlp_env import sea as sea_package
-
-    assert set(waves.__all__) <= set(sea_package.__all__)
-    for name in waves.__all__:
-        assert getattr(waves, name) is getattr(sea_package, name), name
-    from tlp_env.sea.state import SeaState as StateClass
-
-    assert SeaState is StateClass is waves.SeaState
-    assert isinstance(waves.SeaState(hs=3.0), sea_package.SeaState)
+    assert G_DEFAULT == 9.81
 
 
 # --------------------------------------------------------------------------------------------

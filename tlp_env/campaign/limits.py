@@ -34,7 +34,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-from .. import presets
+from ..params import presets
 from ..physics.quantities import QUANTITIES
 from . import sampling
 from . import stats as _stats

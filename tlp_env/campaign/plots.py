@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from ..files import atomic_write
+from ..base.files import atomic_write
 
 try:  # this whole module is the optional extra: matplotlib (Pillow comes with it)
     from matplotlib import colormaps
@@ -96,7 +96,7 @@ def _save(fig: Any, path: Path, dpi: int) -> Path:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     buf.seek(0)
-    with Image.open(buf) as im, atomic_write(path) as f:  # the one writer (tlp_env.files)
+    with Image.open(buf) as im, atomic_write(path) as f:  # the one writer (tlp_env.base.files)
         im.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(
             f, format="png", optimize=True)
     return path

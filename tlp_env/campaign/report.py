@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ..files import atomic_write
+from ..base.files import atomic_write
 from . import stats as _stats
 from .spec import STATISTICS, CampaignSpec
 

@@ -2,7 +2,7 @@
 
 ``DIR/runs/run_00012.npz`` holds the run's JSON metadata (``meta``) and its arrays
 (statistics, PSDs, tendon profiles, time series). :func:`write_run` writes it through
-:func:`tlp_env.files.atomic_write`; :func:`read_run` reads it back (every array, so the
+:func:`tlp_env.base.files.atomic_write`; :func:`read_run` reads it back (every array, so the
 zip's CRC-32 is checked) and :func:`verify_run` checks it against the spec (metadata keys
 and types, the spec hash, every array's shape). A file that fails either is damaged
 (:class:`DamagedRunError`) and the campaign runs it again.
@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ..files import atomic_write
+from ..base.files import atomic_write
 from . import stats as _stats
 from .limits import n_samples, n_steady_samples
 from .spec import STATISTICS, CampaignSpec

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..progress import Progress
+from ..base.progress import Progress
 from . import report as _report
 from . import store
 from .backends import CONNECT_TIMEOUT, Backend, SerialBackend, make_backend
@@ -91,7 +91,7 @@ def run(spec: str | Path | dict[str, Any] | CampaignSpec, out_dir: str | Path, *
         An existing backend (then ``workers``, ``scheduler`` and ``dask_local`` are ignored;
         it is not closed), to share one pool between campaigns.
     progress : bool, optional
-        Runs done on stderr (:class:`tlp_env.progress.Progress`: a bar on a terminal, a
+        Runs done on stderr (:class:`tlp_env.base.progress.Progress`: a bar on a terminal, a
         line every 10 s elsewhere); default: only when stderr is a terminal (``tlp
         campaign`` shows it always, ``--no-progress`` hides it).
     restart : bool

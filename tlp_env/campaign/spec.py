@@ -50,11 +50,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .. import presets
-from ..physics.model import parse_tendon_loads
+from ..base.validation import MAX_NESTING, check_nesting
+from ..model.model import parse_tendon_loads
+from ..params import presets
 from ..physics.quantities import RESPONSE
-from ..validation import MAX_NESTING, check_nesting
-from ..waves import SeaState
+from ..sea import SeaState
 from . import limits, sampling
 from .sampling import Distribution, GridAxis
 from .tables import SpecError, SpecFileNotFoundError, Table, read_spec_file
@@ -73,7 +73,7 @@ __all__ = [
     "tendon_output_name",
 ]
 
-#: Preset names (the one list lives in :mod:`tlp_env.presets`).
+#: Preset names (the one list lives in :mod:`tlp_env.params.presets`).
 PRESETS = presets.NAMES
 
 SERIES: dict[str, tuple[str, str, str]] = {
@@ -134,7 +134,7 @@ class CampaignSpec:
     wave_seeds : {"per_run", "per_sample", "common"}
         Wave realisation per run, per sampled point, or one for all runs.
     preset : str
-        Base preset (a function of :mod:`tlp_env.presets`).
+        Base preset (a function of :mod:`tlp_env.params.presets`).
     duration : float
         Simulated time per run [s] (the first ``numerics.ramp_duration`` is left out of the
         statistics).
@@ -147,9 +147,9 @@ class CampaignSpec:
         ``sample_dt`` is the value used and ``ramp_duration`` [s] the wave ramp left out of
         the statistics (both from the base configuration, the same for every run).
     sea : dict
-        Base :class:`~tlp_env.waves.SeaState` fields (the seed comes from ``seed``).
+        Base :class:`~tlp_env.sea.SeaState` fields (the seed comes from ``seed``).
     fixed : dict
-        Fixed dotted :class:`~tlp_env.config.TLPConfig` overrides.
+        Fixed dotted :class:`~tlp_env.params.config.TLPConfig` overrides.
     grid, sampled : tuple
         Varied parameters (:class:`~.sampling.GridAxis`, :class:`~.sampling.Distribution`).
     count : int

@@ -9,7 +9,7 @@ Layout of ``DIR``::
     DIR/figures/*.png, DIR/report.md
 
 A run file holds the run's JSON metadata and its arrays (statistics, PSDs, tendon profiles,
-time series). Every file here is written by :mod:`tlp_env.files` (an exclusive temporary
+time series). Every file here is written by :mod:`tlp_env.base.files` (an exclusive temporary
 file moved into place with ``os.replace``, the mode the umask gives, a link at the name
 replaced and never followed), so a killed campaign, a full disk or a file-size limit leaves
 only complete run files; running the same spec again skips them. A run file counts as done
@@ -37,8 +37,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import __version__, presets
-from ..files import atomic_path, atomic_write, library_write_error
+from .. import __version__
+from ..base.files import atomic_path, atomic_write, library_write_error
+from ..params import presets
 from .runfiles import (
     RUNS,
     DamagedRunError,
@@ -356,7 +357,7 @@ def assemble(out_dir: str | Path, spec: CampaignSpec) -> Any:
 
 def write_dataset(ds: Any, path: str | Path) -> Path:
     """Write the combined dataset to NetCDF (zlib-compressed arrays), atomically
-    (:func:`tlp_env.files.atomic_path`: nothing is left under ``path`` if it fails).
+    (:func:`tlp_env.base.files.atomic_path`: nothing is left under ``path`` if it fails).
 
     Raises
     ------

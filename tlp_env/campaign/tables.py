@@ -1,7 +1,7 @@
 """Reading the tables of a campaign spec: every key consumed, every value checked.
 
 :class:`Table` wraps one TOML table (``[simulation]``, ``[[vary]]`` item, ...): each getter
-marks its key as used and checks the value with :mod:`tlp_env.validation` (one wording of
+marks its key as used and checks the value with :mod:`tlp_env.base.validation` (one wording of
 every range), and :meth:`Table.finish` turns the keys nobody asked for into errors. Every
 error is a :class:`SpecError` naming the full key, e.g. ``vary[0].high``.
 """
@@ -13,8 +13,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from ..paths import describe_kind
-from ..validation import (
+from ..base.paths import describe_kind
+from ..base.validation import (
     MAX_NESTING,
     ValidationError,
     check_choice,
@@ -34,7 +34,7 @@ MAX_SPEC_BYTES = 1024 * 1024
 class SpecError(ValidationError):
     """An invalid campaign spec; ``key`` names the offending key (e.g. ``"vary[0].high"``).
 
-    A :class:`~tlp_env.validation.ValidationError` (so a ``ValueError``) whose ``field`` is
+    A :class:`~tlp_env.base.validation.ValidationError` (so a ``ValueError``) whose ``field`` is
     ``key``; ``source`` is the spec file, if any.
     """
 
@@ -47,7 +47,7 @@ class SpecError(ValidationError):
     @classmethod
     def from_validation(cls, key: str, exc: ValidationError, source: str | None
                         ) -> SpecError:
-        """The :class:`SpecError` of a failed :mod:`tlp_env.validation` check of ``key``
+        """The :class:`SpecError` of a failed :mod:`tlp_env.base.validation` check of ``key``
         (its message without the leading field name: ``"must be > 0 s, got -1"``)."""
         text = str(exc)
         prefix = f"{exc.field} "
@@ -151,7 +151,7 @@ class Table:
 
     def plain_name(self, k: str, default: str) -> str:
         """A name printed on a terminal and used as a directory
-        (:func:`~tlp_env.validation.check_name`: no control character, at most 255 bytes;
+        (:func:`~tlp_env.base.validation.check_name`: no control character, at most 255 bytes;
         and no ``/`` or ``\\``, no leading ``.``)."""
         v = self.string(k, default)
         try:
@@ -211,7 +211,7 @@ def read_spec_file(path: str | Path) -> tuple[dict[str, Any], str]:
     SpecError
         Key ``"<file>"``: not a regular file, larger than :data:`MAX_SPEC_BYTES`,
         unreadable or not UTF-8; key ``"<toml>"``: not TOML, or nesting deeper than
-        :data:`~tlp_env.validation.MAX_NESTING` levels.
+        :data:`~tlp_env.base.validation.MAX_NESTING` levels.
     """
     p = Path(path)
     try:

@@ -14,8 +14,8 @@ import dataclasses
 import json
 from typing import Any
 
-from .. import presets
-from ..waves import SeaState
+from ..params import presets
+from ..sea import SeaState
 from . import sampling
 from .sampling import Distribution, GridAxis
 from .tables import SpecError, Table

@@ -19,9 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import presets
-from ..simulate import simulate
-from ..waves import SeaState
+from ..model.simulate import simulate
+from ..params import presets
+from ..sea import SeaState
 from . import stats as _stats
 from .limits import n_samples
 from .spec import SERIES, STATISTICS, RunTask

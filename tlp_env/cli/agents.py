@@ -35,7 +35,7 @@ from agents.validation import (
     parse_algo_kwargs,
     parse_env_kwargs,
 )
-from tlp_env.files import atomic_write
+from tlp_env.base.files import atomic_write
 
 from .common import HelpFormatter, check_input_file
 from .errors import UsageError, one_line_failures

@@ -1,7 +1,7 @@
 """Flags and checks shared by the ``tlp`` commands.
 
 * the help formatter (every default shown);
-* the platform flags (``--preset`` from :data:`tlp_env.presets.NAMES`, ``--set``) and the
+* the platform flags (``--preset`` from :data:`tlp_env.params.presets.NAMES`, ``--set``) and the
   sea-state flags, and the objects they make;
 * checks of output paths, made before any long work, so that a mistake never leaves a
   partial file;
@@ -21,18 +21,18 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-from .. import presets
-from ..config import TLPConfig
-from ..paths import (
+from ..base.paths import (
     check_file_name,
     check_input_file,
     check_output_dir,
     check_output_file,
     nearest_existing,
 )
-from ..simulate import MAX_TIME_STEPS, check_run_size
-from ..validation import check_real, parse_value
-from ..waves import SeaState
+from ..base.validation import check_real, parse_value
+from ..model.simulate import MAX_TIME_STEPS, check_run_size
+from ..params import presets
+from ..params.config import TLPConfig
+from ..sea import SeaState
 from .errors import UsageError, named_value_error
 
 __all__ = [
@@ -101,7 +101,7 @@ def check_positive(flag: str, value: float, unit: str) -> float:
 def add_config_arguments(p: argparse.ArgumentParser) -> None:
     """``--preset`` and ``--set`` (the platform)."""
     p.add_argument("--preset", choices=presets.NAMES, default="quarter_issc",
-                   help="platform preset (tlp_env/presets.py)")
+                   help="platform preset (tlp_env/params/presets.py)")
     p.add_argument("--set", action="append", metavar="PATH=VALUE",
                    help="override a configuration field in SI units, e.g. --set hydro.cd=1.5 "
                         "(repeatable)")
@@ -156,7 +156,7 @@ def add_sea_state_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def sea_state_from_args(args: argparse.Namespace) -> SeaState:
-    """The :class:`~tlp_env.waves.SeaState` of the sea-state flags (validated)."""
+    """The :class:`~tlp_env.sea.SeaState` of the sea-state flags (validated)."""
     try:
         return SeaState(
             hs=args.hs, tp=args.tp, spectrum=args.spectrum, gamma=args.gamma,
@@ -172,7 +172,7 @@ def sea_state_from_args(args: argparse.Namespace) -> SeaState:
 
 
 # ============================================================================ paths
-# check_file_name, check_input_file, check_output_file, check_output_dir: tlp_env.paths
+# check_file_name, check_input_file, check_output_file, check_output_dir: tlp_env.base.paths
 
 
 def format_size(n_bytes: float) -> str:
@@ -207,8 +207,8 @@ def check_simulation_size(cfg: TLPConfig, duration: float, output_dt: float, *,
     Raises
     ------
     UsageError
-        If the output needs more than :data:`tlp_env.simulate.MAX_OUTPUT_BYTES` or the run more than
-        :data:`MAX_TIME_STEPS` time steps.
+        If the output needs more than :data:`tlp_env.model.simulate.MAX_OUTPUT_BYTES` or the
+        run more than :data:`MAX_TIME_STEPS` time steps.
     """
     try:
         samples = check_run_size(cfg, duration, output_dt)

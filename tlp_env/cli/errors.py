@@ -15,11 +15,8 @@ import sys
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 
-import numpy as np
-
-from ..files import WriteError
-from ..physics.statics import EquilibriumError
-from ..validation import ValidationError
+from ..base.files import WriteError
+from ..base.validation import ValidationError
 
 __all__ = [
     "EXIT_INTERRUPTED",
@@ -48,7 +45,7 @@ class UsageError(Exception):
 EXIT_INTERRUPTED = 130
 
 #: Exit status of a command that could not write a result: a full disk, a file-size limit,
-#: a read-only file system, a quota (:class:`tlp_env.files.WriteError`).
+#: a read-only file system, a quota (:class:`tlp_env.base.files.WriteError`).
 EXIT_WRITE_FAILED = 4
 
 
@@ -75,7 +72,7 @@ def one_line_failures(kept: Callable[[argparse.Namespace], str] | None = None
 
     * ``KeyboardInterrupt``: ``tlp: interrupted: <what was kept>``, status
       :data:`EXIT_INTERRUPTED` (130);
-    * :class:`~tlp_env.files.WriteError` (full disk, file-size limit, read-only, quota, a
+    * :class:`~tlp_env.base.files.WriteError` (full disk, file-size limit, read-only, quota, a
       link refused): ``tlp: error: cannot write PATH: REASON; <what was kept>``, status
       :data:`EXIT_WRITE_FAILED` (4);
     * :class:`CommandFailedError`: its line and status (the command's own account of what
@@ -190,7 +187,7 @@ def named_value_error(exc: ValueError, args: argparse.Namespace) -> str:
     text = _one_line(exc)
     field = exc.field if isinstance(exc, ValidationError) else None
     if field is not None and field.startswith("-") and text.startswith(field):
-        return text  # a check of the command line's own (tlp_env.paths, agents.validation)
+        return text  # a check of the command line's own (tlp_env.base.paths, agents.validation)
     if field is None:
         match = _FIELD.match(text) or _SEA_FIELD.search(text)
         field = match.group(1) if match else None
@@ -217,6 +214,10 @@ def simulator_errors(args: argparse.Namespace) -> Iterator[None]:
     are beyond what the platform holds; ``ZeroDivisionError``/``OverflowError`` name the
     flags given.
     """
+    import numpy as np  # what the command imports anyway; not at module level (tlp --help)
+
+    from ..physics.statics import EquilibriumError
+
     try:
         yield
     except UsageError:

@@ -10,8 +10,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ..files import WriteError, refuse_input_as_output
-from ..graphics import has_display
+from ..base.files import WriteError, refuse_input_as_output
+from ..env.render import has_display
 from .common import HelpFormatter, check_input_file, check_output_file, format_size
 from .errors import EXIT_WRITE_FAILED, CommandFailedError, UsageError, one_line_failures
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from agents.baselines import ScheduledController
 
-from ..files import WriteError
+from ..base.files import WriteError
 from ..physics import kernels
 from ..sea.current_variation import MAX_HORIZON, check_ramp_within
 from .common import (

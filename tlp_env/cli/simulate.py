@@ -8,8 +8,8 @@ import time
 import warnings
 from typing import Any
 
-from ..files import atomic_path, library_write_error
-from ..simulate import simulate
+from ..base.files import atomic_path, library_write_error
+from ..model.simulate import simulate
 from .common import (
     HelpFormatter,
     add_config_arguments,

@@ -1,7 +1,7 @@
 """The one summary table of a response, printed by ``tlp simulate`` and ``tlp run``.
 
-``tlp simulate`` fills it from a :class:`~tlp_env.simulate.Response` (its
-:meth:`~tlp_env.simulate.Response.summary`), ``tlp run`` from a recording's telemetry with
+``tlp simulate`` fills it from a :class:`~tlp_env.model.simulate.Response` (its
+:meth:`~tlp_env.model.simulate.Response.summary`), ``tlp run`` from a recording's telemetry with
 the same statistics (after the wave ramp); a recording adds the actuator stroke, the reward
 and the cost.
 """
@@ -40,7 +40,7 @@ ROWS: tuple[tuple[str, str, float, str], ...] = (
 
 
 def response_statistics(res: Any) -> dict[str, float]:
-    """The statistics of a :class:`~tlp_env.simulate.Response` (SI units)."""
+    """The statistics of a :class:`~tlp_env.model.simulate.Response` (SI units)."""
     return dict(res.summary())
 
 

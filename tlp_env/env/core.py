@@ -1,11 +1,11 @@
 """The Gymnasium environment of the single-tendon TLP: station keeping with a top tensioner.
 
 The environment is a thin layer over the physics core: every control step commands the
-tensioner's stroke (:meth:`~tlp_env.physics.model.SimState.command_stroke`) and advances the
-one copy of the physics (:meth:`~tlp_env.physics.model.SimState.step`); nothing physical is
+tensioner's stroke (:meth:`~tlp_env.model.model.SimState.command_stroke`) and advances the
+one copy of the physics (:meth:`~tlp_env.model.model.SimState.step`); nothing physical is
 computed here. The settings are validated by :mod:`.settings`, the observation is scaled
 by :mod:`.observation`, the reward, cost and termination are :mod:`.reward`'s functions,
-and rendering lives in :mod:`tlp_env.graphics`. See :class:`TLPEnv` for the specification
+and rendering lives in :mod:`tlp_env.env.render`. See :class:`TLPEnv` for the specification
 and ``docs/env.md`` for a guide.
 """
 
@@ -20,14 +20,14 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .. import graphics
-from ..config import TLPConfig
+from ..model.build import build_model
+from ..model.model import Actuator, Model, SimState
+from ..params.config import TLPConfig
 from ..physics import layout as lay
 from ..physics import quantities
-from ..physics.build import build_model
-from ..physics.model import Actuator, Model, SimState
-from ..sea_distribution import SeaStateDistribution
-from ..waves import SeaState
+from ..sea import SeaState
+from ..sea.distribution import SeaStateDistribution
+from . import render
 from .action import parse_action
 from .loggers import LoggerInterface
 from .observation import Observer, markdown_table, observation_table
@@ -70,7 +70,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
     **Episodes are sea states**: each :meth:`reset` draws the significant wave height, peak
     period, surface current (speed, direction, power-law/wind-driven split) and wind from
     ``sea_distribution`` (default: a Gulf-of-Mexico-like operational climate, see
-    :mod:`tlp_env.sea_distribution`) using ``self.np_random``, and starts at the static
+    :mod:`tlp_env.sea.distribution`) using ``self.np_random``, and starts at the static
     equilibrium under that current.
 
     ``"tlp_env/Passive-v0"`` is the passive platform (``actuation=False``): the tensioner is
@@ -155,11 +155,11 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
 
     | Argument | Default | Meaning |
     |---|---|---|
-    | ``config`` | ``presets.quarter_issc()`` | the platform (:class:`~tlp_env.config.TLPConfig`) |
+    | ``config`` | ``presets.quarter_issc()`` | the platform (:class:`~tlp_env.TLPConfig`) |
     | ``control_dt`` | 1.0 | control step [s]; the physics time step divides it |
     | ``episode_seconds`` | 600.0 | episode length [s] (sets the registered time limit) |
     | ``actuation`` | True | False: tensioner locked (the passive platform) |
-    | ``tensioner`` | ``DEFAULT_TENSIONER`` | an :class:`~tlp_env.physics.model.Actuator` or dict |
+    | ``tensioner`` | ``DEFAULT_TENSIONER`` | an :class:`~tlp_env.model.model.Actuator` or dict |
     | ``sea_distribution`` | ``SeaStateDistribution()`` | distribution (or its dict) of episodes |
     | ``reward_weights`` | ``REWARD_WEIGHTS`` | overrides of the weights (see Rewards) |
     | ``watch_circle`` | 5 % of depth | offset normalisation radius [m] |
@@ -185,7 +185,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
     * v0: initial version.
     * v1 (``task="v1"``, ids ``tlp_env/StationKeeping-v1`` and ``tlp_env/Passive-v1``,
       :mod:`tlp_env.env.v1`): the platform with topsides and wave drift, episodes of the
-      site climate :class:`~tlp_env.site_climate.SiteClimate` (storms, eddy onsets and
+      site climate :class:`~tlp_env.sea.climate.SiteClimate` (storms, eddy onsets and
       decays, gusts), one hour long, the anemometer in the observation, a reward and cost
       of the watch circle (docs/env.md, "v1"). v0 is unchanged.
     """
@@ -301,7 +301,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self._reset_seed: int | None = None
         self._renderer: Any = None
         if render_mode == "human":
-            self._renderer = graphics.RerunViewer()
+            self._renderer = render.RerunViewer()
 
     # ------------------------------------------------------------------ properties
     @property
@@ -476,7 +476,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
             raise gym.error.ResetNeeded("call reset() before render()")
         if self.render_mode == "rgb_array":
             if self._renderer is None:
-                self._renderer = graphics.FrameRenderer()
+                self._renderer = render.FrameRenderer()
             return self._renderer.draw(self)
         self._renderer.log(self)
         return None
@@ -558,7 +558,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
         if self.render_mode == "human":
-            self._renderer = graphics.RerunViewer()
+            self._renderer = render.RerunViewer()
 
 
 # the public name (recordings' metadata and pickles refer to ``tlp_env.env:TLPEnv``)

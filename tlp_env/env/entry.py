@@ -1,4 +1,4 @@
-"""The entry points of the registered ids (:mod:`tlp_env.registration`).
+"""The entry points of the registered ids (:mod:`tlp_env.env.registration`).
 
 Each builds the environment from the keyword arguments of ``gymnasium.make`` and wraps it in
 a ``TimeLimit`` of ``round(episode_seconds / control_dt)`` steps when that differs from the
@@ -19,28 +19,17 @@ from typing import Any
 import gymnasium as gym
 
 from .core import TLPEnv
-from .settings import (
-    ENV_ID_PASSIVE,
-    ENV_ID_PASSIVE_V1,
-    ENV_ID_PASSIVE_V2,
+from .ids import (
     ENV_ID_STATION_KEEPING,
     ENV_ID_STATION_KEEPING_V1,
     ENV_ID_STATION_KEEPING_V2,
+    REGISTERED_STEPS,
 )
-from .v1 import V1_EPISODE_SECONDS, v1_kwargs
-from .v2 import V2_EPISODE_SECONDS, TLPEnvV2
+from .v1 import v1_kwargs
+from .v2 import TLPEnvV2
 
 __all__ = ["REGISTERED_STEPS", "make_time_limited", "make_v1", "make_v2"]
 
-#: The time limit registered for each id [control steps] (the default horizon at the
-#: default 1 s control step).
-REGISTERED_STEPS: dict[str, int] = {
-    ENV_ID_STATION_KEEPING: 600, ENV_ID_PASSIVE: 600,
-    ENV_ID_STATION_KEEPING_V1: round(V1_EPISODE_SECONDS),
-    ENV_ID_PASSIVE_V1: round(V1_EPISODE_SECONDS),
-    ENV_ID_STATION_KEEPING_V2: round(V2_EPISODE_SECONDS),
-    ENV_ID_PASSIVE_V2: round(V2_EPISODE_SECONDS),
-}
 _WARNED: set[tuple[int, int]] = set()
 
 

@@ -15,7 +15,7 @@ from typing import Any, ClassVar, Self
 import gymnasium as gym
 import numpy as np
 
-from ..config import TLPConfig
+from ..params.config import TLPConfig
 from ..physics import quantities
 from .reward import REWARD_TERMS
 

@@ -13,13 +13,21 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from .. import presets
-from ..config import TLPConfig
-from ..physics.model import Actuator, parse_tendon_loads
+from ..base.validation import check_bool, check_choice, check_real
+from ..model.model import Actuator, parse_tendon_loads
+from ..params import presets
+from ..params.config import TLPConfig
+from ..sea.climate import SiteClimate, distribution_from
 from ..sea.current_variation import MAX_HORIZON
-from ..sea_distribution import SeaStateDistribution
-from ..site_climate import SiteClimate, distribution_from
-from ..validation import check_bool, check_choice, check_real
+from ..sea.distribution import SeaStateDistribution
+from .ids import (
+    ENV_ID_PASSIVE,
+    ENV_ID_PASSIVE_V1,
+    ENV_ID_PASSIVE_V2,
+    ENV_ID_STATION_KEEPING,
+    ENV_ID_STATION_KEEPING_V1,
+    ENV_ID_STATION_KEEPING_V2,
+)
 
 __all__ = [
     "DEFAULT_TENSIONER",
@@ -38,19 +46,6 @@ __all__ = [
     "TASKS",
     "EnvSettings",
 ]
-
-ENV_ID_STATION_KEEPING = "tlp_env/StationKeeping-v0"
-"""Gymnasium id of the actuated environment."""
-ENV_ID_PASSIVE = "tlp_env/Passive-v0"
-"""Gymnasium id of the passive platform (locked tensioner; the action has no effect)."""
-ENV_ID_STATION_KEEPING_V1 = "tlp_env/StationKeeping-v1"
-"""Gymnasium id of the v1 benchmark (site climate with storms and eddies, gusts, drift)."""
-ENV_ID_PASSIVE_V1 = "tlp_env/Passive-v1"
-"""Gymnasium id of the v1 benchmark's passive platform."""
-ENV_ID_STATION_KEEPING_V2 = "tlp_env/StationKeeping-v2"
-"""Gymnasium id of v2 (reward and cost apart, fatigue, realistic sensing; docs/env.md, v2)."""
-ENV_ID_PASSIVE_V2 = "tlp_env/Passive-v2"
-"""Gymnasium id of v2's passive platform."""
 
 TASKS = ("v0", "v1", "v2")
 """Values of ``task``: the observation table, reward and cost of each benchmark version."""

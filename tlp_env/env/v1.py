@@ -3,8 +3,8 @@
 v1 is :class:`~tlp_env.env.TLPEnv` with other defaults (docs/env.md, "v1"):
 
 * the platform :func:`v1_platform`: the quarter-ISSC TLP with topsides
-  (:func:`tlp_env.presets.station_keeping_platform`) and second-order wave drift;
-* episodes from the site climate :class:`tlp_env.site_climate.SiteClimate` (winter storms,
+  (:func:`tlp_env.params.presets.station_keeping_platform`) and second-order wave drift;
+* episodes from the site climate :class:`tlp_env.sea.climate.SiteClimate` (winter storms,
   Loop Current eddies with onsets and decays, NPD gusts);
 * one hour per episode (:data:`V1_EPISODE_SECONDS`: 31 periods of the 117 s surge mode) at
   the 1 s control step;
@@ -18,18 +18,16 @@ from __future__ import annotations
 
 from typing import Any
 
-from .. import presets
-from ..config import TLPConfig
-from ..site_climate import SiteClimate
+from ..params import presets
+from ..params.config import TLPConfig
+from ..sea.climate import SiteClimate
+from .ids import V1_EPISODE_SECONDS
 
 __all__ = ["V1_EPISODE_SECONDS", "v1_kwargs", "v1_platform"]
 
-V1_EPISODE_SECONDS = 3600.0
-"""Episode length of v1 [s] (1 h: 31 surge periods)."""
-
 
 def v1_platform() -> TLPConfig:
-    """The v1 platform: :func:`~tlp_env.presets.station_keeping_platform` with
+    """The v1 platform: :func:`~tlp_env.params.presets.station_keeping_platform` with
     ``hydro.wave_drift = True``."""
     return presets.station_keeping_platform().replace(**{"hydro.wave_drift": True})
 

@@ -18,7 +18,7 @@ the card with every decision and its reason):
 * **model uncertainty** (:class:`ModelUncertainty`): the hull's C_D and C_M drawn per
   episode from the paper's [0.6, 2.0] (section 15), hidden from the observation, reported in
   ``info`` and the episode metadata, fixed by ``model_coefficients``;
-* **climate**: :class:`~tlp_env.site_climate.SiteClimate`'s over-sampled regime mix, with the
+* **climate**: :class:`~tlp_env.sea.climate.SiteClimate`'s over-sampled regime mix, with the
   importance weight of each episode's regime back to the site (:func:`regime_weight`).
 """
 
@@ -31,14 +31,15 @@ from typing import Any, ClassVar, Self
 
 import numpy as np
 
-from ..config import TLPConfig
-from ..physics.build import build_model
-from ..physics.model import Model
-from ..site_climate import EDDY_STATES, SiteClimate
-from ..validation import ValidationError, check_real
-from ..waves import SeaState
+from ..base.validation import ValidationError, check_real
+from ..model.build import build_model
+from ..model.model import Model
+from ..params.config import TLPConfig
+from ..sea import SeaState
+from ..sea.climate import EDDY_STATES, SiteClimate
 from .core import _MODEL_CACHE_SIZE, TLPEnv
 from .fatigue import RainflowDamage, TendonFatigue
+from .ids import V2_EPISODE_SECONDS
 from .loggers import _TELEMETRY
 from .sensors import ObserverV2
 from .settings import EnvSettings
@@ -51,8 +52,6 @@ __all__ = [
     "TLPEnvV2", "regime_weight", "site_weighted_mean", "v2_platform", "worst_step_reward",
 ]
 
-V2_EPISODE_SECONDS = 3600.0
-"""Episode length of v2 [s] (1 h, as v1: 31 periods of the 117 s surge mode)."""
 COST_LIMIT_FRACTION = 0.01
 """The cost limit per episode as a fraction of its duration [-]: 1 % (36 s an hour)."""
 COST_WEIGHT = 1.0

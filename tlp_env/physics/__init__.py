@@ -1,12 +1,16 @@
-"""The physics of the coupled tendon-hull model: numpy, scipy and numba only.
+"""The physics of the coupled tendon-hull model: numpy and numba only, arrays in, arrays out.
+
+Nothing here imports another package of ours (``tests/test_architecture.py`` checks it):
+the set-up from a configuration and a sea state is :mod:`tlp_env.model`.
 
 * :mod:`.layout` — names of the slots in the flat arrays the kernels take.
+* :mod:`.arrays` — the array bundles (model, state, output) the kernels read and write.
 * :mod:`.quantities` — the table of named output quantities and the compiled reader.
-* :mod:`.kernels` — compiled per-step code: kinematics, forces, time step.
+* :mod:`.kinematics` — compiled wave kinematics at the nodes, the ramp.
+* :mod:`.forces` — compiled Morison, buoyancy and tendon forces.
+* :mod:`.kernels` — the compiled time step and integration loop.
 * :mod:`.loads` — compiled low-frequency loads: gusts, varying current, wave drift.
-* :mod:`.model` — packs a configuration and a sea state into kernel arrays; the state.
 * :mod:`.statics` — static equilibrium by Newton's method on the same forces.
-* :mod:`.linear` — natural modes of the model linearised about its static state.
 
 numba's on-disk cache (``cache=True``) is invalidated when a function's own file changes,
 not when a compiled function it calls in another file does; :func:`_drop_stale_cache`

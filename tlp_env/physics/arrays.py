@@ -43,7 +43,7 @@ ModelArrays = namedtuple("ModelArrays", [
     "tfwp_node",  # (2, nodes): tidal profile factor [-], wind-driven current [m/s]
     "tfwp_lev",  # (2, hull levels): the same at the hull levels
 ])
-"""The arrays of a :class:`~tlp_env.physics.model.Model` that the kernels read."""
+"""The arrays of a :class:`~tlp_env.model.model.Model` that the kernels read."""
 
 StateArrays = namedtuple("StateArrays", [
     "z",  # generalised coordinates [m, rad]
@@ -67,7 +67,7 @@ StateArrays = namedtuple("StateArrays", [
     #             interval's end, then per gust level the gust [m/s] and its rate [m/s^2]
     #             at the interval's start and end, and the ramped gust now [m/s]
 ])
-"""The arrays of a :class:`~tlp_env.physics.model.SimState` that the kernels write."""
+"""The arrays of a :class:`~tlp_env.model.model.SimState` that the kernels write."""
 
 Output = namedtuple("Output", ["out_sc", "out_shape", "sources"])
 """Output rows of the quantities ``sources`` (:func:`~tlp_env.physics.quantities.read_state`)

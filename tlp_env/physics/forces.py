@@ -326,7 +326,7 @@ def forces(z, zv, stroke, fp, ip, kin_t, kin_h, kin_s, kin_d, uc_node, uc_lev, m
     dg[DG_WIND_FORCE] = f_wind
 
     # ---- second-order wave drift (Newman): Re(S_D conj(S)) of the ramped sums plus the
-    # spectral tail's mean (tlp_env.drift.spectral_tail_drift_force), at the mean water line
+    # spectral tail's mean (tlp_env.sea.drift.spectral_tail_drift_force), at the mean water line
     f_drift = 0.0
     if kin_d.shape[0] == 2:
         f_drift = kin_d[1, 0] * kin_d[0, 0] + kin_d[1, 2] * kin_d[0, 2] + drift_tail

@@ -1,10 +1,14 @@
 """Compiled kernels of the coupled tendon-hull model (numba, ``cache=True``).
 
-Everything that runs once per time step lives here: wave kinematics (exact evaluation at
-interval ends, cubic Hermite interpolation in between), the generalised forces (tension,
-Morison on tendon and hull, wind, hydrostatics), the implicit-explicit time step and the
-output recording. The set-up code in :mod:`tlp_env.physics.model` packs the dataclasses into
-the flat arrays these functions take; slot names are in :mod:`tlp_env.physics.layout`.
+The time step and the integration loop: the banded linear algebra of the bending and mass
+matrices, the energy, the tensioner's lag, the environment of each step (gusts, varying
+current, events), the implicit-explicit step and the output recording
+(:func:`integrate`). They call the wave kinematics of :mod:`.kinematics` (exact evaluation at
+interval ends, cubic Hermite interpolation in between), the generalised forces of
+:mod:`.forces` (tension, Morison on tendon and hull, wind, hydrostatics), the low-frequency
+loads of :mod:`.loads` and the output reader of :mod:`.quantities`. The set-up code in
+:mod:`tlp_env.model.model` packs the dataclasses into the flat arrays these functions take;
+slot names are in :mod:`.layout`.
 
 Generalised coordinates ``z`` (length ``N + 1``): ``z[i - 1]`` is the lateral displacement
 ``y_i`` [m] of tendon node ``i`` (``i = 1..N``; node 0 is the anchor, node ``N`` the keel pin,
@@ -280,7 +284,7 @@ def environment(st, fp, ip, dg, gust_omega, gust_acos, gust_asin, gust_cstep, gu
 
 
 #: ``n_steps`` of :func:`integrate` that evaluates the current state instead of stepping
-#: (:meth:`~tlp_env.physics.model.SimState.refresh`).
+#: (:meth:`~tlp_env.model.model.SimState.refresh`).
 REFRESH = -1
 
 

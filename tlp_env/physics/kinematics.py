@@ -5,7 +5,7 @@ tables (:func:`kinematics_exact`), cubic Hermite interpolation in between
 (:func:`hermite`), the half-cosine wave ramp (:func:`ramp_factor`, the one definition of
 the ramp used by the physics, the renderer and the recorder). The table groups are the
 tendon nodes, the hull levels, the surface point at the hull and the two wave-drift sums
-(:mod:`tlp_env.physics.build`).
+(:mod:`tlp_env.model.build`).
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 The closed forms of :mod:`tlp_env.sea.gusts` (mean wind profile, gusts at levels),
 :mod:`tlp_env.sea.current_variation` (Ornstein-Uhlenbeck knots and the half-cosine eddy
-ramp) and :mod:`tlp_env.drift` (Newman's approximation), evaluated inside the time step.
+ramp) and :mod:`tlp_env.sea.drift` (Newman's approximation), evaluated inside the time step.
 The numpy functions of those modules are the references the tests compare with.
 
 This module imports only numpy and numba.

@@ -5,7 +5,7 @@ environment's telemetry and ``info``, the recorder's ``tlp_env.telemetry.Step`` 
 campaigns' outputs) is a row of :data:`QUANTITIES`: its name, SI
 unit, meaning and sign, and how it is read from the solver state (:class:`Source`).
 :func:`read_state` is the one compiled function that reads them, in the table's order,
-from the state arrays of :class:`~tlp_env.physics.model.SimState`.
+from the state arrays of :class:`~tlp_env.model.model.SimState`.
 
 Adding a quantity is one entry here (plus, for a new physical value, the kernel code that
 stores it in a diagnostics slot ``DG_*``): the consumers iterate over the table.

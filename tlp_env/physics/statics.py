@@ -14,7 +14,8 @@ import numpy as np
 from . import kernels
 from .layout import DG_L, DG_P_TOP, DG_SIZE, DG_T_BOTTOM, DG_T_TOP, DG_V_MIN, FP_GUST_LEVELS
 
-#: A :class:`~tlp_env.physics.model.Model` (not imported: the model imports this module).
+#: A :class:`~tlp_env.model.model.Model` (duck-typed: the model set-up is the layer above,
+#: which this package does not import).
 Model = Any
 
 __all__ = ["EquilibriumError", "solve_static", "static_residual"]
@@ -49,7 +50,7 @@ def solve_static(model: Model, z0: np.ndarray | None = None, *, tol: float = 1e-
     Parameters
     ----------
     model : Model
-        Built by :func:`tlp_env.physics.build.build_model`.
+        Built by :func:`tlp_env.model.build.build_model`.
     z0 : ndarray, optional
         Starting guess (default: the vertical position).
     tol : float

@@ -1,6 +1,7 @@
 """The sea: sea states, wave spectra, random-phase wave components, wave kinematics, current
 and wind (the environmental input of the TLP model, Adrezin & Benaroya 1999, sections 7-9,
-eqs 92-102). Every module imports only numpy, scipy and the standard library.
+eqs 92-102), wave drift and the site climate. The modules import numpy, scipy,
+:mod:`tlp_env.base` and (``drift_bem`` only, to compute its table) :mod:`tlp_env.params`.
 
 Conventions
 -----------
@@ -30,6 +31,12 @@ Modules
     NPD (Froya) and API wind spectra, their mean profiles, random-phase gusts (issue 9).
 ``current_variation``
     Ornstein-Uhlenbeck variation and eddy ramp of the surface tidal current (issue 9).
+``drift``, ``drift_bem``
+    Mean wave drift coefficients: the committed table ``data/drift_coefficients.json`` and
+    its interpolation; ``python -m tlp_env.sea.drift_bem`` recomputes it (Capytaine).
+``distribution``, ``climate``
+    Distributions of sea states: the operational :class:`~.distribution.SeaStateDistribution`
+    and the site climate :class:`~.climate.SiteClimate` (storms, eddies).
 
 The model text (equations, sources, what is neglected) is in ``docs/sea.md``.
 """
@@ -116,7 +123,7 @@ __all__ = [
     "wind_velocity",
 ]
 
-# issue 9 additions (not re-exported by the ``tlp_env.waves`` compatibility module)
+# issue 9 additions (not re-exported by the ``tlp_env.sea`` compatibility module)
 __all__ += [
     "WIND_SPECTRA",
     "CurrentRamp",

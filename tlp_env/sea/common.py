@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..validation import check_real
+from ..base.validation import check_real
 
 __all__ = ["G_DEFAULT"]
 

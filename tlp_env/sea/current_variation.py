@@ -43,7 +43,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..validation import ValidationError, check_real
+from ..base.validation import ValidationError, check_real
 from .common import check_depth, scalar_or_array
 from .state import SeaState
 
@@ -340,7 +340,7 @@ def check_ramp_within(sea: SeaState, duration: float) -> None:
     Raises
     ------
     ValueError
-        (:class:`~tlp_env.validation.ValidationError`) naming ``current_ramp_start`` and
+        (:class:`~tlp_env.base.validation.ValidationError`) naming ``current_ramp_start`` and
         ``current_ramp_duration`` if ``start + duration`` of the ramp exceeds the run.
     """
     duration = check_real("duration", duration, gt=0.0, unit="s")

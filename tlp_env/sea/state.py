@@ -1,7 +1,7 @@
 """The sea state: a frozen, validated description of waves, current and wind.
 
 Adrezin & Benaroya (1999), sections 7-9 (eqs 92-102). Every field is checked with
-:mod:`tlp_env.validation`, so that a bad value gives a ``ValueError`` naming the field and its
+:mod:`tlp_env.base.validation`, so that a bad value gives a ``ValueError`` naming the field and its
 allowed range. Standard library and numpy only.
 
 Physical bounds (issue 11)
@@ -15,7 +15,7 @@ values that describe no sea on Earth and that would otherwise overflow in the sp
   values of the harshest sites are 15-20 m, so 30 m leaves a wide margin. Below 1 mm the
   one-parameter PM peak period ``5.003 sqrt(Hs)`` is below 0.16 s, in the capillary range
   where gravity-wave spectra do not apply (and ``3.11 / hs^2`` overflows for ``hs < 1e-154``).
-  :class:`~tlp_env.sea_distribution.SeaStateDistribution` clips its draws to the same 1 mm.
+  :class:`~tlp_env.sea.distribution.SeaStateDistribution` clips its draws to the same 1 mm.
 * ``tp``: in ``[TP_MIN, TP_MAX] = [0.05, 40] s``. The longest ocean swells observed have peak
   periods of 25-30 s; 40 s leaves a margin. 0.05 s is half the period of the shortest pure
   gravity wave (about 0.1 s, wavelength 1.7 cm, where surface tension takes over), low
@@ -36,7 +36,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from ..validation import check_choice, check_int, check_real
+from ..base.validation import check_choice, check_int, check_real
 from .common import PM_B_COEFFICIENT
 
 __all__ = [

@@ -42,7 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import beta, betainc
 
-from ..validation import check_real
+from ..base.validation import check_real
 from .common import scalar_or_array
 
 __all__ = [

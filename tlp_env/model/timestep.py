@@ -1,5 +1,5 @@
 """Stability limits of the time step of :func:`tlp_env.physics.kernels.integrate` with
-explicit Morison drag (used by :func:`tlp_env.physics.build.build_model`).
+explicit Morison drag (used by :func:`tlp_env.model.build.build_model`).
 
 The scheme: half kick with the explicit forces, drift (bending by Crank-Nicolson), the
 forces evaluated with the velocity predicted to the end of the step, half kick. Linearised
@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from .. import waves
-from .statics import EquilibriumError
+from ..physics.statics import EquilibriumError
+from ..sea import SeaState, WaveComponents, depth_factors
 
 __all__ = [
     "STEPS_PER_WAVE_PERIOD",
@@ -42,7 +42,7 @@ __all__ = [
 STEPS_PER_WAVE_PERIOD = 40
 
 
-def wave_resolution_dt(sea: waves.SeaState, comps: Any) -> float:
+def wave_resolution_dt(sea: SeaState, comps: Any) -> float:
     """Largest time step [s] that resolves the sea: the shortest component period
     ``2 pi / max(omega)`` over :data:`STEPS_PER_WAVE_PERIOD`; ``inf`` without waves."""
     if comps is None or comps.omega.shape[0] == 0:
@@ -50,7 +50,7 @@ def wave_resolution_dt(sea: waves.SeaState, comps: Any) -> float:
     return 2.0 * math.pi / float(np.max(comps.omega)) / STEPS_PER_WAVE_PERIOD
 
 
-def resolution_message(sea: waves.SeaState, dt: float, dt_sea: float) -> str:
+def resolution_message(sea: SeaState, dt: float, dt_sea: float) -> str:
     """The one-line refusal of a fixed ``numerics.dt`` that does not resolve the sea."""
     period = dt_sea * STEPS_PER_WAVE_PERIOD
     return (f"numerics.dt = {dt:g} s does not resolve the sea: its shortest wave component "
@@ -111,7 +111,7 @@ def damped_mode_dt(omega: float, lam: float) -> float:
     return 2.0 / (lam + math.hypot(lam, omega))
 
 
-def drag_speed(sea: waves.SeaState, comps: waves.WaveComponents | None, x: float,
+def drag_speed(sea: SeaState, comps: WaveComponents | None, x: float,
                 depth: float) -> float:
     """Largest expected relative speed [m/s] of the water past a member at height ``x``:
     ``1.2 (|u_t| + |u_w| + 4 sigma_u(x)) + 0.5``, the current's largest value over the depth
@@ -120,13 +120,13 @@ def drag_speed(sea: waves.SeaState, comps: waves.WaveComponents | None, x: float
     to the crest), with a margin of 20 % + 0.5 m/s for the member's own motion."""
     sigma_u = 0.0
     if comps is not None:
-        fc, _ = waves.depth_factors(comps.k, min(x, depth), depth)
+        fc, _ = depth_factors(comps.k, min(x, depth), depth)
         sigma_u = math.sqrt(0.5 * float(np.sum((comps.amplitude * comps.omega * fc) ** 2)))
     u_c = abs(sea.current_tidal) + abs(sea.current_wind)
     return 1.2 * (u_c + 4.0 * sigma_u) + 0.5
 
 
-def step_tension(cfg: Any, sea: waves.SeaState, actuator: Any,
+def step_tension(cfg: Any, sea: SeaState, actuator: Any,
                  static_tension: float = 0.0) -> float:
     """The tension [N] the stability bounds of :func:`stable_dt` are taken at: the larger
     still-water tension, or ``static_tension`` (the equilibrium's largest axial tension)
@@ -140,9 +140,9 @@ def step_tension(cfg: Any, sea: waves.SeaState, actuator: Any,
     return still
 
 
-def stable_dt(cfg: Any, sea: waves.SeaState, actuator: Any, mbar: float,
+def stable_dt(cfg: Any, sea: SeaState, actuator: Any, mbar: float,
                h: float, hull_block: tuple[float, float, float],
-               comps: waves.WaveComponents | None = None,
+               comps: WaveComponents | None = None,
                static_tension: float = 0.0) -> tuple[float, float]:
     """Explicit stability limits [s]: ``(undamped, drag)``.
 
@@ -166,7 +166,7 @@ def stable_dt(cfg: Any, sea: waves.SeaState, actuator: Any, mbar: float,
     mean loads (0: not known yet). A strong current raises it through the set-down (the
     keel goes deeper: about 2.25 MN per metre for the quarter ISSC, 121 MN at 10 m/s); where
     it exceeds what the 20 % margin covers, the string and hull-block bounds use it in place
-    of the still-water tension (:func:`tlp_env.physics.build.build_model` rebuilds).
+    of the still-water tension (:func:`tlp_env.model.build.build_model` rebuilds).
     """
     rho, g = cfg.site.water_density, cfg.site.gravity
     awp = cfg.hull.waterplane_area

@@ -15,16 +15,15 @@ from typing import Any
 
 import numpy as np
 
-from . import waves
-from .config import TLPConfig
-from .physics import layout as lay
-from .physics.build import build_model
-from .physics.model import Model
-from .physics.quantities import INDEX, QUANTITIES, RESPONSE
-from .physics.statics import EquilibriumError
-from .progress import Progress
-from .sea import current_variation
-from .validation import check_real
+from ..base.progress import Progress
+from ..base.validation import check_real
+from ..params.config import TLPConfig
+from ..physics import layout as lay
+from ..physics.quantities import INDEX, QUANTITIES, RESPONSE
+from ..physics.statics import EquilibriumError
+from ..sea import SeaState, current_variation
+from .build import build_model
+from .model import Model
 
 __all__ = [
     "MAX_OUTPUT_BYTES",
@@ -106,7 +105,7 @@ class StaticResult:
         return float(np.interp(height, self.x, self.tendon))
 
 
-def static_equilibrium(cfg: TLPConfig, sea: waves.SeaState | None = None, *,
+def static_equilibrium(cfg: TLPConfig, sea: SeaState | None = None, *,
                        tendon_loads: Any = "all") -> StaticResult:
     """Static equilibrium of the platform under current and mean wind (waves ignored).
 
@@ -123,7 +122,7 @@ def static_equilibrium(cfg: TLPConfig, sea: waves.SeaState | None = None, *,
     -------
     StaticResult
     """
-    sea = waves.SeaState() if sea is None else sea
+    sea = SeaState() if sea is None else sea
     still = sea.replace(hs=0.0) if sea.has_waves else sea
     return _static_result(build_model(cfg, still, tendon_loads=tendon_loads))
 
@@ -293,7 +292,7 @@ def check_run_size(cfg: TLPConfig, duration: float, output_dt: float) -> int:
     return n_out
 
 
-def simulate(cfg: TLPConfig, sea: waves.SeaState | None = None, duration: float = 600.0, *,
+def simulate(cfg: TLPConfig, sea: SeaState | None = None, duration: float = 600.0, *,
              tendon_loads: Any = "all", start: str = "static", initial_surge: float = 0.0,
              output_dt: float | None = None, progress: bool = False) -> Response:
     """Simulate the coupled tendon-hull response.
@@ -334,7 +333,7 @@ def simulate(cfg: TLPConfig, sea: waves.SeaState | None = None, duration: float 
         output_dt = cfg.numerics.output_dt
     output_dt = check_real("output_dt", output_dt, gt=0.0, unit="s")
     check_run_size(cfg, duration, output_dt)
-    if sea is not None and not isinstance(sea, waves.SeaState):
+    if sea is not None and not isinstance(sea, SeaState):
         raise ValueError(f"sea must be a SeaState or None (still water), got "
                          f"{type(sea).__name__} (SeaState.from_dict makes one of a dict)")
     if sea is not None:

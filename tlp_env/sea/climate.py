@@ -2,7 +2,7 @@
 
 :class:`SiteClimate` draws one sea state per episode of ``tlp_env/StationKeeping-v1``. It
 is a *representative* deep-water Gulf of Mexico climate (not measured data of one site):
-the operational sea states of :class:`~tlp_env.sea_distribution.SeaStateDistribution`,
+the operational sea states of :class:`~tlp_env.sea.distribution.SeaStateDistribution`,
 with the two conditions in which station keeping is hard added as documented regimes,
 each drawn independently per episode:
 
@@ -47,16 +47,16 @@ from typing import Any
 
 import numpy as np
 
-from .sea_distribution import SeaStateDistribution, jonswap_gamma_dnv
-from .validation import ValidationError, check_int, check_real, fields_from_dict
-from .waves import SeaState
+from ..base.validation import ValidationError, check_int, check_real, fields_from_dict
+from .distribution import SeaStateDistribution, jonswap_gamma_dnv
+from .state import SeaState
 
 __all__ = ["EDDY_STATES", "KIND", "SiteClimate", "distribution_from"]
 
 _G = 9.81
 KIND = "site_climate"
 """Value of the ``"kind"`` key of :meth:`SiteClimate.to_dict` (tells it from a
-:class:`~tlp_env.sea_distribution.SeaStateDistribution` dict)."""
+:class:`~tlp_env.sea.distribution.SeaStateDistribution` dict)."""
 
 EDDY_STATES = ("none", "inside", "onset", "decay")
 """Eddy regimes of an episode, in the order of ``eddy_probabilities``."""
@@ -216,7 +216,7 @@ class SiteClimate:
 
     def sample(self, rng: np.random.Generator) -> SeaState:
         """Draw one sea state (:meth:`draw` without the regime): the interface of
-        :class:`~tlp_env.sea_distribution.SeaStateDistribution`."""
+        :class:`~tlp_env.sea.distribution.SeaStateDistribution`."""
         return self.draw(rng)[0]
 
     # ------------------------------------------------------------------ I/O
@@ -244,7 +244,7 @@ def distribution_from(value: Any, name: str = "sea_distribution"
                       ) -> SeaStateDistribution | SiteClimate:
     """A distribution of episodes from itself or its dict: a dict with ``"kind":
     "site_climate"`` is a :class:`SiteClimate`, any other dict a
-    :class:`~tlp_env.sea_distribution.SeaStateDistribution`.
+    :class:`~tlp_env.sea.distribution.SeaStateDistribution`.
 
     Raises
     ------

@@ -1,5 +1,5 @@
 """The model and its integration state: :class:`Model` (what the kernels read, built by
-:func:`tlp_env.physics.build.build_model`) and :class:`SimState` (the mutable state the
+:func:`tlp_env.model.build.build_model`) and :class:`SimState` (the mutable state the
 kernels advance), the tensioner's limits (:class:`Actuator`) and the load cases.
 
 This is the single copy of the physics set-up: :func:`tlp_env.simulate`, the Gymnasium
@@ -14,11 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from .. import waves
-from ..config import TLPConfig
-from . import kernels
-from .arrays import ModelArrays, Output, StateArrays
-from .layout import (
+from ..params.config import TLPConfig
+from ..physics import kernels
+from ..physics.arrays import ModelArrays, Output, StateArrays
+from ..physics.layout import (
     DG_SIZE,
     DG_T_TOP,
     DG_V_MIN,
@@ -32,7 +31,8 @@ from .layout import (
     ST_STROKE_CMD,
     STATUS_OK,
 )
-from .quantities import QUANTITIES, SOURCES, read_state
+from ..physics.quantities import QUANTITIES, SOURCES, read_state
+from ..sea import SeaState, WaveComponents
 
 __all__ = ["Actuator", "Model", "SimState", "parse_tendon_loads"]
 
@@ -111,7 +111,7 @@ class Model:
     """
 
     cfg: TLPConfig
-    sea: waves.SeaState
+    sea: SeaState
     tendon_loads: Any
     n: int
     fp: np.ndarray
@@ -133,7 +133,7 @@ class Model:
     x_ref: np.ndarray
     y_ref: np.ndarray
     actuator: Actuator
-    components: waves.WaveComponents | None = None
+    components: WaveComponents | None = None
     static_info: dict = field(default_factory=dict)
     gust_omega: np.ndarray = field(default_factory=lambda: np.zeros(0))
     gust_acos: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -351,7 +351,7 @@ class SimState:
 
     def snapshot(self) -> dict[str, Any]:
         """The physical quantities of the current state (SI units, signs as in
-        :mod:`tlp_env.config`).
+        :mod:`tlp_env.params.config`).
 
         Keys: every name of :data:`~tlp_env.physics.quantities.QUANTITIES` (floats; the
         ``"bool"`` quantities ``keel_dry`` and ``deck_wet`` as bool), plus ``tendon_x`` node

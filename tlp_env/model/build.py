@@ -1,12 +1,12 @@
-"""Set-up layer: packs a :class:`~tlp_env.config.TLPConfig` and a
-:class:`~tlp_env.waves.SeaState` into the flat arrays of the kernels
-(:class:`~tlp_env.physics.model.Model`) and solves the static equilibrium.
+"""Set-up layer: packs a :class:`~tlp_env.params.config.TLPConfig` and a
+:class:`~tlp_env.sea.SeaState` into the flat arrays of the kernels
+(:class:`~tlp_env.model.model.Model`) and solves the static equilibrium.
 
 This is the single copy of the physics set-up: :func:`tlp_env.simulate`, the Gymnasium
 environment and the campaigns all go through :func:`build_model`. Besides the tendon, the
 hull and the waves it sets up the low-frequency loads: the gusts (random-phase components
 of the sea state's wind spectrum, :mod:`tlp_env.sea.gusts`), the slowly varying current
-(:mod:`tlp_env.sea.current_variation`) and the wave drift (:mod:`tlp_env.drift`).
+(:mod:`tlp_env.sea.current_variation`) and the wave drift (:mod:`tlp_env.sea.drift`).
 """
 
 from __future__ import annotations
@@ -17,11 +17,9 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from .. import drift, waves
-from ..config import TLPConfig
-from ..sea import current_variation, gusts
-from ..validation import ValidationError
-from .layout import (
+from ..base.validation import ValidationError
+from ..params.config import TLPConfig
+from ..physics.layout import (
     FP_ACT_MAX,
     FP_ACT_MIN,
     FP_ACT_RATE,
@@ -94,8 +92,19 @@ from .layout import (
     IP_NLEV,
     IP_SIZE,
 )
+from ..physics.statics import solve_static
+from ..sea import (
+    SeaState,
+    WaveComponents,
+    current_variation,
+    current_velocity,
+    depth_factors,
+    drift,
+    gusts,
+    pressure_factor,
+    wave_components,
+)
 from .model import Actuator, Model, parse_tendon_loads
-from .statics import solve_static
 from .timestep import resolution_message, stable_dt, step_tension, wave_resolution_dt
 
 __all__ = ["build_model"]
@@ -145,7 +154,7 @@ def _bending_band(n: int, ei: float, h: float) -> np.ndarray:
 
 
 #: Cap of the steps per kinematics or gust interval [-]: more than any run may take
-#: (``tlp_env.simulate.MAX_TIME_STEPS``), and within the kernels' int64 parameters (a time
+#: (``tlp_env.model.simulate.MAX_TIME_STEPS``), and within the kernels' int64 parameters (a time
 #: step made tiny by extreme inputs, e.g. ``hydro.cd = 1e30``, would overflow them before
 #: the run-size check could say so).
 MAX_STEPS_PER_INTERVAL = 2**31
@@ -169,7 +178,7 @@ def _lowest_keel(length: float, keel_static: float, surge_static: float,
     return keel_static - actuator.stroke_max - extra - 0.5
 
 
-def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loads: Any = "all",
+def build_model(cfg: TLPConfig, sea: SeaState | None = None, *, tendon_loads: Any = "all",
                 sync_dt: float | None = None, actuator: Actuator | None = None,
                 static_tension: float = 0.0) -> Model:
     """Build the kernel arrays for a configuration and sea state.
@@ -191,12 +200,12 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
     static_tension : float
         The largest axial tension [N] of the static equilibrium, if known (internal: a model
         whose equilibrium tension outgrows the time step's margin is rebuilt with it, see
-        :func:`tlp_env.physics.timestep.stable_dt`).
+        :func:`tlp_env.model.timestep.stable_dt`).
     """
     if not isinstance(cfg, TLPConfig):
         raise ValueError(f"cfg must be a TLPConfig, got {type(cfg).__name__}")
-    sea = waves.SeaState() if sea is None else sea
-    if not isinstance(sea, waves.SeaState):
+    sea = SeaState() if sea is None else sea
+    if not isinstance(sea, SeaState):
         raise ValueError(f"sea must be a SeaState, got {type(sea).__name__}")
     actuator = Actuator() if actuator is None else actuator
     num, hydro, site = cfg.numerics, cfg.hydro, cfg.site
@@ -206,7 +215,7 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
     rho, g, depth = site.water_density, site.gravity, site.depth
     mask = parse_tendon_loads(tendon_loads, n)
 
-    comps = waves.wave_components(sea, depth, g) if sea.has_waves else None
+    comps = wave_components(sea, depth, g) if sea.has_waves else None
     mbar = cfg.tendon_mass_per_length + cfg.tendon_added_mass_per_length
     hull_block = _hull_mass_matrix(cfg)
     if not (math.isfinite(mbar) and all(math.isfinite(x) for x in hull_block)):
@@ -285,7 +294,7 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
 
     def current(x: Any) -> np.ndarray:
         if not varies:
-            return waves.current_velocity(sea, x, depth)
+            return current_velocity(sea, x, depth)
         return current_variation.current_velocity_at(sea, x, depth, 0.0)
 
     mid = 0.5 * (depth + length)
@@ -416,7 +425,7 @@ def build_model(cfg: TLPConfig, sea: waves.SeaState | None = None, *, tendon_loa
     return model
 
 
-def _wave_tables(model: Model, comps: waves.WaveComponents, levels: np.ndarray,
+def _wave_tables(model: Model, comps: WaveComponents, levels: np.ndarray,
                  keel_height: float) -> None:
     """Fill the coefficient tables of the wave kinematics at tendon nodes, hull levels and
     the surface point (wave elevation and its keel-pressure-attenuated counterpart)."""
@@ -425,7 +434,7 @@ def _wave_tables(model: Model, comps: waves.WaveComponents, levels: np.ndarray,
     ncomp = om.shape[0]
 
     def table(xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        fc, fs = waves.depth_factors(k[None, :], xs[:, None], depth)
+        fc, fs = depth_factors(k[None, :], xs[:, None], depth)
         ph = k[None, :] * ys[:, None] + eps[None, :]
         c, s = np.cos(ph), np.sin(ph)
         aw = (a * om)[None, :]
@@ -448,7 +457,7 @@ def _wave_tables(model: Model, comps: waves.WaveComponents, levels: np.ndarray,
     tab_h, nact_h = table(levels, np.full(levels.shape, y_hull))
     ph = k * y_hull + eps
     c, s = np.cos(ph), np.sin(ph)
-    kfac = waves.pressure_factor(k, np.array(keel_height), depth)
+    kfac = pressure_factor(k, np.array(keel_height), depth)
     tab_s = np.empty((1, 4, ncomp))
     tab_s[0, 0] = a * c
     tab_s[0, 1] = a * s
@@ -456,7 +465,7 @@ def _wave_tables(model: Model, comps: waves.WaveComponents, levels: np.ndarray,
     tab_s[0, 3] = a * kfac * c
     # frequencies [rad/s], then wave numbers [rad/m] (kinematics.kinematics_exact)
     model.omega = np.ascontiguousarray(np.concatenate([om, k]), dtype=float)
-    # the two sums of Newman's approximation (tlp_env.drift): rows (A cos, A sin, A cos,
+    # the two sums of Newman's approximation (tlp_env.sea.drift): rows (A cos, A sin, A cos,
     # A sin) of the phase k y + eps at the hull give (Re, ., Im, .) of sum A e^{i theta}
     tab_d = np.zeros((0, 4, ncomp))
     if model.cfg.hydro.wave_drift:

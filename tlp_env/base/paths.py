@@ -2,7 +2,7 @@
 
 One definition for every command and API that takes a path (``tlp`` and its flags,
 ``agents``' ``--json`` / ``--record`` / ``--plots``, the MCAP recorder's file name, the rerun
-export): each raises :class:`~tlp_env.validation.ValidationError` (a ``ValueError``) whose
+export): each raises :class:`~tlp_env.base.validation.ValidationError` (a ``ValueError``) whose
 one-line message starts with ``flag`` (the flag or parameter that named the path) and says
 what is wrong and what is expected. The command line prints it as ``tlp: error: ...`` with
 exit status 2.

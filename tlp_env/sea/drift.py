@@ -20,9 +20,9 @@ constant, :func:`spectral_tail_drift_force`, so that the mean is ``2 int_0^inf S
 the whole spectrum whatever the cut-off. Its slowly varying part is neglected (docs/drift.md
 gives the number).
 
-The coefficients of the preset hulls are computed once by :mod:`tlp_env.drift_bem`
+The coefficients of the preset hulls are computed once by :mod:`tlp_env.sea.drift_bem`
 (Capytaine BEM, far-field momentum formula) and committed as
-``tlp_env/data/drift_coefficients.json``; this module only reads and interpolates that
+``tlp_env/sea/data/drift_coefficients.json``; this module only reads and interpolates that
 table. ``docs/drift.md`` gives the model, its sources and what it neglects.
 """
 
@@ -39,7 +39,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import quad
 
-from .sea.spectra import spectral_density
+from .spectra import spectral_density
 
 __all__ = [
     "TABLE_PATH",
@@ -53,7 +53,8 @@ __all__ = [
     "spectral_tail_drift_force",
 ]
 
-#: The committed table of mean surge drift coefficients (made by ``python -m tlp_env.drift_bem``).
+#: The committed table of mean surge drift coefficients (made by
+#: ``python -m tlp_env.sea.drift_bem``).
 TABLE_PATH = Path(__file__).resolve().parent / "data" / "drift_coefficients.json"
 
 #: Relative tolerance when matching a configuration's hull to a table entry.
@@ -181,7 +182,7 @@ def drift_table(config: Any, path: str | Path | None = None) -> DriftTable:
     described = ", ".join(f"{k} = {v:g}" for k, v in geometry.items())
     raise ValueError(
         f"hydro.wave_drift: no drift coefficients for the hull ({described}) in "
-        f"{path or TABLE_PATH}; compute them with `python -m tlp_env.drift_bem --config "
+        f"{path or TABLE_PATH}; compute them with `python -m tlp_env.sea.drift_bem --config "
         "FILE.json` (needs the bem extra: pip install tlp-env[bem]) and commit the table"
     )
 
@@ -289,7 +290,7 @@ def drift_force(components: Any, coefficients: DriftCoefficients, t: ArrayLike,
     """Mean plus slowly varying surge drift force by Newman's approximation [N].
 
     ``F(t) = Re[(sum_i a_i D_i e^{i theta_i}) conj(sum_j a_j e^{i theta_j})] + tail`` with
-    ``theta_i = k_i y - omega_i t + eps_i`` (the phases of :mod:`tlp_env.waves`) and the
+    ``theta_i = k_i y - omega_i t + eps_i`` (the phases of :mod:`tlp_env.sea`) and the
     constant mean of the spectral tail above the cut-off (``coefficients.tail``).
 
     Parameters

@@ -52,7 +52,7 @@ def tendon_group_pitch_stiffness(tendon: TendonParams,
 
 
 def _paper_numerics(numerics: dict[str, object]) -> NumericsParams:
-    """The presets' numerics: the defaults of :class:`~tlp_env.config.NumericsParams` (hull
+    """The presets' numerics: the defaults of :class:`~tlp_env.params.config.NumericsParams` (hull
     levels on the wetted column; the earlier "legacy" placement was 0.16 m off the converged
     mean surge of the tall TLP in Hs 15 m) with the overrides ``numerics``."""
     return NumericsParams(**numerics)  # type: ignore[arg-type]
@@ -84,7 +84,7 @@ def quarter_issc(**numerics: object) -> TLPConfig:
     Parameters
     ----------
     **numerics
-        Overrides of :class:`~tlp_env.config.NumericsParams` fields, e.g. ``n_nodes=80``.
+        Overrides of :class:`~tlp_env.params.config.NumericsParams` fields, e.g. ``n_nodes=80``.
     """
     tendon = TendonParams(
         length=415.0, outer_diameter=0.8, inner_diameter=0.3464, density=7800.0,
@@ -111,7 +111,7 @@ def tall_tlp(**numerics: object) -> TLPConfig:
     Parameters
     ----------
     **numerics
-        Overrides of :class:`~tlp_env.config.NumericsParams` fields.
+        Overrides of :class:`~tlp_env.params.config.NumericsParams` fields.
     """
     issc = quarter_issc()
     tendon = TendonParams(
@@ -221,7 +221,7 @@ def station_keeping_platform(**numerics: object) -> TLPConfig:
     Parameters
     ----------
     **numerics
-        Overrides of :class:`~tlp_env.config.NumericsParams` fields.
+        Overrides of :class:`~tlp_env.params.config.NumericsParams` fields.
     """
     cfg = quarter_issc(**numerics)
     return cfg.replace(**{f"hull.{k}": v for k, v in TOPSIDES.items()})

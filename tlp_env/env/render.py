@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from . import waves
-from .physics import kinematics
+from ..physics import kinematics
+from ..sea import current_velocity, elevation
 
 #: An environment (:class:`tlp_env.TLPEnv`; not imported here: the environment imports
 #: this module).
@@ -61,14 +61,14 @@ def scene(env: TLPEnv) -> dict[str, Any]:
     wide = y0 + np.linspace(-_WAVE_VIEW, _WAVE_VIEW, 241)
     if model.components is not None:
         ramp = kinematics.ramp_factor(state.time, cfg.numerics.ramp_duration)[0]
-        eta = ramp * np.asarray(waves.elevation(model.components, ys, state.time))
-        eta_wide = ramp * np.asarray(waves.elevation(model.components, wide, state.time))
+        eta = ramp * np.asarray(elevation(model.components, ys, state.time))
+        eta_wide = ramp * np.asarray(elevation(model.components, wide, state.time))
     else:
         eta = np.zeros_like(ys)
         eta_wide = np.zeros_like(wide)
     water = np.column_stack([ys, depth + eta])
     levels = np.linspace(0.05 * depth, depth, _N_CURRENT_ARROWS)
-    speeds = np.asarray(waves.current_velocity(sea, levels, depth), dtype=float)
+    speeds = np.asarray(current_velocity(sea, levels, depth), dtype=float)
     tp = sea.peak_period if sea.has_waves else float("nan")
     text = (f"t = {snap['time']:6.1f} s   Hs = {sea.hs:4.1f} m   Tp = {tp:4.1f} s   "
             f"current {sea.current_tidal + sea.current_wind:+.2f} m/s\n"

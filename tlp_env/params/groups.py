@@ -1,7 +1,7 @@
 """The parameter groups of the single-tendon TLP model, in SI units (frozen, validated).
 
 :class:`TendonParams`, :class:`HullParams`, :class:`SiteParams`, :class:`HydroParams` and
-:class:`NumericsParams` are collected in :class:`tlp_env.config.TLPConfig` (frame, signs
+:class:`NumericsParams` are collected in :class:`tlp_env.params.config.TLPConfig` (frame, signs
 and error wording there). Each field documents its unit and sign convention; invalid
 values raise :class:`ValueError` with the dotted name of the field and the allowed range.
 """
@@ -12,7 +12,14 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from .validation import ValidationError, check_bool, check_choice, check_real, is_integer, is_real
+from ..base.validation import (
+    ValidationError,
+    check_bool,
+    check_choice,
+    check_real,
+    is_integer,
+    is_real,
+)
 
 __all__ = [
     "HullParams",
@@ -29,7 +36,7 @@ _KINEMATICS_AT = ("static", "instantaneous")
 
 def _number(name: str, value: Any, **bounds: Any) -> float:
     """``value`` as a float: a real number, finite, then within ``bounds`` (those of
-    :func:`~tlp_env.validation.check_real`), each failure with its own wording."""
+    :func:`~tlp_env.base.validation.check_real`), each failure with its own wording."""
     if not is_real(value):
         check_real(name, value, rule="a real number")
     check_real(name, value, rule="finite")
@@ -280,7 +287,7 @@ class HydroParams:
     wave_drift : bool
         Whether the hull feels the second-order (potential-flow) wave drift force in surge:
         mean and slowly varying, by Newman's approximation from the hull's mean drift
-        coefficients ``D(omega)`` [N/m^2] (:mod:`tlp_env.drift`, a committed BEM table).
+        coefficients ``D(omega)`` [N/m^2] (:mod:`tlp_env.sea.drift`, a committed BEM table).
         Default False: the paper's model.
     """
 

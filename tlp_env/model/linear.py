@@ -16,11 +16,11 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from ..config import TLPConfig
-from ..validation import check_int
-from ..waves import SeaState
+from ..base.validation import check_int
+from ..params.config import TLPConfig
+from ..physics.statics import static_residual
+from ..sea import SeaState
 from .build import build_model
-from .statics import static_residual
 
 __all__ = ["Modes", "linear_modes"]
 

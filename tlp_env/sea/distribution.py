@@ -1,6 +1,6 @@
 """Long-term distribution of sea states at a site: the episodes of :class:`tlp_env.TLPEnv`.
 
-A sea state (waves, current, wind; :class:`~tlp_env.waves.SeaState`) is drawn per episode
+A sea state (waves, current, wind; :class:`~tlp_env.sea.SeaState`) is drawn per episode
 from :class:`SeaStateDistribution`. The default is a *representative* deep-water,
 Gulf-of-Mexico-like operational (non-hurricane) climate, not measured data of one site:
 
@@ -48,8 +48,8 @@ from typing import Any
 
 import numpy as np
 
-from .validation import fields_from_dict
-from .waves import SeaState
+from ..base.validation import fields_from_dict
+from .state import SeaState
 
 __all__ = ["SeaStateDistribution", "jonswap_gamma_dnv"]
 
@@ -128,7 +128,7 @@ class SeaStateDistribution:
     opposing_probability : float
         Probability [-] that the current flows against the waves (negative ``current_tidal``).
     current_profile : {"power", "uniform"}
-        Profile of the drawn current (see :class:`~tlp_env.waves.SeaState`).
+        Profile of the drawn current (see :class:`~tlp_env.sea.SeaState`).
     wind_scatter : float
         Log-standard deviation [-] of the wind speed about the fully developed value (>= 0).
     wind_current_factor : float
@@ -286,7 +286,7 @@ class SeaStateDistribution:
 
     def draw(self, rng: np.random.Generator) -> tuple[SeaState, None]:
         """:meth:`sample` with the interface of
-        :meth:`tlp_env.site_climate.SiteClimate.draw`: ``(sea_state, None)`` (this
+        :meth:`tlp_env.sea.climate.SiteClimate.draw`: ``(sea_state, None)`` (this
         distribution has no regimes)."""
         return self.sample(rng), None
 

@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass, field, fields
 from typing import Any
 
-from .params import HullParams, HydroParams, NumericsParams, SiteParams, TendonParams
+from .groups import HullParams, HydroParams, NumericsParams, SiteParams, TendonParams
 
 __all__ = [
     "HullParams",

@@ -1,8 +1,8 @@
 """Mean surge drift coefficients ``D(omega)`` of the preset hulls by BEM, written as a table.
 
-Run ``python -m tlp_env.drift_bem`` (needs the ``bem`` extra: ``pip install tlp-env[bem]``,
-i.e. Capytaine >= 3.0) to recompute ``tlp_env/data/drift_coefficients.json``; the runtime
-module :mod:`tlp_env.drift` reads that table with numpy only.
+Run ``python -m tlp_env.sea.drift_bem`` (needs the ``bem`` extra: ``pip install tlp-env[bem]``,
+i.e. Capytaine >= 3.0) to recompute ``tlp_env/sea/data/drift_coefficients.json``; the runtime
+module :mod:`tlp_env.sea.drift` reads that table with numpy only.
 
 Method (docs/drift.md): Capytaine's linear potential-flow BEM solves the diffraction problem
 and the radiation problems of the hull free in surge and pitch about the keel pin (deep
@@ -320,7 +320,7 @@ def _geometry(config) -> dict[str, float]:
 
 def _preset_hulls() -> list[tuple[str, list[str], object]]:
     """Distinct preset hulls: (entry name, presets sharing it, a configuration)."""
-    from . import presets
+    from ..params import presets
 
     entries: list[tuple[str, list[str], object]] = []
     for name in presets.NAMES:
@@ -394,7 +394,7 @@ def _write(table: dict[str, object], path: Path) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Command line: compute the drift coefficient table (see ``--help``)."""
     parser = argparse.ArgumentParser(
-        prog="python -m tlp_env.drift_bem",
+        prog="python -m tlp_env.sea.drift_bem",
         description="Mean surge wave drift coefficients D(omega) [N/m^2] (mean force D a^2 in "
                     "regular waves of amplitude a [m]) of the preset hulls, by Capytaine BEM "
                     "and the far-field momentum formula, deep water. Frequencies in rad/s.")
@@ -411,7 +411,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     omegas = [round(float(w), 4) for w in np.arange(0.2, 2.0 + 1e-9, args.omega_step)]
     check = [0.4, 0.6, 0.8, 1.2, 1.6, 2.0]
     if args.config is not None:
-        from .config import TLPConfig
+        from ..params.config import TLPConfig
 
         config = TLPConfig.from_dict(json.loads(args.config.read_text(encoding="utf-8")))
         hulls = [(args.config.stem, [], config)]
@@ -428,8 +428,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                   "surge_rao_abs": "m/m", "pitch_rao_abs": "rad/m"},
         "method": "Capytaine linear potential-flow BEM with an interior lid, deep water; "
                   "far-field formula on the Kochin function (energy form of Maruo 1960; the "
-                  "momentum form is stored as a check); tlp_env.drift_bem",
-        "made_by": "python -m tlp_env.drift_bem",
+                  "momentum form is stored as a check); tlp_env.sea.drift_bem",
+        "made_by": "python -m tlp_env.sea.drift_bem",
     })
     for name, presets_, config in hulls:
         print(f"{name}: D = {config.hull.outer_diameter:.3f} m ...", file=sys.stderr, flush=True)

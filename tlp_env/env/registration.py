@@ -1,0 +1,103 @@
+"""Registers the Gymnasium ids of :class:`tlp_env.env.TLPEnv` (run by ``import tlp_env``).
+
+* ``"tlp_env/StationKeeping-v0"``: the tensioner acts.
+* ``"tlp_env/Passive-v0"``: the passive platform (``actuation=False``).
+* ``"tlp_env/StationKeeping-v1"``, ``"tlp_env/Passive-v1"``: the v1 benchmark
+  (:mod:`tlp_env.env.v1`: site climate with storms and eddies, gusts, drift, 1 h episodes).
+* ``"tlp_env/StationKeeping-v2"``, ``"tlp_env/Passive-v2"``: v2 (:mod:`tlp_env.env.v2`).
+
+Every id is registered with its default horizon as ``max_episode_steps``
+(:data:`tlp_env.env.ids.REGISTERED_STEPS`: 600, 3600, 3600 steps), so tools that read the
+registry see it; the entry points (:mod:`tlp_env.env.entry`) add a ``TimeLimit`` of
+``round(episode_seconds / control_dt)`` steps when the keyword arguments change it.
+
+This module imports only :mod:`.ids` and, when it registers, gymnasium: the entry points are
+strings, so the environment and the physics load at the first ``gymnasium.make``.
+:func:`register_when_gymnasium_loads` (what ``import tlp_env`` calls) registers at once if
+gymnasium is already imported, and otherwise right after it is, so ``import tlp_env``
+itself imports neither.
+"""
+
+from __future__ import annotations
+
+import importlib.abc
+import importlib.util
+import sys
+import warnings
+from types import ModuleType
+
+from .ids import (
+    ENV_ID_PASSIVE,
+    ENV_ID_PASSIVE_V1,
+    ENV_ID_PASSIVE_V2,
+    ENV_ID_STATION_KEEPING,
+    ENV_ID_STATION_KEEPING_V1,
+    ENV_ID_STATION_KEEPING_V2,
+    REGISTERED_STEPS,
+)
+
+__all__ = ["register_envs", "register_when_gymnasium_loads"]
+
+_ENTRY_POINT = "tlp_env.env:make_time_limited"
+_ENTRY_POINT_V1 = "tlp_env.env:make_v1"
+_ENTRY_POINT_V2 = "tlp_env.env:make_v2"
+
+
+#: gymnasium's ``make`` warns that an id is "out of date" when a later version is
+#: registered. v0 and v1 are two tasks, not a revision: v0 stays supported (its published
+#: results reproduce), so that warning is silenced for the ids of tlp_env only.
+_OUT_OF_DATE = r".*The environment tlp_env/[A-Za-z]+-v\d+ is out of date"
+
+
+def register_envs() -> None:
+    """Register the six ids (idempotent; imports gymnasium)."""
+    from gymnasium.envs.registration import register, registry
+
+    for env_id, entry, kwargs in (
+            (ENV_ID_STATION_KEEPING, _ENTRY_POINT, {"actuation": True}),
+            (ENV_ID_PASSIVE, _ENTRY_POINT, {"actuation": False}),
+            (ENV_ID_STATION_KEEPING_V1, _ENTRY_POINT_V1, {"actuation": True}),
+            (ENV_ID_PASSIVE_V1, _ENTRY_POINT_V1, {"actuation": False}),
+            (ENV_ID_STATION_KEEPING_V2, _ENTRY_POINT_V2, {"actuation": True}),
+            (ENV_ID_PASSIVE_V2, _ENTRY_POINT_V2, {"actuation": False})):
+        if env_id not in registry:
+            register(id=env_id, entry_point=entry, kwargs=kwargs,
+                     max_episode_steps=REGISTERED_STEPS[env_id])
+    warnings.filterwarnings("ignore", message=_OUT_OF_DATE, category=DeprecationWarning)
+
+
+class _AfterGymnasiumImport(importlib.abc.MetaPathFinder):
+    """Finds nothing itself: on the first import of gymnasium it wraps gymnasium's own
+    loader so that :func:`register_envs` runs once gymnasium's ``__init__`` has run."""
+
+    def find_spec(self, fullname: str, path: object = None, target: object = None):
+        if fullname != "gymnasium":
+            return None
+        sys.meta_path.remove(self)  # one shot; the search below must not find us again
+        spec = importlib.util.find_spec(fullname)
+        if spec is None or spec.loader is None:
+            return spec
+        spec.loader = _RegisteringLoader(spec.loader)
+        return spec
+
+
+class _RegisteringLoader(importlib.abc.Loader):
+    def __init__(self, loader: importlib.abc.Loader) -> None:
+        self._loader = loader
+
+    def create_module(self, spec):  # type: ignore[no-untyped-def]
+        return self._loader.create_module(spec)
+
+    def exec_module(self, module: ModuleType) -> None:
+        self._loader.exec_module(module)  # type: ignore[attr-defined]
+        register_envs()
+
+
+def register_when_gymnasium_loads() -> None:
+    """Register the ids now if gymnasium is imported, else right after its import (nothing
+    if gymnasium is not installed or blocked, ``sys.modules["gymnasium"] = None``)."""
+    if sys.modules.get("gymnasium") is not None:
+        register_envs()
+    elif "gymnasium" not in sys.modules and \
+            not any(isinstance(f, _AfterGymnasiumImport) for f in sys.meta_path):
+        sys.meta_path.insert(0, _AfterGymnasiumImport())
