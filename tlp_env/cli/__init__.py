@@ -11,8 +11,12 @@ It imports downward (the core of :mod:`tlp_env`, :mod:`logging_tools`, :mod:`age
 * :mod:`.common`, :mod:`.summary`, :mod:`.errors` — shared flags, the summary table, and
   the one error type (:class:`~.errors.UsageError`).
 
-Building the parser imports nothing heavy: gymnasium, mcap, rerun, stable-baselines3,
-torch, xarray and dask load when a command runs. Every user mistake ends in one line
+``tlp --help`` (and ``tlp`` with no or an unknown command) builds a parser of the command
+names and their one-line help from :data:`COMMANDS` and imports none of the command
+modules, so it loads neither numpy's dependants (scipy, numba) nor gymnasium; ``tlp
+COMMAND ...`` builds that command's parser only. Building any parser imports nothing
+heavy: gymnasium, mcap, rerun, stable-baselines3, torch, xarray and dask load when a
+command runs. Every user mistake ends in one line
 ``tlp: error: ...`` on stderr and exit status 2, before any long work and without leaving
 a partial output file; a missing optional extra says what to install.
 """
@@ -20,31 +24,51 @@ a partial output file; a missing optional extra says what to install.
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 from .. import __version__
-from . import agents, campaign, replay, run, simulate
-from .errors import UsageError, named_value_error
-from .extras import check_extras, missing_extra_message
 
 __all__ = ["COMMANDS", "UsageError", "build_parser", "main"]
 
-#: sub-command builders, in the order of ``tlp --help``: each adds its parser.
-COMMANDS: dict[str, Callable[[Any], None]] = {
-    "run": run.build,
-    "simulate": simulate.build,
-    "replay": replay.build_replay,
-    "recover": replay.build_recover,
-    "campaign": campaign.build,
-    "train": agents.build_train,
-    "evaluate": agents.build_evaluate,
+#: The sub-commands in the order of ``tlp --help``: name -> (module of :mod:`tlp_env.cli`,
+#: the function in it that adds the parser, the one-line help that parser has;
+#: ``tests/test_cli.py`` checks that the two help texts agree).
+COMMANDS: dict[str, tuple[str, str, str]] = {
+    "run": ("run", "build",
+            "run one recorded episode (the main job) and print its response"),
+    "simulate": ("simulate", "build", "simulate one sea state and print a summary"),
+    "replay": ("replay", "build_replay",
+               "view a recording in rerun (or save an .rrd; or re-simulate it)"),
+    "recover": ("replay", "build_recover", "salvage an unfinished or damaged recording"),
+    "campaign": ("campaign", "build", "run a Monte Carlo / grid campaign from a TOML spec"),
+    "train": ("agents", "build_train", "train a station-keeping agent (stable-baselines3)"),
+    "evaluate": ("agents", "build_evaluate",
+                 "compare passive, the classical controllers and an agent on held-out sea "
+                 "states"),
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``tlp`` argument parser with every sub-command (imports nothing heavy)."""
+def __getattr__(name: str) -> Any:
+    if name == "UsageError":  # the one error type, from the module that defines it
+        from .errors import UsageError
+
+        return UsageError
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def build_parser(commands: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The ``tlp`` argument parser (imports nothing heavy).
+
+    Parameters
+    ----------
+    commands : sequence of str, optional
+        The sub-commands whose full parsers are built (default: all of them); the others
+        are listed with their one-line help only, and building them imports no command
+        module.
+    """
     parser = argparse.ArgumentParser(
         prog="tlp",
         description="tlp-env: single-tendon tension leg platform simulator. All quantities "
@@ -52,9 +76,20 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"tlp-env {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for build in COMMANDS.values():
-        build(sub)
+    full = set(COMMANDS if commands is None else commands)
+    for name, (module, builder, summary) in COMMANDS.items():
+        if name in full:
+            getattr(importlib.import_module(f".{module}", __name__), builder)(sub)
+        else:
+            sub.add_parser(name, help=summary)
     return parser
+
+
+def _command(argv: Sequence[str]) -> list[str]:
+    """The sub-command named in ``argv`` (the first argument that is not an option: ``tlp``
+    itself has no option that takes a value), as a list of at most one name."""
+    first = next((a for a in argv if not a.startswith("-")), None)
+    return [first] if first in COMMANDS else []
 
 
 def _error(message: str) -> int:
@@ -78,8 +113,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         as each command documents (3: ``tlp simulate`` stopped early, ``tlp campaign``
         had failed runs).
     """
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(_command(argv))
     args = parser.parse_args(argv)
+    from .errors import UsageError, named_value_error
+    from .extras import check_extras, missing_extra_message
+
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
