@@ -1,5 +1,8 @@
 """The layers of the code base (README, Architecture): read from the source with ``ast``.
 
+* every folder imports only its own layer and the layers below it in :data:`LAYERS` (the
+  one table of the layer order, which README's Architecture quotes line for line); the
+  layers marked "nothing" import no other package of ours;
 * no import cycle among the project's modules, counting imports inside functions and
   ``TYPE_CHECKING`` blocks;
 * the core (``tlp_env`` without its command line ``tlp_env.cli``) imports neither
@@ -16,6 +19,44 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("tlp_env", "logging_tools", "agents")
 MAX_LINES = 600
+
+#: The layers, bottom first: (package, what it may import of ours, what it holds). "below":
+#: its own layer and the ones before it in this table; "nothing": its own package only.
+#: The package ``tlp_env`` is the root ``__init__`` alone (the public names); a module
+#: belongs to the longest package of this table that contains it.
+LAYERS: tuple[tuple[str, str, str], ...] = (
+    ("tlp_env.base", "nothing", "number checks, output paths, file writes, progress, version"),
+    ("tlp_env.physics", "nothing", "numba kernels and their array layout: arrays in, arrays out"),
+    ("tlp_env.params", "below", "frozen SI parameter groups, TLPConfig, the named presets"),
+    ("tlp_env.sea", "below", "sea states, spectra, waves, current, wind, gusts, drift, climate"),
+    ("tlp_env.model", "below", "set-up of params + sea into kernel arrays; simulate()"),
+    ("tlp_env.env", "below", "the Gymnasium env: tasks v0/v1/v2, rendering, ids, registration"),
+    ("tlp_env.campaign", "below", "Monte Carlo and grid campaigns on the model"),
+    ("tlp_env", "below", "the public names (loaded lazily) and the registration of the ids"),
+    ("logging_tools", "below", "MCAP telemetry: recorder, reader, recovery, replay"),
+    ("agents", "below", "controllers, training and evaluation of agents"),
+    ("tlp_env.cli", "below", "the tlp command line: imports any layer, nothing imports it"),
+)
+
+
+def layer_of(module: str) -> int:
+    """Index in :data:`LAYERS` of the package that holds ``module``."""
+    best = None
+    for index, (package, _, _) in enumerate(LAYERS):
+        if module == package or (package != "tlp_env" and module.startswith(package + ".")):
+            if best is None or len(package) > len(LAYERS[best][0]):
+                best = index
+    if best is None:
+        raise AssertionError(f"{module} is in no layer of LAYERS: a loose module or a new "
+                             "folder (add it to the table and to README's Architecture)")
+    return best
+
+
+def layer_table() -> str:
+    """:data:`LAYERS` as README's Architecture shows it (one line per layer, bottom first)."""
+    width = max(len(package) for package, _, _ in LAYERS)
+    return "\n".join(f"{i:>2}  {package:<{width}}  {imports:<7}  {what}"
+                      for i, (package, imports, what) in enumerate(LAYERS, 1))
 
 
 def _modules() -> dict[str, Path]:
@@ -70,6 +111,60 @@ def _graph() -> dict[str, set[str]]:
     # a package's __init__ importing its own submodules is not a dependency on the parent
     return {name: {d for d in deps if not name.startswith(d + ".")} for name, deps in
             graph.items()}
+
+
+def test_folders_import_downward_only():
+    """An import of a module in a later layer than the importer's (an upward import), or
+    of another package by a layer marked "nothing", fails; every module has a layer."""
+    mods = _modules()
+    known = set(mods)
+    bad = []
+    for name, path in mods.items():
+        own = layer_of(name)
+        for dep in _imports(name, path, known):
+            if name.startswith(dep + ".") and dep != "tlp_env":
+                continue  # a module of a package importing its parent package's names
+            target = layer_of(dep)
+            if target > own or (LAYERS[own][1] == "nothing" and target != own):
+                bad.append(f"{name} ({LAYERS[own][0]}) imports {dep} ({LAYERS[target][0]})")
+    assert not bad, "imports against the layer order of LAYERS:\n" + "\n".join(bad)
+
+
+def test_lazy_public_names_point_downward():
+    """``tlp_env``'s public names are strings (PEP 562), invisible to the import graph:
+    each must name a module of a layer below the root package's."""
+    import tlp_env
+
+    root = layer_of("tlp_env")
+    for public, (module, _) in tlp_env._LAZY.items():
+        assert layer_of("tlp_env" + module) < root, (public, module)
+
+
+def test_layer_order_rejects_an_upward_import(tmp_path):
+    """The check above can fail: a physics kernel importing the configuration, and a sea
+    module importing the model set-up, are reported."""
+    physics = tmp_path / "kernel.py"
+    physics.write_text("from ..params.config import TLPConfig\n")
+    sea = tmp_path / "state.py"
+    sea.write_text("from tlp_env.model import build\n")
+    known = {"tlp_env.params.config", "tlp_env.model.build", "tlp_env.model"}
+    deps = _imports("tlp_env.physics.kernel", physics, known)
+    assert deps == {"tlp_env.params.config"}
+    assert layer_of("tlp_env.params.config") != layer_of("tlp_env.physics.kernel")
+    assert LAYERS[layer_of("tlp_env.physics.kernel")][1] == "nothing"
+    (dep,) = _imports("tlp_env.sea.state", sea, known)
+    assert layer_of(dep) > layer_of("tlp_env.sea.state")
+
+
+def test_readme_quotes_the_layer_table():
+    """README's Architecture shows :data:`LAYERS` line for line, so it cannot drift."""
+    readme = (ROOT / "README.md").read_text()
+    section = readme.split("## Architecture", 1)[1].split("\n## ", 1)[0]
+    blocks = section.split("```")
+    assert len(blocks) >= 3, "README's Architecture has no code block"
+    assert blocks[1].strip("\n") == layer_table(), \
+        "README's Architecture table differs from tests/test_architecture.py's LAYERS:\n" + \
+        layer_table()
 
 
 def test_no_import_cycles():

@@ -88,6 +88,18 @@ def test_cli_modules_are_short():
         assert len(path.read_text().splitlines()) <= 600, path.name
 
 
+def test_command_table_help_is_each_parsers_help():
+    """``tlp --help`` lists the commands from ``cli.COMMANDS`` without building their
+    parsers: each one-line help there is the help its own builder gives."""
+    def helps(parser):
+        return {a.dest: a.help for a in parser._subparsers._group_actions[0]._choices_actions}
+
+    listed = helps(cli.build_parser(commands=()))
+    built = helps(cli.build_parser())
+    assert list(listed) == list(built) == list(cli.COMMANDS)
+    assert listed == built == {name: entry[2] for name, entry in cli.COMMANDS.items()}
+
+
 def test_presets_are_named_once():
     from tlp_env import presets
 

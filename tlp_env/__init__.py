@@ -20,9 +20,8 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from .base.version import __version__
 from .env.registration import register_when_gymnasium_loads as _register
-
-__version__ = "0.1.0"
 
 #: public name -> (module, name in it; None: the module itself)
 _LAZY: dict[str, tuple[str, str | None]] = {

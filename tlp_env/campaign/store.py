@@ -37,8 +37,8 @@ from typing import Any
 
 import numpy as np
 
-from .. import __version__
 from ..base.files import atomic_path, atomic_write, library_write_error
+from ..base.version import __version__
 from ..params import presets
 from .runfiles import (
     RUNS,
