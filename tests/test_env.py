@@ -519,16 +519,39 @@ def test_render_human_without_rerun(monkeypatch):
         TLPEnv(render_mode="human")
 
 
-def test_render_human_with_rerun(monkeypatch):
+def test_render_human_with_rerun(monkeypatch, tmp_path):
+    """``render_mode="human"`` logs one frame at reset and one per step: every entity of the
+    scene and every telemetry scalar the viewer documents, on the ``sim_time`` timeline (read
+    back from the logged stream with rerun's own reader)."""
     pytest.importorskip("rerun")
+    from rerun.chunk import RrdReader
+
     from tlp_env.env import render
 
-    monkeypatch.setattr(render.RerunViewer, "connect",
-                        lambda self: self.rec.memory_recording())
+    def memory_sink(self):  # what connect() does headless, without its warning
+        self.headless = True
+        self.memory = self.rec.memory_recording()
+
+    monkeypatch.setattr(render.RerunViewer, "connect", memory_sink)
     env = TLPEnv(render_mode="human")
     env.reset(seed=0)
-    env.step(np.zeros(1, np.float32))
+    steps = 3
+    for _ in range(steps):
+        env.step(np.zeros(1, np.float32))
+    path = tmp_path / "human.rrd"
+    path.write_bytes(env._renderer.memory.drain_as_bytes())
     env.close()
+    rows: dict[str, int] = {}
+    timelines = set()
+    for chunk in RrdReader(path).stream():
+        if not chunk.is_static:
+            rows[chunk.entity_path] = rows.get(chunk.entity_path, 0) + chunk.num_rows
+            timelines.update(chunk.to_record_batch().schema.names)
+    expected = {f"/scene/{k}" for k in ("tendon", "hull", "water", "current")} | {
+        f"/telemetry/{k}" for k in ("surge", "pitch", "tension_top", "tension_bottom",
+                                    "stroke", "wave_elevation")}
+    assert rows == dict.fromkeys(expected, steps + 1)
+    assert "sim_time" in timelines
 
 
 # ------------------------------------------------------------------ logger hooks

@@ -15,6 +15,7 @@ import pytest
 from conftest import coupled_modes_kwargs, taut_string_kwargs
 
 import tlp_env
+from logging_tools.resimulation import REPRODUCE_RTOL
 from tests.reference.coupled_modes import beam_string_hull_frequencies, coupled_frequencies
 from tests.reference.string_modes import bessel_frequencies
 from tests.reference.taut_string import static_offset
@@ -388,13 +389,14 @@ def test_dt_above_stability_limit_is_refused(issc):
 
 
 # ------------------------------------------------------------------ time step with explicit drag
-# Today's automatic time steps [s] (build_model(...).dt, no sync interval), computed before the
-# drag limit was added by /tmp/h7/dt_today.py:
+# The automatic time steps [s] (build_model(...).dt, no sync interval) of the default presets
+# before the explicit-drag limit was added, as commit f321954 (which added it) recorded them,
+# computed by
 #   for p in presets.NAMES: for hs in (0, 9, 15): for uc in (0, 1, 2):
 #       build_model(getattr(presets, p)(), SeaState(hs=hs, current_tidal=uc, seed=1)).dt
-# The drag limit must not bind for any default preset: these stay (committed numbers from an
-# earlier process: compared to 1e-12, a few ulps of the eigenvalue solver; a binding limit
-# would change them by percents).
+# The drag limit must not bind for any default preset: these stay. They are committed numbers
+# from another process, so they are compared within REPRODUCE_RTOL (1e-8: another build's
+# rounding of the eigenvalue solver); a binding limit would change them by percents.
 _DT_TODAY = {
     "quarter_issc": (0.06972482815331282, 0.05162406568135777, 0.045256278617214395),
     "tall_tlp": (0.14011867715476, 0.10385355945825994, 0.09107046685468863),
@@ -409,7 +411,7 @@ def test_default_presets_time_step_unchanged_by_drag_limit(preset, current):
     cfg = getattr(presets, preset)()
     for hs, dt in zip((0.0, 9.0, 15.0), _DT_TODAY[preset], strict=True):
         model = build_model(cfg, SeaState(hs=hs, current_tidal=current, seed=1))
-        assert model.dt == pytest.approx(dt, rel=1e-12), (preset, hs, current)
+        assert model.dt == pytest.approx(dt, rel=REPRODUCE_RTOL), (preset, hs, current)
 
 
 def test_explicit_drag_stability_bound_of_the_scheme():

@@ -314,52 +314,53 @@ def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
                    text: str | None = None) -> CampaignSpec:
     """Validate a spec given as a (TOML-like) mapping; see :func:`load_spec`."""
     top = Table(data, "", source)
-    camp = Table(top.get("campaign"), "campaign", source)
-    simt = Table(top.get("simulation"), "simulation", source)
-    seat = Table(top.get("sea"), "sea", source)
-    fixt = Table(top.get("fixed"), "fixed", source)
-    samt = Table(top.get("sampling"), "sampling", source)
-    outt = Table(top.get("outputs"), "outputs", source)
-    rept = Table(top.get("report"), "report", source)
+    campaign_table = Table(top.get("campaign"), "campaign", source)
+    simulation_table = Table(top.get("simulation"), "simulation", source)
+    sea_table = Table(top.get("sea"), "sea", source)
+    fixed_table = Table(top.get("fixed"), "fixed", source)
+    sampling_table = Table(top.get("sampling"), "sampling", source)
+    outputs_table = Table(top.get("outputs"), "outputs", source)
+    report_table = Table(top.get("report"), "report", source)
     vary = top.get("vary")
     top.finish()
 
     default_name = Path(source).stem if source else "campaign"
-    name = camp.plain_name("name", default_name)
-    title = camp.string("title", name)
+    name = campaign_table.plain_name("name", default_name)
+    title = campaign_table.string("title", name)
     if any(ord(c) < 32 or ord(c) == 127 for c in title):
-        raise camp.error("title", f"must be one line without control characters, got "
-                                  f"{title!r}")
-    description = camp.string("description", "")
-    seed = camp.integer("seed", 0)
-    wave_seeds = camp.string("wave_seeds", "per_run", sampling.WAVE_SEED_MODES)
-    camp.finish()
+        raise campaign_table.error("title", "must be one line without control characters, "
+                                            f"got {title!r}")
+    description = campaign_table.string("description", "")
+    seed = campaign_table.integer("seed", 0)
+    wave_seeds = campaign_table.string("wave_seeds", "per_run", sampling.WAVE_SEED_MODES)
+    campaign_table.finish()
 
-    preset = simt.string("preset", "quarter_issc", PRESETS)
-    duration = simt.number("duration", required=True, positive=True, unit="s")
-    start = simt.string("start", "static", ("static", "rest"))
-    tendon_loads = check_tendon_loads(simt.get("tendon_loads", "all"),
+    preset = simulation_table.string("preset", "quarter_issc", PRESETS)
+    duration = simulation_table.number("duration", required=True, positive=True, unit="s")
+    start = simulation_table.string("start", "static", ("static", "rest"))
+    tendon_loads = check_tendon_loads(simulation_table.get("tendon_loads", "all"),
                                        "simulation.tendon_loads", source)
-    output_dt = simt.number("output_dt", None, positive=True, unit="s")
-    simt.finish()
+    output_dt = simulation_table.number("output_dt", None, positive=True, unit="s")
+    simulation_table.finish()
 
     sea_fields = frozenset(f.name for f in dataclasses.fields(SeaState))
-    sea = dict(seat.data)
+    sea = dict(sea_table.data)
     for k in sea:
-        seat.used.add(k)
+        sea_table.used.add(k)
         if k not in sea_fields:
-            raise seat.error(k, f"SeaState has no field {k!r}; fields: {sorted(sea_fields)}")
+            raise sea_table.error(k, f"SeaState has no field {k!r}; fields: {sorted(sea_fields)}")
         if k == "seed":
-            raise seat.error(k, "wave seeds come from campaign.seed and campaign.wave_seeds; "
-                                "vary 'sea.seed' in a grid to set them explicitly")
+            raise sea_table.error(k, "wave seeds come from campaign.seed and "
+                                     "campaign.wave_seeds; vary 'sea.seed' in a grid to set "
+                                     "them explicitly")
     try:
         SeaState(**sea)
     except ValueError as exc:
         bad = next((k for k in sea if f"SeaState.{k} " in str(exc)), None)
         raise SpecError(f"sea.{bad}" if bad else "sea", str(exc), source) from None
 
-    fixed = dict(fixt.data)
-    fixt.used.update(fixed)
+    fixed = dict(fixed_table.data)
+    fixed_table.used.update(fixed)
     for k in fixed:
         if k.startswith("sea."):
             raise SpecError(f'fixed."{k}"', "put SeaState fields in the [sea] table", source)
@@ -392,34 +393,35 @@ def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
         if path.startswith("sea.") and path[4:] in sea:
             raise SpecError(f"vary[{i}].path", f"{path!r} is also in [sea]", source)
 
-    if samt.has("count"):
-        count = samt.integer("count", minimum=1)
+    if sampling_table.has("count"):
+        count = sampling_table.integer("count", minimum=1)
     elif sampled:
-        raise samt.error("count", "is required when a parameter is sampled")
+        raise sampling_table.error("count", "is required when a parameter is sampled")
     else:
         count = 1
-    method = samt.string("method", "random", sampling.METHODS)
-    samt.finish()
+    method = sampling_table.string("method", "random", sampling.METHODS)
+    sampling_table.finish()
 
-    series = outt.strings("series", _DEFAULT_SERIES, SERIES)
-    heights = outt.numbers("tendon_heights", ())
+    series = outputs_table.strings("series", _DEFAULT_SERIES, SERIES)
+    heights = outputs_table.numbers("tendon_heights", ())
     for j, h in enumerate(heights):
         if not 0.0 <= h <= cfg.tendon.length:
-            raise outt.error(f"tendon_heights[{j}]", f"must be in [0, tendon.length = "
-                                                     f"{cfg.tendon.length:g}] m, got {h:g}")
+            raise outputs_table.error(f"tendon_heights[{j}]", "must be in [0, tendon.length = "
+                                      f"{cfg.tendon.length:g}] m, got {h:g}")
     if len(set(heights)) != len(heights):
-        raise outt.error("tendon_heights", f"has duplicate entries: {list(heights)}")
+        raise outputs_table.error("tendon_heights", f"has duplicate entries: {list(heights)}")
     if not series and not heights:
-        raise outt.error("series", "no outputs: give series or tendon_heights")
+        raise outputs_table.error("series", "no outputs: give series or tendon_heights")
     default_profiles = tuple(float(t) for t in
                              [round(ramp + (duration - ramp) * (k / 5), 6) for k in range(6)])
-    profile_times = outt.numbers("profile_times", default_profiles if duration > ramp else ())
+    profile_times = outputs_table.numbers("profile_times",
+                                          default_profiles if duration > ramp else ())
     for j, t in enumerate(profile_times):
         if not 0.0 <= t <= duration:
-            raise outt.error(f"profile_times[{j}]", f"must be in [0, duration = {duration:g}] s,"
-                                                    f" got {t:g}")
-    keep = outt.boolean("keep_timeseries", True)
-    outt.finish()
+            raise outputs_table.error(f"profile_times[{j}]",
+                                      f"must be in [0, duration = {duration:g}] s, got {t:g}")
+    keep = outputs_table.boolean("keep_timeseries", True)
+    outputs_table.finish()
 
     outputs = series + tuple(tendon_output_name(h) for h in heights)
     sample_dt = output_dt if output_dt is not None else cfg.numerics.output_dt
@@ -431,15 +433,15 @@ def spec_from_dict(data: Mapping[str, Any], *, source: str | None = None,
         n_nodes=max(n for _, n in nodes), n_outputs=len(outputs),
         n_statistics=len(STATISTICS), n_snapshots=len(profile_times), keep=keep,
         source=source)
-    plots = rept.strings("plots", ("auto",), (*PLOTS, "auto"))
+    plots = report_table.strings("plots", ("auto",), (*PLOTS, "auto"))
     if "auto" in plots and len(plots) > 1:
-        raise rept.error("plots", "'auto' cannot be combined with other plot kinds")
+        raise report_table.error("plots", "'auto' cannot be combined with other plot kinds")
     default_plot = tuple(o for o in outputs if o == "pitch" or o == "surge"
                          or o.startswith("tendon_surge_")) or outputs[:3]
-    plot_outputs = rept.strings("outputs", default_plot, outputs)
-    table = rept.strings("statistics", ("mean", "std", "min", "max"), STATISTICS)
-    dpi = rept.integer("dpi", 100, minimum=20)
-    rept.finish()
+    plot_outputs = report_table.strings("outputs", default_plot, outputs)
+    table = report_table.strings("statistics", ("mean", "std", "min", "max"), STATISTICS)
+    dpi = report_table.integer("dpi", 100, minimum=20)
+    report_table.finish()
 
     return CampaignSpec(
         name=name, title=title, description=description, seed=seed, wave_seeds=wave_seeds,

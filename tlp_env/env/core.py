@@ -429,15 +429,15 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         st = state.st
         stroke_prev = st[lay.ST_STROKE]
         state.command_stroke(a * self._up if a >= 0.0 else a * self._down)
-        ext = state.extremes
-        ext[0] = math.inf
-        ext[2] = -math.inf
+        extremes = state.extremes  # the step's own extremes: reset, then kept by the kernel
+        extremes[lay.EX_V_MIN] = math.inf
+        extremes[lay.EX_T_TOP_MAX] = -math.inf
         ev = state.ev_count
         keel0 = ev[lay.EV_KEEL_DRY]
         deck0 = ev[lay.EV_DECK_WET]
         status = state.step(self._n_sub)[0]
-        t_min = ext[0]
-        t_max = ext[2]
+        t_min = extremes[lay.EX_V_MIN]  # least vertical tension over the step [N]
+        t_max = extremes[lay.EX_T_TOP_MAX]  # greatest top tension over the step [N]
 
         # ---- observation and failure
         obs, finite, surge, t_top = self._observe(state)

@@ -21,6 +21,10 @@ from ..physics.layout import (
     DG_SIZE,
     DG_T_TOP,
     DG_V_MIN,
+    EX_SIZE,
+    EX_T_TOP_MAX,
+    EX_V_MIN,
+    EX_V_MIN_TIME,
     FP_CURRENT_HULL,
     FP_GUST_LEVELS,
     ST_GUST_J,
@@ -262,7 +266,9 @@ class SimState:
         self.ev_count = np.zeros(3, dtype=np.int64)
         self.ev_times = np.full((3, _MAX_EVENTS), np.nan)
         self.ev_duration = np.zeros(3)
-        self.extremes = np.array([np.inf, 0.0, -np.inf])
+        self.extremes = np.zeros(EX_SIZE)  # slots EX_* (layout): running extremes since reset
+        self.extremes[EX_V_MIN] = np.inf
+        self.extremes[EX_T_TOP_MAX] = -np.inf
         self.dg = np.zeros(DG_SIZE + 3)
         self.status = STATUS_OK
         self._f = np.zeros(m)
@@ -294,10 +300,10 @@ class SimState:
         """Recompute kinematics, forces, accelerations and energy at the current state."""
         self.status = int(kernels.integrate(*self._kernel_args(), kernels.REFRESH, 0,
                                             *self._no_output, 0, False)[0])
-        if self.dg[DG_V_MIN] < self.extremes[0]:
-            self.extremes[0] = self.dg[DG_V_MIN]
-            self.extremes[1] = self.time
-        self.extremes[2] = max(self.extremes[2], self.dg[DG_T_TOP])
+        if self.dg[DG_V_MIN] < self.extremes[EX_V_MIN]:
+            self.extremes[EX_V_MIN] = self.dg[DG_V_MIN]
+            self.extremes[EX_V_MIN_TIME] = self.time
+        self.extremes[EX_T_TOP_MAX] = max(self.extremes[EX_T_TOP_MAX], self.dg[DG_T_TOP])
 
     @property
     def time(self) -> float:

@@ -37,8 +37,9 @@ __all__ = [
 ]
 
 MAX_OUTPUT_BYTES = 4 * 2**30
-"""Largest output of one :func:`simulate` run [bytes] (4 GiB: a sixth of this 24 GiB
-machine, leaving room to analyse it; split longer runs or raise ``output_dt``)."""
+"""Largest output of one :func:`simulate` run [bytes] (4 GiB: a fixed bound, independent
+of the machine, that leaves room in a workstation's memory for the copies an analysis of
+the response makes; split longer runs or raise ``output_dt``)."""
 
 MAX_TIME_STEPS = 2_000_000_000
 """Most time steps of one :func:`simulate` run (about 1.5 hours of one core at the measured
@@ -393,11 +394,13 @@ def run_model(model: Model, state: Any, duration: float, output_dt: float, *,
     events.sort(key=lambda e: e["time"])
     durations = {name: float(state.ev_duration[k]) for k, name in enumerate(lay.EV_NAMES)}
     counts = {name: int(state.ev_count[k]) for k, name in enumerate(lay.EV_NAMES)}
+    min_tension = float(state.extremes[lay.EX_V_MIN])  # least vertical tension [N]
+    min_tension_time = float(state.extremes[lay.EX_V_MIN_TIME])  # its time [s]
     if state.ev_count[lay.EV_SLACK] > 0:
         warnings.warn(
             f"tendon compression/slack: {int(state.ev_count[lay.EV_SLACK])} episode(s), "
             f"{durations['slack']:.3g} s in all, minimum vertical tension "
-            f"{state.extremes[0] / 1e6:.4g} MN at t = {state.extremes[1]:.1f} s",
+            f"{min_tension / 1e6:.4g} MN at t = {min_tension_time:.1f} s",
             TendonSlackWarning, stacklevel=3,
         )
     if status != lay.STATUS_OK:
@@ -407,8 +410,8 @@ def run_model(model: Model, state: Any, duration: float, output_dt: float, *,
     return Response(
         series={q.name: col[INDEX[q.name]].copy() for q in QUANTITIES},
         x=model.x_ref.copy(), tendon=out_shape.copy(), events=events,
-        event_durations=durations, event_counts=counts, min_tension=float(state.extremes[0]),
-        min_tension_time=float(state.extremes[1]), status=_STATUS[status], dt=model.dt,
+        event_durations=durations, event_counts=counts, min_tension=min_tension,
+        min_tension_time=min_tension_time, status=_STATUS[status], dt=model.dt,
         ramp_duration=model.cfg.numerics.ramp_duration, tendon_loads=model.tendon_loads,
         config=model.cfg.to_dict(), sea_state=model.sea.to_dict(),
         wall_time=_time.perf_counter() - t0,

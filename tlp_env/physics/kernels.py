@@ -38,6 +38,9 @@ from .layout import (
     DG_T_TOP,
     DG_V_MIN,
     DG_WIND_SPEED,
+    EX_T_TOP_MAX,
+    EX_V_MIN,
+    EX_V_MIN_TIME,
     FP_ACT_MAX,
     FP_ACT_MIN,
     FP_ACT_RATE,
@@ -309,7 +312,8 @@ def integrate(z, zv, acc, st, kin_a, kin_b, kin_now, ev_active, ev_count, ev_tim
     compiled function, whose callees are inlined into it (but :func:`forces`, which the
     statics call too, and the ``fastmath`` :func:`kinematics_exact`).
 
-    ``extremes`` = (min vertical tension [N], its time [s], max axial top tension [N]);
+    ``extremes`` = (min vertical tension [N], its time [s], max axial top tension [N]; slots
+    ``EX_*`` of :mod:`.layout`);
     ``dg`` receives the diagnostics (``DG_*``) of the last step and ``seg[1]`` its segment
     heights [m].
 
@@ -387,11 +391,11 @@ def integrate(z, zv, acc, st, kin_a, kin_b, kin_now, ev_active, ev_count, ev_tim
         if refresh:
             return status, 0, 0
         _events(dg, st[ST_TIME], dt, ev_active, ev_count, ev_times, ev_duration)
-        if dg[DG_V_MIN] < extremes[0]:
-            extremes[0] = dg[DG_V_MIN]
-            extremes[1] = st[ST_TIME]
-        if dg[DG_T_TOP] > extremes[2]:
-            extremes[2] = dg[DG_T_TOP]
+        if dg[DG_V_MIN] < extremes[EX_V_MIN]:
+            extremes[EX_V_MIN] = dg[DG_V_MIN]
+            extremes[EX_V_MIN_TIME] = st[ST_TIME]
+        if dg[DG_T_TOP] > extremes[EX_T_TOP_MAX]:
+            extremes[EX_T_TOP_MAX] = dg[DG_T_TOP]
         finite = True
         for i in range(m):
             if not (math.isfinite(z[i]) and math.isfinite(zv[i])):

@@ -131,3 +131,10 @@ EV_SLACK = 0  # vertical tension <= 0 somewhere along the tendon
 EV_KEEL_DRY = 1
 EV_DECK_WET = 2
 EV_NAMES = ("slack", "keel_out_of_water", "deck_under_water")
+
+# ---------------------------------------------------------------- running extremes (EX_*)
+# slots of SimState.extremes, kept by the integration loop over the steps since reset
+EX_V_MIN = 0  # least vertical tension along the tendon [N]
+EX_V_MIN_TIME = 1  # the time of EX_V_MIN [s]
+EX_T_TOP_MAX = 2  # greatest axial top tension [N]
+EX_SIZE = 3
