@@ -335,7 +335,7 @@ def test_presets_find_their_hull():
 
 def test_unknown_hull_says_how_to_make_a_table():
     config = presets.quarter_issc().replace(**{"hull.outer_diameter": 18.0})
-    with pytest.raises(ValueError, match=r"hydro\.wave_drift.*python -m tlp_env\.drift_bem"):
+    with pytest.raises(ValueError, match=r"hydro\.wave_drift.*python -m tlp_env\.sea\.drift_bem"):
         drift_table(config)
 
 

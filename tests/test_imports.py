@@ -62,10 +62,18 @@ print(json.dumps({{"before": before, "numba": "numba" in sys.modules,
     assert res["samples"] == 3 and res["finite"]  # t = 0, 1, 2 s at output_dt = 1 s
 
 
-@pytest.mark.parametrize("order", ["tlp_env first", "gymnasium first"])
+ORDERS = {
+    "tlp_env first": "import tlp_env; import gymnasium as gym",
+    "gymnasium first": "import gymnasium as gym; import tlp_env",
+    # a look-up that imports nothing (tlp's check of the extras) before the import
+    "look-up between": "import tlp_env, importlib.util; importlib.util.find_spec('gymnasium'); "
+                       "import gymnasium as gym",
+}
+
+
+@pytest.mark.parametrize("order", list(ORDERS))
 def test_ids_registered_in_either_import_order(order):
-    imports = ("import tlp_env; import gymnasium as gym" if order == "tlp_env first"
-               else "import gymnasium as gym; import tlp_env")
+    imports = ORDERS[order]
     code = f"""
 import json, sys
 {imports}

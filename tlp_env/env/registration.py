@@ -67,29 +67,45 @@ def register_envs() -> None:
 
 
 class _AfterGymnasiumImport(importlib.abc.MetaPathFinder):
-    """Finds nothing itself: on the first import of gymnasium it wraps gymnasium's own
-    loader so that :func:`register_envs` runs once gymnasium's ``__init__`` has run."""
+    """Finds nothing itself: asked for gymnasium, it returns the spec the other finders give,
+    with gymnasium's loader wrapped so that :func:`register_envs` runs once gymnasium's
+    ``__init__`` has run. It stays in ``sys.meta_path`` until then: a look-up that imports
+    nothing (``importlib.util.find_spec("gymnasium")``, as ``tlp``'s check of the extras
+    does) must not use it up."""
 
     def find_spec(self, fullname: str, path: object = None, target: object = None):
         if fullname != "gymnasium":
             return None
-        sys.meta_path.remove(self)  # one shot; the search below must not find us again
-        spec = importlib.util.find_spec(fullname)
-        if spec is None or spec.loader is None:
-            return spec
-        spec.loader = _RegisteringLoader(spec.loader)
+        for finder in sys.meta_path:
+            if finder is self or not hasattr(finder, "find_spec"):
+                continue
+            spec = finder.find_spec(fullname, path, target)
+            if spec is not None:
+                break
+        else:
+            return None
+        if spec.loader is not None and not isinstance(spec.loader, _RegisteringLoader):
+            spec.loader = _RegisteringLoader(spec.loader, self)
         return spec
 
 
 class _RegisteringLoader(importlib.abc.Loader):
-    def __init__(self, loader: importlib.abc.Loader) -> None:
+    """gymnasium's own loader, which registers the ids after executing the module."""
+
+    def __init__(self, loader: importlib.abc.Loader, finder: _AfterGymnasiumImport) -> None:
         self._loader = loader
+        self._finder = finder
+
+    def __getattr__(self, name: str):  # get_resource_reader, get_data, ...: gymnasium's
+        return getattr(self._loader, name)
 
     def create_module(self, spec):  # type: ignore[no-untyped-def]
         return self._loader.create_module(spec)
 
     def exec_module(self, module: ModuleType) -> None:
         self._loader.exec_module(module)  # type: ignore[attr-defined]
+        if self._finder in sys.meta_path:
+            sys.meta_path.remove(self._finder)
         register_envs()
 
 
