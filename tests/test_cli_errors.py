@@ -411,9 +411,9 @@ def test_missing_extra_names_what_to_install(capsys, tmp_path, monkeypatch, argv
     ("the run needs 1e+15 time steps, more than the limit", "--duration 100"),
 ])
 def test_library_value_errors_name_the_flag(capsys, monkeypatch, message, flag):
-    """When the core raises ValueError itself (the fixed waves.py, a core size check), the
+    """When the core raises ValueError itself (a sea-state check, a core size check), the
     line names the flag of the field, or the flags given when it names no field."""
-    from tlp_env.cli import simulate as command
+    from tlp_env.model import simulate as command  # tlp simulate calls it from there
 
     def refuse(*args, **kwargs):
         raise ValueError(message)

@@ -29,14 +29,12 @@ from ..base.paths import (
     nearest_existing,
 )
 from ..base.validation import check_real, parse_value
-from ..model.simulate import MAX_TIME_STEPS, check_run_size
 from ..params import presets
 from ..params.config import TLPConfig
 from ..sea import SeaState
 from .errors import UsageError, named_value_error
 
 __all__ = [
-    "MAX_TIME_STEPS",
     "HelpFormatter",
     "add_config_arguments",
     "add_sea_state_arguments",
@@ -54,6 +52,16 @@ __all__ = [
     "parse_value",
     "sea_state_from_args",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """``MAX_TIME_STEPS`` from :mod:`tlp_env.model.simulate`, loaded at first use (building
+    a parser imports no kernel)."""
+    if name == "MAX_TIME_STEPS":
+        from ..model.simulate import MAX_TIME_STEPS
+
+        return MAX_TIME_STEPS
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
     """Help that shows every default, unless the help text already states it."""
@@ -210,6 +218,8 @@ def check_simulation_size(cfg: TLPConfig, duration: float, output_dt: float, *,
         If the output needs more than :data:`tlp_env.model.simulate.MAX_OUTPUT_BYTES` or the
         run more than :data:`MAX_TIME_STEPS` time steps.
     """
+    from ..model.simulate import MAX_TIME_STEPS, check_run_size  # the kernels: not for --help
+
     try:
         samples = check_run_size(cfg, duration, output_dt)
     except ValueError as exc:

@@ -9,7 +9,6 @@ import warnings
 from typing import Any
 
 from ..base.files import atomic_path, library_write_error
-from ..model.simulate import simulate
 from .common import (
     HelpFormatter,
     add_config_arguments,
@@ -45,6 +44,8 @@ def _kept(args: argparse.Namespace) -> str:
 def run_simulate(args: argparse.Namespace) -> int:
     """Run ``tlp simulate``; status 0, 3 if the integration stopped early, 4 if ``--out``
     could not be written (nothing is left under its name), 130 if interrupted."""
+    from ..model.simulate import simulate  # the kernels load with the command, not for --help
+
     cfg = config_from_args(args)
     sea = sea_state_from_args(args)
     loads = _loads(args.loads)
