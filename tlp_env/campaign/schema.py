@@ -30,9 +30,9 @@ from pydantic import (
     model_validator,
 )
 
-from .. import presets
+from ..base.validation import check_name
+from ..params import presets
 from ..physics.quantities import RESPONSE
-from ..validation import check_name
 from . import sampling
 from .tables import SpecError
 

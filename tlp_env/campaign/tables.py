@@ -8,8 +8,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from ..paths import describe_kind
-from ..validation import (
+from ..base.paths import describe_kind
+from ..base.validation import (
     MAX_NESTING,
     ValidationError,
     check_nesting,
@@ -25,7 +25,7 @@ MAX_SPEC_BYTES = 1024 * 1024
 class SpecError(ValidationError):
     """An invalid campaign spec; ``key`` names the offending key (e.g. ``"vary[0].high"``).
 
-    A :class:`~tlp_env.validation.ValidationError` (so a ``ValueError``) whose ``field`` is
+    A :class:`~tlp_env.base.validation.ValidationError` (so a ``ValueError``) whose ``field`` is
     ``key``; ``source`` is the spec file, if any.
     """
 
@@ -38,7 +38,7 @@ class SpecError(ValidationError):
     @classmethod
     def from_validation(cls, key: str, exc: ValidationError, source: str | None
                         ) -> SpecError:
-        """The :class:`SpecError` of a failed :mod:`tlp_env.validation` check of ``key``
+        """The :class:`SpecError` of a failed :mod:`tlp_env.base.validation` check of ``key``
         (its message without the leading field name: ``"must be > 0 s, got -1"``)."""
         text = str(exc)
         prefix = f"{exc.field} "
@@ -68,7 +68,7 @@ def read_spec_file(path: str | Path) -> tuple[dict[str, Any], str]:
     SpecError
         Key ``"<file>"``: not a regular file, larger than :data:`MAX_SPEC_BYTES`,
         unreadable or not UTF-8; key ``"<toml>"``: not TOML, or nesting deeper than
-        :data:`~tlp_env.validation.MAX_NESTING` levels.
+        :data:`~tlp_env.base.validation.MAX_NESTING` levels.
     """
     p = Path(path)
     try:

@@ -1,10 +1,14 @@
 """Compiled kernels of the coupled tendon-hull model (numba, ``cache=True``).
 
-Everything that runs once per time step lives here: wave kinematics (exact evaluation at
-interval ends, cubic Hermite interpolation in between), the generalised forces (tension,
-Morison on tendon and hull, wind, hydrostatics), the implicit-explicit time step and the
-output recording. The set-up code in :mod:`tlp_env.physics.model` packs the dataclasses into
-the flat arrays these functions take; slot names are in :mod:`tlp_env.physics.layout`.
+The time step and the integration loop: the banded linear algebra of the bending and mass
+matrices, the energy, the tensioner's lag, the environment of each step (gusts, varying
+current, events), the implicit-explicit step and the output recording
+(:func:`integrate`). They call the wave kinematics of :mod:`.kinematics` (exact evaluation at
+interval ends, cubic Hermite interpolation in between), the generalised forces of
+:mod:`.forces` (tension, Morison on tendon and hull, wind, hydrostatics), the low-frequency
+loads of :mod:`.loads` and the output reader of :mod:`.quantities`. The set-up code in
+:mod:`tlp_env.model.model` packs the dataclasses into the flat arrays these functions take;
+slot names are in :mod:`.layout`.
 
 Generalised coordinates ``z`` (length ``N + 1``): ``z[i - 1]`` is the lateral displacement
 ``y_i`` [m] of tendon node ``i`` (``i = 1..N``; node 0 is the anchor, node ``N`` the keel pin,
@@ -34,6 +38,9 @@ from .layout import (
     DG_T_TOP,
     DG_V_MIN,
     DG_WIND_SPEED,
+    EX_T_TOP_MAX,
+    EX_V_MIN,
+    EX_V_MIN_TIME,
     FP_ACT_MAX,
     FP_ACT_MIN,
     FP_ACT_RATE,
@@ -280,7 +287,7 @@ def environment(st, fp, ip, dg, gust_omega, gust_acos, gust_asin, gust_cstep, gu
 
 
 #: ``n_steps`` of :func:`integrate` that evaluates the current state instead of stepping
-#: (:meth:`~tlp_env.physics.model.SimState.refresh`).
+#: (:meth:`~tlp_env.model.model.SimState.refresh`).
 REFRESH = -1
 
 
@@ -305,7 +312,8 @@ def integrate(z, zv, acc, st, kin_a, kin_b, kin_now, ev_active, ev_count, ev_tim
     compiled function, whose callees are inlined into it (but :func:`forces`, which the
     statics call too, and the ``fastmath`` :func:`kinematics_exact`).
 
-    ``extremes`` = (min vertical tension [N], its time [s], max axial top tension [N]);
+    ``extremes`` = (min vertical tension [N], its time [s], max axial top tension [N]; slots
+    ``EX_*`` of :mod:`.layout`);
     ``dg`` receives the diagnostics (``DG_*``) of the last step and ``seg[1]`` its segment
     heights [m].
 
@@ -383,11 +391,11 @@ def integrate(z, zv, acc, st, kin_a, kin_b, kin_now, ev_active, ev_count, ev_tim
         if refresh:
             return status, 0, 0
         _events(dg, st[ST_TIME], dt, ev_active, ev_count, ev_times, ev_duration)
-        if dg[DG_V_MIN] < extremes[0]:
-            extremes[0] = dg[DG_V_MIN]
-            extremes[1] = st[ST_TIME]
-        if dg[DG_T_TOP] > extremes[2]:
-            extremes[2] = dg[DG_T_TOP]
+        if dg[DG_V_MIN] < extremes[EX_V_MIN]:
+            extremes[EX_V_MIN] = dg[DG_V_MIN]
+            extremes[EX_V_MIN_TIME] = st[ST_TIME]
+        if dg[DG_T_TOP] > extremes[EX_T_TOP_MAX]:
+            extremes[EX_T_TOP_MAX] = dg[DG_T_TOP]
         finite = True
         for i in range(m):
             if not (math.isfinite(z[i]) and math.isfinite(zv[i])):

@@ -15,16 +15,15 @@ from typing import Any
 
 import numpy as np
 
-from . import waves
-from .config import TLPConfig
-from .physics import layout as lay
-from .physics.build import build_model
-from .physics.model import Model
-from .physics.quantities import INDEX, QUANTITIES, RESPONSE
-from .physics.statics import EquilibriumError
-from .progress import Progress
-from .sea import current_variation
-from .validation import check_real
+from ..base.progress import Progress
+from ..base.validation import check_real
+from ..params.config import TLPConfig
+from ..physics import layout as lay
+from ..physics.quantities import INDEX, QUANTITIES, RESPONSE
+from ..physics.statics import EquilibriumError
+from ..sea import SeaState, current_variation
+from .build import build_model
+from .model import Model
 
 __all__ = [
     "MAX_OUTPUT_BYTES",
@@ -38,8 +37,9 @@ __all__ = [
 ]
 
 MAX_OUTPUT_BYTES = 4 * 2**30
-"""Largest output of one :func:`simulate` run [bytes] (4 GiB: a sixth of this 24 GiB
-machine, leaving room to analyse it; split longer runs or raise ``output_dt``)."""
+"""Largest output of one :func:`simulate` run [bytes] (4 GiB: a fixed bound, independent
+of the machine, that leaves room in a workstation's memory for the copies an analysis of
+the response makes; split longer runs or raise ``output_dt``)."""
 
 MAX_TIME_STEPS = 2_000_000_000
 """Most time steps of one :func:`simulate` run (about 1.5 hours of one core at the measured
@@ -106,7 +106,7 @@ class StaticResult:
         return float(np.interp(height, self.x, self.tendon))
 
 
-def static_equilibrium(cfg: TLPConfig, sea: waves.SeaState | None = None, *,
+def static_equilibrium(cfg: TLPConfig, sea: SeaState | None = None, *,
                        tendon_loads: Any = "all") -> StaticResult:
     """Static equilibrium of the platform under current and mean wind (waves ignored).
 
@@ -123,7 +123,7 @@ def static_equilibrium(cfg: TLPConfig, sea: waves.SeaState | None = None, *,
     -------
     StaticResult
     """
-    sea = waves.SeaState() if sea is None else sea
+    sea = SeaState() if sea is None else sea
     still = sea.replace(hs=0.0) if sea.has_waves else sea
     return _static_result(build_model(cfg, still, tendon_loads=tendon_loads))
 
@@ -293,7 +293,7 @@ def check_run_size(cfg: TLPConfig, duration: float, output_dt: float) -> int:
     return n_out
 
 
-def simulate(cfg: TLPConfig, sea: waves.SeaState | None = None, duration: float = 600.0, *,
+def simulate(cfg: TLPConfig, sea: SeaState | None = None, duration: float = 600.0, *,
              tendon_loads: Any = "all", start: str = "static", initial_surge: float = 0.0,
              output_dt: float | None = None, progress: bool = False) -> Response:
     """Simulate the coupled tendon-hull response.
@@ -334,7 +334,7 @@ def simulate(cfg: TLPConfig, sea: waves.SeaState | None = None, duration: float 
         output_dt = cfg.numerics.output_dt
     output_dt = check_real("output_dt", output_dt, gt=0.0, unit="s")
     check_run_size(cfg, duration, output_dt)
-    if sea is not None and not isinstance(sea, waves.SeaState):
+    if sea is not None and not isinstance(sea, SeaState):
         raise ValueError(f"sea must be a SeaState or None (still water), got "
                          f"{type(sea).__name__} (SeaState.from_dict makes one of a dict)")
     if sea is not None:
@@ -394,11 +394,13 @@ def run_model(model: Model, state: Any, duration: float, output_dt: float, *,
     events.sort(key=lambda e: e["time"])
     durations = {name: float(state.ev_duration[k]) for k, name in enumerate(lay.EV_NAMES)}
     counts = {name: int(state.ev_count[k]) for k, name in enumerate(lay.EV_NAMES)}
+    min_tension = float(state.extremes[lay.EX_V_MIN])  # least vertical tension [N]
+    min_tension_time = float(state.extremes[lay.EX_V_MIN_TIME])  # its time [s]
     if state.ev_count[lay.EV_SLACK] > 0:
         warnings.warn(
             f"tendon compression/slack: {int(state.ev_count[lay.EV_SLACK])} episode(s), "
             f"{durations['slack']:.3g} s in all, minimum vertical tension "
-            f"{state.extremes[0] / 1e6:.4g} MN at t = {state.extremes[1]:.1f} s",
+            f"{min_tension / 1e6:.4g} MN at t = {min_tension_time:.1f} s",
             TendonSlackWarning, stacklevel=3,
         )
     if status != lay.STATUS_OK:
@@ -408,8 +410,8 @@ def run_model(model: Model, state: Any, duration: float, output_dt: float, *,
     return Response(
         series={q.name: col[INDEX[q.name]].copy() for q in QUANTITIES},
         x=model.x_ref.copy(), tendon=out_shape.copy(), events=events,
-        event_durations=durations, event_counts=counts, min_tension=float(state.extremes[0]),
-        min_tension_time=float(state.extremes[1]), status=_STATUS[status], dt=model.dt,
+        event_durations=durations, event_counts=counts, min_tension=min_tension,
+        min_tension_time=min_tension_time, status=_STATUS[status], dt=model.dt,
         ramp_duration=model.cfg.numerics.ramp_duration, tendon_loads=model.tendon_loads,
         config=model.cfg.to_dict(), sea_state=model.sea.to_dict(),
         wall_time=_time.perf_counter() - t0,

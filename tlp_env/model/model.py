@@ -1,5 +1,5 @@
 """The model and its integration state: :class:`Model` (what the kernels read, built by
-:func:`tlp_env.physics.build.build_model`) and :class:`SimState` (the mutable state the
+:func:`tlp_env.model.build.build_model`) and :class:`SimState` (the mutable state the
 kernels advance), the tensioner's limits (:class:`Actuator`) and the load cases.
 
 This is the single copy of the physics set-up: :func:`tlp_env.simulate`, the Gymnasium
@@ -14,14 +14,17 @@ from typing import Any
 
 import numpy as np
 
-from .. import waves
-from ..config import TLPConfig
-from . import kernels
-from .arrays import ModelArrays, Output, StateArrays
-from .layout import (
+from ..params.config import TLPConfig
+from ..physics import kernels
+from ..physics.arrays import ModelArrays, Output, StateArrays
+from ..physics.layout import (
     DG_SIZE,
     DG_T_TOP,
     DG_V_MIN,
+    EX_SIZE,
+    EX_T_TOP_MAX,
+    EX_V_MIN,
+    EX_V_MIN_TIME,
     FP_CURRENT_HULL,
     FP_GUST_LEVELS,
     ST_GUST_J,
@@ -32,7 +35,8 @@ from .layout import (
     ST_STROKE_CMD,
     STATUS_OK,
 )
-from .quantities import QUANTITIES, SOURCES, read_state
+from ..physics.quantities import QUANTITIES, SOURCES, read_state
+from ..sea import SeaState, WaveComponents
 
 __all__ = ["Actuator", "Model", "SimState", "parse_tendon_loads"]
 
@@ -111,7 +115,7 @@ class Model:
     """
 
     cfg: TLPConfig
-    sea: waves.SeaState
+    sea: SeaState
     tendon_loads: Any
     n: int
     fp: np.ndarray
@@ -133,7 +137,7 @@ class Model:
     x_ref: np.ndarray
     y_ref: np.ndarray
     actuator: Actuator
-    components: waves.WaveComponents | None = None
+    components: WaveComponents | None = None
     static_info: dict = field(default_factory=dict)
     gust_omega: np.ndarray = field(default_factory=lambda: np.zeros(0))
     gust_acos: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -262,7 +266,9 @@ class SimState:
         self.ev_count = np.zeros(3, dtype=np.int64)
         self.ev_times = np.full((3, _MAX_EVENTS), np.nan)
         self.ev_duration = np.zeros(3)
-        self.extremes = np.array([np.inf, 0.0, -np.inf])
+        self.extremes = np.zeros(EX_SIZE)  # slots EX_* (layout): running extremes since reset
+        self.extremes[EX_V_MIN] = np.inf
+        self.extremes[EX_T_TOP_MAX] = -np.inf
         self.dg = np.zeros(DG_SIZE + 3)
         self.status = STATUS_OK
         self._f = np.zeros(m)
@@ -294,10 +300,10 @@ class SimState:
         """Recompute kinematics, forces, accelerations and energy at the current state."""
         self.status = int(kernels.integrate(*self._kernel_args(), kernels.REFRESH, 0,
                                             *self._no_output, 0, False)[0])
-        if self.dg[DG_V_MIN] < self.extremes[0]:
-            self.extremes[0] = self.dg[DG_V_MIN]
-            self.extremes[1] = self.time
-        self.extremes[2] = max(self.extremes[2], self.dg[DG_T_TOP])
+        if self.dg[DG_V_MIN] < self.extremes[EX_V_MIN]:
+            self.extremes[EX_V_MIN] = self.dg[DG_V_MIN]
+            self.extremes[EX_V_MIN_TIME] = self.time
+        self.extremes[EX_T_TOP_MAX] = max(self.extremes[EX_T_TOP_MAX], self.dg[DG_T_TOP])
 
     @property
     def time(self) -> float:
@@ -351,7 +357,7 @@ class SimState:
 
     def snapshot(self) -> dict[str, Any]:
         """The physical quantities of the current state (SI units, signs as in
-        :mod:`tlp_env.config`).
+        :mod:`tlp_env.params.config`).
 
         Keys: every name of :data:`~tlp_env.physics.quantities.QUANTITIES` (floats; the
         ``"bool"`` quantities ``keel_dry`` and ``deck_wet`` as bool), plus ``tendon_x`` node
