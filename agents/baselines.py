@@ -31,8 +31,9 @@ low-pass of time constant ``tau_v`` [s] (the tensioner cannot follow wave-freque
 and pays out while it comes back: the restoring force ``T y / L`` then does negative work
 over a cycle (parametric damping of the 117 s surge mode).
 
-This module imports numpy and :mod:`tlp_env.env` (the observation table; gymnasium in the
-tuning function).
+The readings are found by :mod:`agents.observations` (``layout=``: v0 by default, v1 and
+v2 for :mod:`agents.controllers`). This module imports numpy and :mod:`tlp_env.env` (the
+observation table; gymnasium in the tuning function).
 """
 
 from __future__ import annotations
@@ -47,6 +48,8 @@ import numpy as np
 
 from tlp_env.env import OBSERVATION, OBSERVATION_INDEX
 
+from .observations import ObservationLayout, layout
+
 __all__ = [
     "CURRENT_SCALE",
     "TUNED_GAINS",
@@ -56,10 +59,6 @@ __all__ = [
     "tune_scheduled_controller",
 ]
 
-#: Positions of the observed quantities the controller reads, by name
-#: (``tlp_env.env.OBSERVATION``).
-_SURGE = OBSERVATION_INDEX["surge"]
-_SURGE_VELOCITY = OBSERVATION_INDEX["surge_velocity"]
 _CURRENT = OBSERVATION_INDEX["current_hull"]
 #: Scaling of the averaged current-meter observation ``current_hull`` [m/s per unit], the
 #: env's own (``OBSERVATION`` entry "current_hull").
@@ -88,6 +87,11 @@ def positive_control_dt(control_dt: Any) -> float:
             and control_dt > 0.0):
         raise ValueError(f"control_dt must be > 0 s, got {control_dt!r}")
     return float(control_dt)
+
+
+def _layout_of(value: str | ObservationLayout) -> ObservationLayout:
+    """``value`` as a layout (a version name is looked up in :mod:`agents.observations`)."""
+    return value if isinstance(value, ObservationLayout) else layout(value)
 
 
 def _batch(obs: Any) -> tuple[np.ndarray, bool]:
@@ -173,13 +177,18 @@ class ScheduledController:
         The gains (default :data:`TUNED_GAINS`).
     control_dt : float
         Control step of the environment [s] (the filter's sample time), > 0.
+    layout : str or ObservationLayout
+        Where the readings are in the observation (:mod:`agents.observations`; default
+        ``"v0"``, the 12 entries of ``tlp_env.env.OBSERVATION``).
     """
 
     name = "baseline"
 
-    def __init__(self, gains: ScheduledGains | None = None, *, control_dt: float = 1.0) -> None:
+    def __init__(self, gains: ScheduledGains | None = None, *, control_dt: float = 1.0,
+                 layout: str | ObservationLayout = "v0") -> None:
         self.gains = TUNED_GAINS if gains is None else gains
         self.control_dt = positive_control_dt(control_dt)
+        self.layout = _layout_of(layout)
         self._alpha = 1.0 - math.exp(-self.control_dt / self.gains.velocity_filter)
 
     def schedule(self, current: Any) -> np.ndarray:
@@ -193,8 +202,8 @@ class ScheduledController:
                 ) -> tuple[np.ndarray, np.ndarray]:
         """The action(s) for observation(s) of :class:`tlp_env.TLPEnv`.
 
-        :param observation: one observation ``(12,)`` or a batch ``(n, 12)`` (scaled as in
-            ``tlp_env.env.OBSERVATION``).
+        :param observation: one observation or a batch ``(n, size)`` of the controller's
+            layout (``tlp_env.env.OBSERVATION``: 12 entries, by default).
         :param state: the filtered surge velocity [m/s] returned by the previous call, shape
             ``(n,)``; None starts the filter (as at an episode start).
         :param episode_start: bool(s) of shape ``(n,)``: restart the filter of those
@@ -204,7 +213,8 @@ class ScheduledController:
             new filter state ``(n,)``, to pass back on the next call.
         """
         arr, single = _batch(observation)
-        v = arr[:, _SURGE_VELOCITY]
+        lay = self.layout
+        v = lay.si(arr, "surge_velocity")
         if state is None:
             vf = v.copy()
         else:
@@ -215,8 +225,9 @@ class ScheduledController:
             if episode_start is not None:
                 start = np.asarray(episode_start, dtype=bool).reshape(-1)
                 vf = np.where(start, v, vf)
-        u = arr[:, _CURRENT] * CURRENT_SCALE
-        a = self.schedule(u) + self.gains.velocity_gain * np.sign(arr[:, _SURGE]) * vf
+        u = lay.si(arr, "current")
+        y = arr[:, lay.index["surge"]]
+        a = self.schedule(u) + self.gains.velocity_gain * np.sign(y) * vf
         action = np.clip(a, -1.0, 1.0).astype(np.float32)[:, None]
         return (action[0] if single else action), vf
 

@@ -34,8 +34,10 @@ from typing import Any
 from tlp_env.env import (
     ENV_ID_STATION_KEEPING,
     ENV_ID_STATION_KEEPING_V1,
+    ENV_ID_STATION_KEEPING_V2,
     OBSERVATION,
     OBSERVATION_V1,
+    OBSERVATION_V2,
 )
 from tlp_env.validation import ValidationError
 
@@ -49,7 +51,8 @@ MAX_TRAINING_BYTES = 8 * 1024**3
 
 #: Observation sizes of the project's ids (the action is the one tensioner command).
 OBSERVATION_SIZES = {ENV_ID_STATION_KEEPING: len(OBSERVATION),
-                     ENV_ID_STATION_KEEPING_V1: len(OBSERVATION_V1)}
+                     ENV_ID_STATION_KEEPING_V1: len(OBSERVATION_V1),
+                     ENV_ID_STATION_KEEPING_V2: len(OBSERVATION_V2)}
 ACTION_SIZE = 1
 
 _OFF_POLICY = ("sac", "td3", "tqc")

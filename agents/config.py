@@ -38,7 +38,7 @@ from tlp_env.validation import ValidationError, check_bool, check_choice, check_
 
 from .budget import check_training_memory
 from .config_file import MAX_CONFIG_BYTES, read_config_file
-from .env_ids import check_env_id
+from .env_ids import DEFAULT_ENV_ID, check_env_id
 
 __all__ = [
     "ALGORITHMS",
@@ -153,7 +153,8 @@ class TrainConfig:
         ``DummyVecEnv`` (one process; the default: a 1 s control step is ~0.1 ms of
         physics, less than an inter-process round trip) or ``SubprocVecEnv``.
     env_id : str
-        Gymnasium id (``"tlp_env/StationKeeping-v0"`` or ``"tlp_env/StationKeeping-v1"``).
+        Gymnasium id, one of :data:`agents.env_ids.ACTIVE_IDS` (default
+        ``"tlp_env/StationKeeping-v2"``; v0 and v1 are legacy).
     env_kwargs : dict
         Keyword arguments of ``gymnasium.make(env_id)`` (e.g. ``control_dt``,
         ``reward_weights``); the evaluation uses the same.
@@ -202,7 +203,7 @@ class TrainConfig:
     seed: int = 0
     n_envs: int = 1
     vec_env: str = "dummy"
-    env_id: str = "tlp_env/StationKeeping-v0"
+    env_id: str = DEFAULT_ENV_ID
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     net_arch: list[int] = field(default_factory=lambda: [64, 64])
     policy_kwargs: dict[str, Any] = field(default_factory=dict)

@@ -1,4 +1,4 @@
-"""Deployable station-keeping controllers of the v1 benchmark (``tlp_env/StationKeeping-v1``).
+"""Deployable station-keeping controllers of v1 and v2 (``tlp_env/StationKeeping-v1``, ``-v2``).
 
 Every controller has stable-baselines3's ``predict(observation, state, episode_start,
 deterministic) -> (action, state)`` for one observation ``(14,)`` or a batch ``(n, 14)``
@@ -55,7 +55,35 @@ storm or an eddy onset: the mild ones return ~3600 whatever the controller does)
   the surge standard deviation in storms, ``tests/test_controllers_v1.py``); the
   return-optimal gain on this grid is ``k_d`` = 0 (the bias alone).
 
-This module imports numpy, :mod:`agents.baselines` and :mod:`agents.obs_v1`
+v2 (``layout="v2"``: :data:`V2_CONTROLLERS`, derived, not tuned; issue 21 tunes)
+-------------------------------------------------------------------------------------
+The same four controllers read v2's observation through :mod:`agents.observations`
+(the ADCP's 2-minute current, the GNSS surge with its 0.1 m noise). v2's reward has no
+tension-excursion term: pulling in costs the tensioner's energy once (and the fatigue of
+its cycles), and the offset term ``-(y / R)^2`` then falls for the rest of the episode.
+Numbers of the default v2 platform (``identify_surge_model`` of a v2 env): T0 = 34.6 MN,
+``k`` = 2.25 MN/m, so the full 3 m stroke adds 6.75 MN (19.5 % of T0) and the static offset
+``y ~ F L / T`` falls by 1/1.195: ``(y / R)^2`` by 30 %. Its energy is about
+(T0 + 3.4 MN) x 3 m = 114 MJ, 16.5 steps at the rated 6.9 MJ per step, a reward of
+-0.1 x 16.5 = -1.65 once. Over a 3600-step episode the pull-in pays back when
+3600 x 0.30 (y_0 / R)^2 > 1.65: a mean offset ``y_0`` above 0.88 m (3.9 % of R).
+
+* :data:`V2_SCHEDULED_GAINS`: ``(u_0, u_1) = (0.3, 0.5)`` m/s, the currents at which the
+  passive v2 platform's static offset reaches 0.88 m with the hull's C_D at the top (2.0)
+  and at the bottom (0.6) of v2's drawn range (static offsets at reset, Hs 0.5 m: 0.87 m at
+  0.3 m/s with C_D 2.0; 0.92 m at 0.5 m/s with C_D 0.6): below ``u_0`` no C_D of the range
+  pays for the pull-in, above ``u_1`` every one does; ``k_v = 0`` as on v1.
+* :data:`DAMPING_GAINS_V2`: the bias ramps from 2 % to 5 % of R (0.45-1.1 m of filtered
+  offset, around the 0.88 m pay-back offset: the offset is measured, so no C_D margin is
+  needed); ``k_d`` = 2 and ``tau`` = 8 s are v1's (the surge mode and the tensioner are
+  the same).
+* the LQG (:class:`agents.lqg.LQGController`, ``layout="v2"``): its Kalman filter adds the
+  v2 instruments' noise (GNSS 0.1 m, Doppler 0.02 m/s, encoder 1 mm) to the wave-frequency
+  motion it treats as measurement noise, and its target minimises v2's offset term
+  ``(y_ss / R)^2`` (no margin, no tension term) plus the energy of the stroke spread over the
+  episode (module docstring of :mod:`agents.lqg`).
+
+This module imports numpy, :mod:`agents.baselines` and :mod:`agents.observations`
 (:mod:`tlp_env.env`); :mod:`agents.lqg` when the LQG is made.
 """
 
@@ -68,8 +96,6 @@ from typing import Any
 
 import numpy as np
 
-from tlp_env.env.observation import INDEX_V1
-
 from .baselines import (
     PassiveController,
     ScheduledController,
@@ -77,30 +103,38 @@ from .baselines import (
     finite_fields,
     positive_control_dt,
 )
-from .obs_v1 import SCALE, WATCH_CIRCLE, batch_v1, restart
+from .observations import ObservationLayout, batch, layout, restart
 
 __all__ = [
+    "CONTROLLERS",
     "DAMPING_GAINS",
+    "DAMPING_GAINS_V2",
     "V1_CONTROLLERS",
     "V1_SCHEDULED_GAINS",
+    "V2_CONTROLLERS",
+    "V2_SCHEDULED_GAINS",
     "BaselineV1",
     "DampingController",
     "DampingGains",
     "PassiveV1",
+    "policies",
     "v1_policies",
 ]
 
-_SURGE = INDEX_V1["surge"]
-_VEL = INDEX_V1["surge_velocity"]
-_SURGE_SCALE = float(SCALE[_SURGE])
-_VEL_SCALE = float(SCALE[_VEL])
+
+def _layout_of(value: str | ObservationLayout) -> ObservationLayout:
+    return value if isinstance(value, ObservationLayout) else layout(value)
 
 
 class PassiveV1(PassiveController):
-    """The neutral stroke (``a = 0``) on v1 observations (14 entries)."""
+    """The neutral stroke (``a = 0``) on v1 observations (14 entries; ``layout="v2"``: v2's
+    13)."""
 
     name = "passive"
     deployable = True
+
+    def __init__(self, *, layout: str | ObservationLayout = "v1") -> None:
+        self.layout = _layout_of(layout)
 
     def reset(self, env: Any = None) -> None:
         """No-op (stateless)."""
@@ -108,7 +142,7 @@ class PassiveV1(PassiveController):
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, None]:
         """Zero action(s) of shape ``(1,)`` or ``(n, 1)``."""
-        arr, single = batch_v1(observation)
+        arr, single = batch(observation, self.layout)
         return super().predict(arr[0] if single else arr, state, episode_start, deterministic)
 
 
@@ -116,24 +150,33 @@ V1_SCHEDULED_GAINS = ScheduledGains(current_start=0.3, current_full=1.3, velocit
                                     velocity_filter=10.0)
 """Gains of :class:`BaselineV1` tuned on v1 (see the module docstring)."""
 
+V2_SCHEDULED_GAINS = ScheduledGains(current_start=0.3, current_full=0.5, velocity_gain=0.0,
+                                    velocity_filter=10.0)
+"""Gains of :class:`BaselineV1` on v2, derived, not tuned (module docstring, "v2")."""
+
 
 class BaselineV1(ScheduledController):
-    """:class:`~agents.baselines.ScheduledController` with the v1 gains
-    :data:`V1_SCHEDULED_GAINS` (it reads v0's first 12 entries, which v1 keeps)."""
+    """:class:`~agents.baselines.ScheduledController` on v1 observations with the v1 gains
+    :data:`V1_SCHEDULED_GAINS`; ``layout="v2"``: on v2's (its ADCP current) with
+    :data:`V2_SCHEDULED_GAINS`."""
 
     name = "baseline"
     deployable = True
 
-    def __init__(self, gains: ScheduledGains | None = None, *, control_dt: float = 1.0) -> None:
-        super().__init__(V1_SCHEDULED_GAINS if gains is None else gains, control_dt=control_dt)
+    def __init__(self, gains: ScheduledGains | None = None, *, control_dt: float = 1.0,
+                 layout: str | ObservationLayout = "v1") -> None:
+        lay = _layout_of(layout)
+        if gains is None:
+            gains = V2_SCHEDULED_GAINS if lay.version == "v2" else V1_SCHEDULED_GAINS
+        super().__init__(gains, control_dt=control_dt, layout=lay)
 
     def reset(self, env: Any = None) -> None:
         """No-op (the filter lives in ``state``)."""
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, np.ndarray]:
-        """See :meth:`agents.baselines.ScheduledController.predict` (14-entry observations)."""
-        arr, single = batch_v1(observation)
+        """See :meth:`agents.baselines.ScheduledController.predict` (the layout's size)."""
+        arr, single = batch(observation, self.layout)
         return super().predict(arr[0] if single else arr, state, episode_start, deterministic)
 
 
@@ -170,6 +213,10 @@ class DampingGains:
 DAMPING_GAINS = DampingGains(bias_start=0.2, bias_full=0.6, damping_gain=2.0, filter_time=8.0)
 """Gains of :class:`DampingController` tuned on v1 (see the module docstring)."""
 
+DAMPING_GAINS_V2 = DampingGains(bias_start=0.02, bias_full=0.05, damping_gain=2.0,
+                                filter_time=8.0)
+"""Gains of :class:`DampingController` on v2, derived, not tuned (module docstring, "v2")."""
+
 
 class DampingController:
     """Offset bias plus semi-active parametric damping of the surge mode (module docstring).
@@ -177,16 +224,22 @@ class DampingController:
     Parameters
     ----------
     gains : DampingGains, optional
-        Default :data:`DAMPING_GAINS`.
+        Default :data:`DAMPING_GAINS` (v1), :data:`DAMPING_GAINS_V2` (v2).
     control_dt : float
         Control step [s] (the filters' sample time), > 0.
+    layout : str or ObservationLayout
+        The observation read (:mod:`agents.observations`; default ``"v1"``).
     """
 
     name = "damping"
     deployable = True
 
-    def __init__(self, gains: DampingGains | None = None, *, control_dt: float = 1.0) -> None:
-        self.gains = DAMPING_GAINS if gains is None else gains
+    def __init__(self, gains: DampingGains | None = None, *, control_dt: float = 1.0,
+                 layout: str | ObservationLayout = "v1") -> None:
+        self.layout = _layout_of(layout)
+        if gains is None:
+            gains = DAMPING_GAINS_V2 if self.layout.version == "v2" else DAMPING_GAINS
+        self.gains = gains
         self.control_dt = positive_control_dt(control_dt)
         self._alpha = 1.0 - math.exp(-self.control_dt / self.gains.filter_time)
 
@@ -197,34 +250,52 @@ class DampingController:
                 deterministic: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """The action(s); ``state`` is the filtered ``(surge [m], surge velocity [m/s])`` of
         shape ``(n, 2)`` returned by the previous call (None: start)."""
-        arr, single = batch_v1(observation)
-        raw = np.stack([arr[:, _SURGE] * _SURGE_SCALE, arr[:, _VEL] * _VEL_SCALE], axis=1)
+        lay = self.layout
+        arr, single = batch(observation, lay)
+        raw = np.stack([lay.si(arr, "surge"), lay.si(arr, "surge_velocity")], axis=1)
         prev = restart(state, raw, episode_start)
         filt = prev + self._alpha * (raw - prev)  # = raw at a (re)start: prev = raw
         g = self.gains
-        e = np.abs(filt[:, 0]) / WATCH_CIRCLE
+        e = np.abs(filt[:, 0]) / lay.watch_circle
         bias = np.clip((e - g.bias_start) / (g.bias_full - g.bias_start), 0.0, 1.0)
         a = bias + g.damping_gain * np.minimum(e, 1.0) * np.sign(filt[:, 0]) * filt[:, 1]
         action = np.clip(a, -1.0, 1.0).astype(np.float32)[:, None]
         return (action[0] if single else action), filt
 
 
-def _lqg(control_dt: float) -> Any:
-    from .lqg import LQGController
+def _lqg(version: str) -> Callable[[float], Any]:
+    def make(control_dt: float) -> Any:
+        from .lqg import LQGController
 
-    return LQGController(control_dt=control_dt)
+        return LQGController(control_dt=control_dt, layout=version)
+    return make
 
 
-V1_CONTROLLERS: dict[str, Callable[[float], Any]] = {
-    "passive": lambda dt: PassiveV1(),
-    "baseline": lambda dt: BaselineV1(control_dt=dt),
-    "damping": lambda dt: DampingController(control_dt=dt),
-    "lqg": _lqg,
-}
+def _controllers(version: str) -> dict[str, Callable[[float], Any]]:
+    return {
+        "passive": lambda dt: PassiveV1(layout=version),
+        "baseline": lambda dt: BaselineV1(control_dt=dt, layout=version),
+        "damping": lambda dt: DampingController(control_dt=dt, layout=version),
+        "lqg": _lqg(version),
+    }
+
+
+V1_CONTROLLERS: dict[str, Callable[[float], Any]] = _controllers("v1")
 """The deployable v1 controllers by name: factories ``f(control_dt [s]) -> policy``."""
+V2_CONTROLLERS: dict[str, Callable[[float], Any]] = _controllers("v2")
+"""The deployable v2 controllers by name (the same four on v2's observation)."""
+CONTROLLERS: dict[str, dict[str, Callable[[float], Any]]] = {"v1": V1_CONTROLLERS,
+                                                             "v2": V2_CONTROLLERS}
+"""The controllers of each env version that has them (v0: :mod:`agents.baselines`)."""
+
+
+def policies(version: str, control_dt: float = 1.0) -> dict[str, Any]:
+    """The deployable controllers of ``version`` (``"v1"``, ``"v2"``), in the order of
+    :data:`V1_CONTROLLERS` ("passive", "baseline", "damping", "lqg"), for a control step
+    ``control_dt`` [s]."""
+    return {name: make(control_dt) for name, make in CONTROLLERS[version].items()}
 
 
 def v1_policies(control_dt: float = 1.0) -> dict[str, Any]:
-    """The deployable v1 controllers, in the order of :data:`V1_CONTROLLERS` ("passive",
-    "baseline", "damping", "lqg"), for a control step ``control_dt`` [s]."""
-    return {name: make(control_dt) for name, make in V1_CONTROLLERS.items()}
+    """:func:`policies` of v1."""
+    return policies("v1", control_dt)

@@ -1,14 +1,17 @@
 """The environment ids the agents train and are evaluated on, and their passive twins.
 
-=================================  ============================  =========================
+=================================  ============================  ==============================
 id (``--env``)                     passive twin (the reference)  version
-=================================  ============================  =========================
-``tlp_env/StationKeeping-v0``      ``tlp_env/Passive-v0``        v0 (the default)
-``tlp_env/StationKeeping-v1``      ``tlp_env/Passive-v1``        v1 (the benchmark)
-=================================  ============================  =========================
+=================================  ============================  ==============================
+``tlp_env/StationKeeping-v2``      ``tlp_env/Passive-v2``        v2 (the default)
+``tlp_env/StationKeeping-v1``      ``tlp_env/Passive-v1``        v1 (legacy: the v1 benchmark)
+``tlp_env/StationKeeping-v0``      ``tlp_env/Passive-v0``        v0 (legacy)
+=================================  ============================  ==============================
 
 The passive ids lock the tensioner: nothing to train or evaluate an agent on, so
-:func:`check_env_id` refuses them with the id to use instead.
+:func:`check_env_id` refuses them with the id to use instead. Making a v0 or v1 id makes
+gymnasium warn that it is "out of date" (a ``DeprecationWarning``): they stay registered
+and their published results reproduce, but new work belongs on v2.
 
 This module imports only :mod:`tlp_env.env.settings`'s constants and the validation error.
 """
@@ -18,20 +21,26 @@ from __future__ import annotations
 from tlp_env.env import (
     ENV_ID_PASSIVE,
     ENV_ID_PASSIVE_V1,
+    ENV_ID_PASSIVE_V2,
     ENV_ID_STATION_KEEPING,
     ENV_ID_STATION_KEEPING_V1,
+    ENV_ID_STATION_KEEPING_V2,
 )
 from tlp_env.validation import ValidationError
 
-__all__ = ["ACTIVE_IDS", "DEFAULT_ENV_ID", "check_env_id", "is_v1", "passive_id"]
+__all__ = ["ACTIVE_IDS", "DEFAULT_ENV_ID", "check_env_id", "has_regimes", "is_v1",
+           "passive_id", "version_of"]
 
-DEFAULT_ENV_ID = ENV_ID_STATION_KEEPING
-"""``--env`` when not given (v0: today's behaviour)."""
+DEFAULT_ENV_ID = ENV_ID_STATION_KEEPING_V2
+"""``--env`` when neither the flag nor a model says otherwise (v2)."""
 
-_PASSIVE_OF = {ENV_ID_STATION_KEEPING: ENV_ID_PASSIVE,
-               ENV_ID_STATION_KEEPING_V1: ENV_ID_PASSIVE_V1}
+_PASSIVE_OF = {ENV_ID_STATION_KEEPING_V2: ENV_ID_PASSIVE_V2,
+               ENV_ID_STATION_KEEPING_V1: ENV_ID_PASSIVE_V1,
+               ENV_ID_STATION_KEEPING: ENV_ID_PASSIVE}
 ACTIVE_IDS = tuple(_PASSIVE_OF)
-"""The ids an agent acts in (``--env`` choices)."""
+"""The ids an agent acts in (``--env`` choices), the default first."""
+_VERSION_OF = {ENV_ID_STATION_KEEPING_V2: "v2", ENV_ID_STATION_KEEPING_V1: "v1",
+               ENV_ID_STATION_KEEPING: "v0"}
 
 
 def passive_id(env_id: str) -> str:
@@ -42,6 +51,17 @@ def passive_id(env_id: str) -> str:
 def is_v1(env_id: str) -> bool:
     """Whether ``env_id`` is the v1 benchmark."""
     return env_id == ENV_ID_STATION_KEEPING_V1
+
+
+def version_of(env_id: str) -> str:
+    """``"v0"``, ``"v1"`` or ``"v2"``: the version of a station-keeping id (checked)."""
+    return _VERSION_OF[check_env_id(env_id)]
+
+
+def has_regimes(env_id: str) -> bool:
+    """Whether the episodes of ``env_id`` are drawn from the site climate with their regimes
+    (storms, eddies): v1 and v2. Their evaluations show the hard episodes and the plots."""
+    return version_of(env_id) in ("v1", "v2")
 
 
 def check_env_id(env_id: str, *, flag: str = "--env") -> str:

@@ -5,10 +5,10 @@ the same pinned sea states (``reset(options={"sea_state": ...})``) and returns t
 per-episode :class:`EpisodeMetrics`; :func:`format_table` prints them side by side.
 ``tlp evaluate MODEL --env ID --episodes N --seed S [--record DIR]`` is the command line.
 
-``compare(..., env_id="tlp_env/StationKeeping-v1")`` evaluates on the v1 benchmark: the
-episodes then carry their regime (storm, eddy), two more metrics (``surge std``, the
-seconds ``outside`` the watch circle) and :func:`format_table` shows the hard episodes
-(a storm or an eddy) instead of the strong-current ones. Policies may have a
+``compare`` evaluates on ``tlp_env/StationKeeping-v2`` by default (``env_id=`` another,
+v1 or v0, legacy). On v2 and v1 the episodes carry their regime (storm, eddy), two more
+metrics (``surge std``, the seconds ``outside`` the watch circle) and :func:`format_table`
+shows the hard episodes (a storm or an eddy) instead of the strong-current ones. Policies may have a
 ``reset(env)`` method (called with ``env.unwrapped`` right after every reset: the preview
 oracle reads the coming wind and current there) and a ``deployable`` attribute (False:
 marked "(not deployable)" in the tables).
@@ -27,7 +27,6 @@ import json
 import math
 import pickle
 import re
-import warnings
 import zipfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -39,8 +38,7 @@ import numpy as np
 from tlp_env.progress import Progress
 
 from .algorithms import ON_POLICY, algo_of_policy_module, algorithm_class
-from .baselines import PassiveController, ScheduledController
-from .env_ids import DEFAULT_ENV_ID, passive_id
+from .env_ids import DEFAULT_ENV_ID, check_env_id, passive_id
 from .metrics import (  # noqa: F401 - re-exported: the evaluation's metrics and tables
     EDDY_CURRENT,
     EpisodeMetrics,
@@ -56,10 +54,12 @@ from .validation import check_output_dir
 
 __all__ = [
     "DEFAULT_MODEL",
+    "DEFAULT_MODELS",
     "DEFAULT_MODEL_V1",
     "EpisodeMetrics",
     "SB3Agent",
     "compare",
+    "env_of_model",
     "format_table",
     "load_agent",
     "resolve_policy",
@@ -72,8 +72,10 @@ DEFAULT_MODEL = Path(__file__).resolve().parent / "models" / "station_keeping_td
 DEFAULT_MODEL_V1 = Path(__file__).resolve().parent / "models" / "station_keeping_v1.zip"
 """The committed trained model of v1 (``tlp evaluate default --env tlp_env/StationKeeping-v1``;
 an error until it is committed)."""
-
-_ENV_ACTIVE = DEFAULT_ENV_ID
+DEFAULT_MODELS: dict[str, Path] = {"tlp_env/StationKeeping-v0": DEFAULT_MODEL,
+                                   "tlp_env/StationKeeping-v1": DEFAULT_MODEL_V1}
+"""The committed model of each env id that has one (``MODEL default``; v2 has none yet:
+issue 21 trains it)."""
 
 
 # ---------------------------------------------------------------------------- agents
@@ -163,6 +165,25 @@ def model_env_id(path: str | Path) -> str | None:
     return env_id if isinstance(env_id, str) else None
 
 
+def env_of_model(model: str | Path | None, given: str | None = None, *,
+                 what: str = "MODEL") -> str:
+    """The env id a model runs in: ``given`` (``--env``) if not None, else the id the model
+    was trained on (:func:`model_env_id`), else :data:`agents.env_ids.DEFAULT_ENV_ID`.
+
+    :param model: the model (a ``.zip`` or run directory; None or a missing path: no id).
+    :param given: the id asked for, or None.
+    :param what: how the model is named in the error (``"MODEL"``, ``"--agent"``).
+    :raises ValueError: ``given`` is not an active id, or the model was trained on another
+        id than ``given`` (one line naming both).
+    """
+    env_id = check_env_id(given) if given is not None else None
+    trained_on = model_env_id(model) if model is not None and Path(model).exists() else None
+    if env_id is not None and trained_on is not None and trained_on != env_id:
+        raise ValueError(f"{what} {str(model)!r} was trained on {trained_on}, not --env "
+                         f"{env_id}; pass --env {trained_on} or leave --env out")
+    return env_id or trained_on or DEFAULT_ENV_ID
+
+
 def _vecnormalize_of(zip_path: Path) -> Path | None:
     """The normalisation file that belongs to ``zip_path`` (None if there is none)."""
     stem = zip_path.stem
@@ -172,6 +193,15 @@ def _vecnormalize_of(zip_path: Path) -> Path | None:
     if m:
         candidates.insert(0, zip_path.with_name(f"{m[1]}_vecnormalize_{m[2]}_steps.pkl"))
     return next((c for c in candidates if c.is_file()), None)
+
+
+def _env_of_size(shape: tuple[int, ...]) -> str:
+    """The station-keeping id whose observation has ``shape`` (v0 12, v1 14, v2 13 entries:
+    unique), else :data:`agents.env_ids.DEFAULT_ENV_ID`."""
+    from .budget import OBSERVATION_SIZES
+
+    same = [k for k, n in OBSERVATION_SIZES.items() if tuple(shape) == (n,)]
+    return same[0] if len(same) == 1 else DEFAULT_ENV_ID
 
 
 def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
@@ -216,7 +246,7 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
     cls = algorithm_class(algo)
     record = _run_record(p)
     config = record.get("config") if isinstance(record.get("config"), dict) else {}
-    env_id = config.get("env_id") or _ENV_ACTIVE
+    env_id = config.get("env_id")
     # schedules are pickled functions: replace them, inference does not need them
     custom = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0}
     if algo in ON_POLICY:
@@ -224,13 +254,12 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
     model = cls.load(io.BytesIO(contents[p]), device="cpu", custom_objects=custom)
     # a logger without outputs: SB3's default one makes a folder in the temp directory
     model.set_logger(Logger(folder=None, output_formats=[]))
+    if not env_id:  # no record of its env: the id whose observation has the model's size
+        env_id = _env_of_size(model.observation_space.shape)
     vn = None
     if vn_path is not None:
         kwargs = dict(env_kwargs or {})
-        with warnings.catch_warnings():  # gymnasium: "v0 is out of date" (v1 is registered)
-            warnings.filterwarnings("ignore", message=".*is out of date",
-                                    category=DeprecationWarning)
-            venv = DummyVecEnv([lambda: gym.make(env_id, **kwargs)])
+        venv = DummyVecEnv([lambda: gym.make(env_id, **kwargs)])
         vn = pickle.loads(contents[vn_path])  # VecNormalize.load, from the checked bytes
         vn.set_venv(venv)
     agent = SB3Agent(model, vn, name=name)
@@ -240,22 +269,30 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
 
         control_dt = float({**config.get("env_kwargs", {}), **(env_kwargs or {})}
                            .get("control_dt", 1.0))
-        return ResidualPolicy(agent, controller(config["residual"], control_dt),
+        return ResidualPolicy(agent, controller(config["residual"], control_dt, env_id),
                               float(config.get("residual_scale", 0.5)), name=name,
                               filter_tau=float(config.get("residual_filter", 0.0)),
                               control_dt=control_dt)
     return agent
 
 
-def resolve_policy(spec: str, *, env_kwargs: Mapping[str, Any] | None = None) -> Any:
-    """``"passive"``, ``"baseline"``, ``"default"`` (the committed model) or a model path."""
-    if spec == "passive":
-        return PassiveController()
-    if spec == "baseline":
-        control_dt = float((env_kwargs or {}).get("control_dt", 1.0))
-        return ScheduledController(control_dt=control_dt)
+def resolve_policy(spec: str, *, env_kwargs: Mapping[str, Any] | None = None,
+                   env_id: str = DEFAULT_ENV_ID) -> Any:
+    """A controller of ``env_id`` by name (``"passive"``, ``"baseline"``, ``"damping"``,
+    ``"lqg"``: :func:`agents.policy_sets.controller`), ``"default"`` (the committed model of
+    ``env_id``, :data:`DEFAULT_MODELS`) or a model path.
+
+    :raises ValueError: ``"default"`` for an id without a committed model.
+    """
+    from .policy_sets import controller, controller_names
+
+    if spec in controller_names():
+        return controller(spec, float((env_kwargs or {}).get("control_dt", 1.0)), env_id)
     if spec == "default":
-        return load_agent(DEFAULT_MODEL, env_kwargs=env_kwargs)
+        if env_id not in DEFAULT_MODELS:
+            raise ValueError(f"no committed model for {env_id} yet; committed: "
+                             f"{', '.join(DEFAULT_MODELS)}")
+        return load_agent(DEFAULT_MODELS[env_id], env_kwargs=env_kwargs)
     return load_agent(spec, env_kwargs=env_kwargs)
 
 
@@ -348,8 +385,8 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
         (``logging_tools.McapRecorder``; needs the telemetry extra).
     :param sea_states: explicit sea states instead of drawing them (then ``episodes`` must
         match their number; no regimes then).
-    :param env_id: ``"tlp_env/StationKeeping-v0"`` (default) or ``"tlp_env/StationKeeping-v1"``;
-        the sea states are drawn from its ``sea_distribution`` (v1: with their regimes).
+    :param env_id: ``"tlp_env/StationKeeping-v2"`` (default), ``-v1`` or ``-v0`` (legacy);
+        the sea states are drawn from its ``sea_distribution`` (v1, v2: with their regimes).
     :param samples: a dict filled with name -> per-episode ``(|surge|, T_top)`` arrays of
         every step (the distributions of :mod:`agents.plots`).
     :param progress: report the episodes done on stderr (:class:`tlp_env.progress.Progress`:

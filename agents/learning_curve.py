@@ -1,4 +1,4 @@
-"""The v1 learning curve of ``tlp train``: validation returns of the references and the
+"""The v1/v2 learning curve of ``tlp train``: validation returns of the references and the
 figure ``learning_curve.png`` (validation return against timesteps, with passive and the
 best classical controller on the same validation sea states)."""
 
@@ -8,7 +8,6 @@ import sys
 from pathlib import Path
 
 from .config import TrainConfig
-from .env_ids import is_v1
 from .sea_states import VALIDATION_SEED_START
 
 __all__ = ["CURVE_FILE", "validation_references", "write_learning_curve"]
@@ -26,7 +25,7 @@ def validation_references(config: TrainConfig, *, progress: bool = False) -> dic
     from .policy_sets import policy_set
 
     control_dt = float(config.env_kwargs.get("control_dt", 1.0))
-    res = compare(policy_set(is_v1(config.env_id), control_dt, oracle=False),
+    res = compare(policy_set(config.env_id, control_dt, oracle=False),
                   episodes=config.eval_episodes, seed=VALIDATION_SEED_START,
                   env_id=config.env_id, env_kwargs=config.env_kwargs, progress=progress,
                   label="tlp train: validation references")

@@ -1,4 +1,4 @@
-"""LQG station keeping for v1: a Kalman filter, a steady-state target and a rescheduled LQR
+"""LQG station keeping for v1 and v2: a Kalman filter, a steady-state target and a rescheduled LQR
 on the reduced surge model :class:`agents.surge_model.SurgeModel` (python-control).
 
 Model (derivation in :mod:`agents.surge_model`)
@@ -13,8 +13,10 @@ environmental force [N]; input the stroke command ``s_c`` [m]::
 
 Estimation (output-disturbance / offset-free design, Pannocchia & Rawlings, *AIChE J.* 49
 (2003) 426): the measurements are ``(y, v, s)`` (observation entries ``surge``,
-``surge_velocity``, ``stroke``), whose wave-frequency part (7-12 s, not in the model) is
-treated as measurement noise. The gain is the steady-state Kalman gain
+``surge_velocity``, ``stroke``, found by :mod:`agents.observations`), whose wave-frequency
+part (7-12 s, not in the model: 0.5 m, 0.3 m/s, 0.01 m standard deviation) is treated as
+measurement noise, plus the instruments' own noise of the layout (v2: GNSS 0.1 m, Doppler
+0.02 m/s, encoder 1 mm; v1: none by default). The gain is the steady-state Kalman gain
 (:func:`control.dlqe`) of the model linearised about the neutral point; the prediction
 integrates the bilinear model itself.
 
@@ -22,7 +24,12 @@ Target (the reward's steady trade-off): for the estimated force ``F`` the steady
 stroke ``s`` is ``y_ss(s) = F L / (T0 + k s)``; the target stroke ``s*`` minimises, on a
 grid of the stroke range, ``(max(0, |y_ss| / R - e_0) / 0.5)^2 + (k s / T0)^2``: the
 offset term of the v1 reward with a margin (``e_0`` < 0.5, for the motion about the mean)
-and its tension-excursion term (``tlp_env.env.reward.reward_terms_v1``).
+and its tension-excursion term (``tlp_env.env.reward.reward_terms_v1``). On v2
+(``layout="v2"``) the target is v2's trade-off instead: its offset term ``(y_ss / R)^2``
+(``e_0`` = 0, band 1) and no tension term (v2 charges no mean tension), plus the
+tensioner's energy of a pull-in, ``w_e T0 s / (T0 r_max dt)`` in reward units (the v2
+energy term, ``w_e`` = 0.1), spread over the ``N`` = 3600 steps of the episode:
+``+ w_e max(s, 0) / (r_max dt N)`` (the pay-back rule of :mod:`agents.controllers`, v2).
 
 Regulation: the LQR (:func:`control.dlqr`) of the model linearised about ``(y_ss(s*), s*)``
 (input gain ``-k y_ss / (m L)``: the authority grows with the offset, so the gain is
@@ -40,16 +47,21 @@ from typing import Any
 
 import numpy as np
 
-from tlp_env.env.observation import INDEX_V1
-
-from .obs_v1 import SCALE, WATCH_CIRCLE, batch_v1
+from .observations import ObservationLayout, batch
+from .observations import layout as _layout
 from .surge_model import SurgeModel, identify_surge_model
 
-__all__ = ["LQGController"]
+__all__ = ["V2_TARGET", "WAVE_NOISE", "LQGController"]
 
-_Y, _V, _S, _U = (INDEX_V1[k] for k in ("surge", "surge_velocity", "stroke", "current_hull"))
-_STROKE_SCALE = float(SCALE[_S])
-_CURRENT_SCALE = float(SCALE[_U])
+WAVE_NOISE = (0.5, 0.3, 0.01)
+"""Standard deviations of the wave-frequency part of the measured ``(y [m], v [m/s],
+s [m])``, which the surge model does not have (measurement noise of the filter)."""
+V2_TARGET = {"offset_margin": 0.0, "offset_band": 1.0, "tension_weight": 0.0,
+             "energy_weight": 0.1, "horizon": 3600}
+"""The target's parameters on v2 (module docstring): v2's offset term, no tension term,
+its energy weight ``w_e`` (``REWARD_WEIGHTS_V2["energy"]``) over its 3600-step episode."""
+_V1_TARGET = {"offset_margin": 0.45, "offset_band": 0.5, "tension_weight": 1.0,
+              "energy_weight": 0.0, "horizon": 3600}
 
 
 class LQGController:
@@ -69,16 +81,37 @@ class LQGController:
         [1/m^2].
     force_noise : float
         Standard deviation of the force's random walk per step [N].
+    layout : str or ObservationLayout
+        The observation read (:mod:`agents.observations`; default ``"v1"``); with ``"v2"``
+        the target's defaults are :data:`V2_TARGET`.
+    offset_band, tension_weight, energy_weight : float, optional
+        The target's offset divisor [-] (v1 0.5), weight of ``(k s / T0)^2`` [-] (v1 1) and
+        the energy weight ``w_e`` [-] of a pull-in (v1 0); default: the layout's.
+    horizon : int, optional
+        Steps the pull-in's energy is spread over (3600).
     """
 
     name = "lqg"
     deployable = True
 
     def __init__(self, model: SurgeModel | None = None, *, control_dt: float = 1.0,
-                 offset_margin: float = 0.45, q_y: float = 1.0, q_v: float = 0.0,
-                 r_u: float = 0.01, force_noise: float = 2e4) -> None:
+                 offset_margin: float | None = None, q_y: float = 1.0, q_v: float = 0.0,
+                 r_u: float = 0.01, force_noise: float = 2e4,
+                 layout: str | ObservationLayout = "v1", offset_band: float | None = None,
+                 tension_weight: float | None = None, energy_weight: float | None = None,
+                 horizon: int | None = None) -> None:
+        self.layout = layout if isinstance(layout, ObservationLayout) else _layout(layout)
+        target = V2_TARGET if self.layout.version == "v2" else _V1_TARGET
+        given = {"offset_margin": offset_margin, "offset_band": offset_band,
+                 "tension_weight": tension_weight, "energy_weight": energy_weight,
+                 "horizon": horizon}
+        target = {k: (target[k] if v is None else v) for k, v in given.items()}
         self.control_dt = float(control_dt)
-        self.offset_margin = float(offset_margin)
+        self.offset_margin = float(target["offset_margin"])
+        self.offset_band = float(target["offset_band"])
+        self.tension_weight = float(target["tension_weight"])
+        self.energy_weight = float(target["energy_weight"])
+        self.horizon = int(target["horizon"])
         self.q_y, self.q_v, self.r_u = float(q_y), float(q_v), float(r_u)
         self.force_noise = float(force_noise)
         self.model: SurgeModel | None = None
@@ -98,7 +131,10 @@ class LQGController:
         g = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
         qn = np.diag([0.002 ** 2, self.force_noise ** 2])
         c = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, 0]])
-        rn = np.diag([0.5 ** 2, 0.3 ** 2, 0.01 ** 2])
+        sig = self.layout.sigma
+        rn = np.diag([WAVE_NOISE[0] ** 2 + sig["surge"] ** 2,
+                      WAVE_NOISE[1] ** 2 + sig["surge_velocity"] ** 2,
+                      WAVE_NOISE[2] ** 2 + sig["stroke"] ** 2])
         _, p, _ = control.dlqe(a, g, c, qn, rn)
         # filtered-estimate gain (measurement update) from the predicted covariance
         self._m = p @ c.T @ np.linalg.inv(c @ p @ c.T + rn)
@@ -108,7 +144,8 @@ class LQGController:
     def reset(self, env: Any = None) -> None:
         """Identify the model of ``env``'s platform (once per platform)."""
         if self.model is None:
-            self._set_model(identify_surge_model(env))
+            self._set_model(identify_surge_model(
+                env, env_id=f"tlp_env/StationKeeping-{self.layout.version}"))
 
     def _gain(self, y0: float, s0: float, current: float) -> np.ndarray:
         import control
@@ -120,7 +157,7 @@ class LQGController:
             c = m.damping(key[0] * 0.5, key[2] * 0.25)
             a, b = m.discrete(key[0] * 0.5, key[1] * 0.1, c, self.control_dt)
             a, b = a[:3, :3], b[:3]
-            half = 0.5 * WATCH_CIRCLE
+            half = 0.5 * self.layout.watch_circle
             q = np.diag([self.q_y / half ** 2, self.q_v, (m.stroke_gain / m.tension) ** 2])
             k, _, _ = control.dlqr(a, b, q, np.array([[self.r_u]]))
             k = np.asarray(k)
@@ -132,9 +169,12 @@ class LQGController:
         m = self.model
         s = self._grid
         y = force * m.length / (m.tension + m.stroke_gain * s)
-        e = np.abs(y) / WATCH_CIRCLE
-        j = (np.maximum(0.0, e - self.offset_margin) / 0.5) ** 2 \
-            + (m.stroke_gain * s / m.tension) ** 2 + (e > 1.0)
+        e = np.abs(y) / self.layout.watch_circle
+        j = (np.maximum(0.0, e - self.offset_margin) / self.offset_band) ** 2 \
+            + self.tension_weight * (m.stroke_gain * s / m.tension) ** 2 + (e > 1.0)
+        if self.energy_weight:
+            j = j + self.energy_weight * np.maximum(s, 0.0) / (
+                m.rate * self.control_dt * self.horizon)
         i = int(np.argmin(j))
         return float(y[i]), float(s[i])
 
@@ -157,9 +197,12 @@ class LQGController:
         previous command [m] (None: start)."""
         if self.model is None:
             self.reset(None)
-        arr, single = batch_v1(observation)
+        lay = self.layout
+        arr, single = batch(observation, lay)
         n = arr.shape[0]
-        z = np.stack([arr[:, _Y] * WATCH_CIRCLE, arr[:, _V], arr[:, _S] * _STROKE_SCALE], 1)
+        z = np.stack([lay.si(arr, "surge"), lay.si(arr, "surge_velocity"),
+                      lay.si(arr, "stroke")], 1)
+        current = lay.si(arr, "current")
         m = self.model
         fresh = np.zeros((n, 5))
         fresh[:, :3] = z
@@ -177,7 +220,7 @@ class LQGController:
         for i in range(n):
             x = st[i, :4] + self._m @ (z[i] - self._c @ st[i, :4])
             y_ss, s_t = self.target(x[3])
-            u = arr[i, _U] * _CURRENT_SCALE
+            u = float(current[i])
             c = m.damping(y_ss, u)
             k = self._gain(y_ss, s_t, u)
             dx = np.array([x[0] - y_ss, x[1], x[2] - s_t])

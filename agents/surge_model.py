@@ -131,11 +131,13 @@ class SurgeModel:
         return replace(self, mass=self.stiffness * (period / (2.0 * math.pi)) ** 2)
 
 
-def identify_surge_model(env: Any = None, *, damping_ratio: float = 0.005) -> SurgeModel:
+def identify_surge_model(env: Any = None, *, damping_ratio: float = 0.005,
+                         env_id: str = "tlp_env/StationKeeping-v1") -> SurgeModel:
     """Identify :class:`SurgeModel` from the simulator's platform.
 
-    :param env: a :class:`tlp_env.TLPEnv` (or a wrapper of one); default a
-        ``tlp_env/StationKeeping-v1`` with its defaults.
+    :param env: a :class:`tlp_env.TLPEnv` (or a wrapper of one); default an ``env_id``
+        with its defaults.
+    :param env_id: the id made when ``env`` is None (default v1).
     :param damping_ratio: still-water damping ratio of ``c_0`` [-].
     :return: the model: ``L`` and ``D`` from the config, ``T0`` the still-water top tension
         of the static solution, ``m`` from the linearised surge period in still water,
@@ -149,7 +151,7 @@ def identify_surge_model(env: Any = None, *, damping_ratio: float = 0.005) -> Su
 
         import tlp_env  # noqa: F401 - registers the ids
 
-        made = gym.make("tlp_env/StationKeeping-v1")
+        made = gym.make(env_id)
         u = made.unwrapped
         made.close()
     else:

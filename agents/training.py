@@ -13,12 +13,13 @@
 ``run.json``                   config, command, wall time, timesteps, versions, interrupted,
                                ``digests``: SHA-256 of every model and normalisation file
 ``tb/``                        TensorBoard logs (``--tensorboard``)
-``learning_curve.png``         (v1) validation return against timesteps, with passive and the
+``learning_curve.png``         (v1, v2) validation return against timesteps, with passive and the
                                best classical controller on the same validation sea states
                                (their returns in ``run.json``'s ``validation_references``)
 =============================  ===============================================================
 
-``TrainConfig(env_id="tlp_env/StationKeeping-v1")`` trains on the v1 benchmark;
+``TrainConfig()`` trains on ``tlp_env/StationKeeping-v2`` (the default);
+``TrainConfig(env_id="tlp_env/StationKeeping-v1")`` on the legacy v1 benchmark;
 ``residual="baseline"`` (or another controller of :mod:`agents.policy_sets`) trains a
 residual on top of it (:class:`agents.residual.ResidualWrapper`), recorded in ``run.json``
 so that :func:`agents.evaluate.load_agent` rebuilds the same combination. ``algo`` may be
@@ -66,7 +67,7 @@ from tlp_env.progress import Progress
 
 from .algorithms import ON_POLICY, algorithm_class, policy_name
 from .config import NOISE_KWARGS, TrainConfig
-from .env_ids import check_env_id, is_v1
+from .env_ids import DEFAULT_ENV_ID, check_env_id, has_regimes
 from .learning_curve import CURVE_FILE, validation_references, write_learning_curve
 from .sea_states import VALIDATION_SEED_START, draw_sea_states
 from .trust import DIGESTS_KEY, digest_table
@@ -140,14 +141,15 @@ def _make_env(env_id: str, env_kwargs: dict[str, Any], sea_states: Sequence[Any]
         from .residual import ResidualWrapper
 
         name, scale, tau = residual
-        env = ResidualWrapper(env, controller(name, float(env_kwargs.get("control_dt", 1.0))),
-                              scale, filter_tau=tau)
+        control_dt = float(env_kwargs.get("control_dt", 1.0))
+        env = ResidualWrapper(env, controller(name, control_dt, env_id), scale,
+                              filter_tau=tau)
     if sea_states is not None:
         env = SeaStateCycle(env, sea_states)
     return env
 
 
-def make_env(env_id: str = "tlp_env/StationKeeping-v0", env_kwargs: dict[str, Any] | None = None,
+def make_env(env_id: str = DEFAULT_ENV_ID, env_kwargs: dict[str, Any] | None = None,
              sea_states: Sequence[Any] | None = None, subprocess: bool = False,
              residual: tuple[str, float] | tuple[str, float, float] | None = None) -> Any:
     """A picklable factory of the environment (for ``make_vec_env``).
@@ -411,7 +413,7 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
         dist = probe.unwrapped.sea_distribution
         probe.close()
         seas = draw_sea_states(config.eval_episodes, VALIDATION_SEED_START, dist)
-        if is_v1(config.env_id):
+        if has_regimes(config.env_id):
             references = validation_references(config, progress=config.progress_bar)
         factory = make_env(config.env_id, config.env_kwargs, sea_states=seas, residual=residual)
         eval_env = DummyVecEnv([lambda: Monitor(factory())])

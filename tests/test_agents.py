@@ -22,6 +22,9 @@ from tlp_env.cli import main  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SHORT = {"episode_seconds": 120.0}  # 120-step episodes keep the tests short
+V0 = "tlp_env/StationKeeping-v0"  # the legacy id these v0 baselines read
+#: making a legacy id on purpose: gymnasium's "out of date" warning is expected there
+LEGACY = r".*tlp_env/StationKeeping-v[01] is out of date"
 STEADY = SeaState(hs=1.0, tp=7.0, spectrum="jonswap", gamma=2.0, current_tidal=1.6, seed=5)
 
 
@@ -87,7 +90,7 @@ def test_baseline_reduces_the_mean_offset_under_a_steady_current():
     res = evaluate.compare({"passive": baselines.PassiveController(),
                             "baseline": baselines.ScheduledController()},
                            episodes=1, seed=0, sea_states=[STEADY],
-                           env_kwargs={"episode_seconds": 300.0})
+                           env_kwargs={"episode_seconds": 300.0}, env_id=V0)
     passive, base = (evaluate.summarise(res[k]) for k in ("passive", "baseline"))
     # 1.6 m/s: passive sits about 13.5 m off; the full +3 m stroke (+20 % tension) cuts
     # the mean offset by ~14 % after the 15 s stroke ramp and the surge transient
@@ -160,13 +163,14 @@ def test_train_saves_and_loads_with_normalisation(tmp_path, algo):
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # a model of a run with its digests: no warning
-        agent = evaluate.load_agent(tmp_path / "run")
+        agent = evaluate.load_agent(tmp_path / "run")  # trained on the default v2
     saved = VecNormalize.load(str(tmp_path / "run" / "vecnormalize.pkl"),
                               agent.vecnormalize.venv)
     assert saved.obs_rms.count > 300  # the statistics of training, not a fresh start
     np.testing.assert_array_equal(agent.vecnormalize.obs_rms.mean, saved.obs_rms.mean)
     assert agent.vecnormalize.training is False and agent.vecnormalize.norm_reward is False
-    env = gym.make("tlp_env/StationKeeping-v0", **SHORT)
+    assert run["config"]["env_id"] == "tlp_env/StationKeeping-v2"
+    env = gym.make("tlp_env/StationKeeping-v2", **SHORT)
     obs, _ = env.reset(seed=1)
     a, _ = agent.predict(obs)
     expected, _ = agent.model.predict(saved.normalize_obs(obs), deterministic=True)
@@ -245,6 +249,7 @@ def test_committed_model_loads_and_acts():
     assert sum(f.stat().st_size for f in files) < 5e6
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # its digests are in the repository: no warning
+        warnings.filterwarnings("ignore", LEGACY, DeprecationWarning)  # but a v0 model
         agent = evaluate.load_agent(evaluate.DEFAULT_MODEL)
     assert agent.vecnormalize is not None
     env = gym.make("tlp_env/StationKeeping-v0", episode_seconds=60.0)
@@ -280,8 +285,9 @@ def test_docs_table_is_reproduced_by_its_command(capsys):
 
 
 def test_tlp_run_with_the_baseline_controller(tmp_path, capsys):
-    """`tlp run --agent baseline` records an episode of the actuated platform driven by the
-    current-scheduled controller: in a strong current it pulls the tendon in."""
+    """`tlp run --agent baseline` records an episode of the actuated platform (v2 by
+    default) driven by the current-scheduled controller: in a strong current it pulls the
+    tendon in."""
     pytest.importorskip("mcap")
     from logging_tools import read_recording
     from tlp_env import cli
@@ -289,6 +295,6 @@ def test_tlp_run_with_the_baseline_controller(tmp_path, capsys):
     code = cli.main(["run", "--agent", "baseline", "--current", "1.6", "--duration", "120",
                      "--no-rrd", "--out-dir", str(tmp_path), "--name", "base"])
     assert code == 0
-    assert "tlp_env/StationKeeping-v0" in capsys.readouterr().out
+    assert "tlp_env/StationKeeping-v2" in capsys.readouterr().out
     rec = read_recording(tmp_path / "base.mcap")
     assert rec.telemetry["stroke"][-1] > 1.0

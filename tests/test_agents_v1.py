@@ -222,8 +222,15 @@ def test_cli_train_v1_residual_writes_the_curve_and_a_model_that_acts(tmp_path, 
                            seed=10_000_000, env_id=V1, env_kwargs=SHORT)
     assert res["agent"][0].steps == 60 and res["agent"][0].regime is not None
     capsys.readouterr()
-    assert main(["evaluate", str(run), "--episodes", "1"]) == 2  # trained on v1
-    assert "--env tlp_env/StationKeeping-v1" in capsys.readouterr().err
+    # a model carries its env id: without --env it runs on v1, with another it is refused
+    assert main(["evaluate", str(run), "--episodes", "1", "--policies", "agent",
+                 "--no-progress"]) == 0
+    assert "of tlp_env/StationKeeping-v1" in capsys.readouterr().out
+    assert main(["evaluate", str(run), "--episodes", "1", "--env",
+                 "tlp_env/StationKeeping-v2"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "tlp: error:" in err, err
+    assert "trained on tlp_env/StationKeeping-v1, not --env tlp_env/StationKeeping-v2" in err
 
 
 def test_recurrent_ppo_acts_with_its_lstm_state(tmp_path):
@@ -263,6 +270,9 @@ def test_committed_v1_model_loads_and_acts():
     assert evaluate.DEFAULT_MODEL_V1.is_file()
     with warnings.catch_warnings():
         warnings.simplefilter("error")
+        # a legacy id made on purpose: gymnasium's "out of date" warning is expected
+        warnings.filterwarnings("ignore", r".*StationKeeping-v1 is out of date",
+                                DeprecationWarning)
         agent = evaluate.load_agent(evaluate.DEFAULT_MODEL_V1)
     # a residual on the LQG through the low-pass it was trained with (its sidecar's config)
     config = json.loads(evaluate.DEFAULT_MODEL_V1.with_suffix(".json").read_text())["config"]

@@ -188,7 +188,8 @@ def test_run_names_say_what_ran_and_are_not_overwritten(capsys, tmp_path):
     assert main([*RUN, "--out", str(tmp_path), "--force"]) == 0
     assert path.stat().st_mtime_ns != stamp
     assert main([*RUN, "--agent", "random", "--out-dir", str(tmp_path)]) == 0  # old spelling
-    assert (tmp_path / "passive-random-hs9-u1-seed1-5s.mcap").exists()
+    # an agent other than zero acts in the default v2 (the version is in the name)
+    assert (tmp_path / "stationkeeping_v2-random-hs9-u1-seed1-5s.mcap").exists()
 
 
 def test_run_says_when_it_compiles(capsys, tmp_path, monkeypatch):

@@ -1,5 +1,6 @@
-"""Quiet by default: no deprecation warning for the ids the project keeps, no third-party
-log lines from gymnasium's checker on a headless machine."""
+"""Quiet where it should be: no deprecation warning for the default v2 ids, gymnasium's
+"out of date" warning for the legacy v0/v1 ids (the right signal, not silenced by the
+library), no third-party log lines from gymnasium's checker on a headless machine."""
 
 from __future__ import annotations
 
@@ -22,18 +23,26 @@ def _stderr_of(code: str) -> str:
     return res.stderr
 
 
-def test_making_a_v0_id_warns_nothing():
-    """gymnasium says an id is "out of date" when a later version is registered; v0 and v1
-    are two kept tasks, so tlp_env silences that for its own ids (and only those)."""
+def test_v2_warns_nothing_and_the_legacy_ids_are_out_of_date():
+    """gymnasium says an id is "out of date" when a later version is registered: with v2 the
+    default, that is the right signal for v0 and v1, and importing tlp_env no longer hides
+    it; making the v2 ids warns nothing."""
     err = _stderr_of("""
+        import sys
         import warnings
         warnings.simplefilter("always")
         import gymnasium as gym
         import tlp_env
-        for env_id in ("tlp_env/StationKeeping-v0", "tlp_env/Passive-v0"):
+        for env_id in ("tlp_env/StationKeeping-v2", "tlp_env/Passive-v2"):
+            gym.make(env_id).close()
+        print("---", file=sys.stderr, flush=True)
+        for env_id in ("tlp_env/StationKeeping-v0", "tlp_env/Passive-v1"):
             gym.make(env_id).close()
     """)
-    assert "out of date" not in err, err
+    v2, legacy = err.split("---\n")
+    assert "out of date" not in v2 and "Warning" not in v2, v2
+    for env_id in ("tlp_env/StationKeeping-v0", "tlp_env/Passive-v1"):
+        assert f"The environment {env_id} is out of date" in legacy, legacy
 
 
 def test_check_env_on_a_headless_machine_prints_no_viewer_log():

@@ -11,11 +11,14 @@ Every id is registered with its default horizon as ``max_episode_steps``
 (:data:`tlp_env.env.REGISTERED_STEPS`: 600, 3600, 3600 steps), so tools that read the
 registry see it; the entry points (:mod:`tlp_env.env.entry`) add a ``TimeLimit`` of
 ``round(episode_seconds / control_dt)`` steps when the keyword arguments change it.
+
+v2 is the default of every command; v0 and v1 stay registered (their published results
+reproduce) as legacy ids, and gymnasium's ``make`` warns that they are "out of date"
+(a ``DeprecationWarning``, shown where Python shows those): the right signal, not
+silenced here.
 """
 
 from __future__ import annotations
-
-import warnings
 
 from gymnasium.envs.registration import register, registry
 
@@ -36,11 +39,6 @@ _ENTRY_POINT_V1 = "tlp_env.env:make_v1"
 _ENTRY_POINT_V2 = "tlp_env.env:make_v2"
 
 
-#: gymnasium's ``make`` warns that an id is "out of date" when a later version is
-#: registered. v0 and v1 are two tasks, not a revision: v0 stays supported (its published
-#: results reproduce), so that warning is silenced for the ids of tlp_env only.
-_OUT_OF_DATE = r".*The environment tlp_env/[A-Za-z]+-v\d+ is out of date"
-
 
 def register_envs() -> None:
     """Register the six ids (idempotent)."""
@@ -57,4 +55,3 @@ def register_envs() -> None:
 
 
 register_envs()
-warnings.filterwarnings("ignore", message=_OUT_OF_DATE, category=DeprecationWarning)

@@ -23,7 +23,7 @@ from agents.config import (
     read_config_file,
     residual_filter_error,
 )
-from agents.env_ids import ACTIVE_IDS, DEFAULT_ENV_ID, check_env_id, is_v1
+from agents.env_ids import ACTIVE_IDS, DEFAULT_ENV_ID, check_env_id, has_regimes
 from agents.sea_states import MAX_EPISODES, TEST_SEED_START, TRAIN_SEED_END, seed_set
 from agents.trust import TRUST_NOTE
 from agents.validation import (
@@ -151,8 +151,8 @@ def run_train(args: argparse.Namespace) -> int:
     curve = res.out / "learning_curve.png"
     if curve.is_file():
         print(f"  learning curve {curve}")
-    env = "" if cfg.env_id == DEFAULT_ENV_ID else f" --env {cfg.env_id}"
-    print(f"  evaluate with  tlp evaluate {res.out}{env} --episodes 20")
+    print(f"  evaluate with  tlp evaluate {res.out} --episodes 20  (on {cfg.env_id}: "
+          "the model carries its env id)")
     return 130 if res.interrupted else 0
 
 
@@ -161,7 +161,7 @@ def build_train(sub: Any) -> None:
     p = sub.add_parser(
         "train", help="train a station-keeping agent (stable-baselines3)",
         formatter_class=HelpFormatter,
-        description="Train an SB3 agent on tlp_env/StationKeeping-v0 (or --env) with "
+        description=f"Train an SB3 agent on {DEFAULT_ENV_ID} (or --env) with "
                     "VecNormalize, "
                     "evaluation on validation sea states (seeds 9,000,000 + k), checkpoints "
                     "and a progress bar; Ctrl-C saves the model and the normalisation. "
@@ -174,11 +174,12 @@ def build_train(sub: Any) -> None:
                         "(LSTM) (default: td3)")
     p.add_argument("--env", default=None, metavar="ID",
                    help=f"environment, one of {', '.join(ACTIVE_IDS)} (default: the "
-                        f"config's, else {DEFAULT_ENV_ID}); with v1 the run also writes "
-                        "learning_curve.png")
+                        f"config's, else {DEFAULT_ENV_ID}; v0 and v1 are legacy); with v1 "
+                        "and v2 the run also writes learning_curve.png")
     p.add_argument("--residual", default=None, metavar="CONTROLLER",
-                   help="train a residual on top of this classical controller (baseline or "
-                        "a v1 controller): the action is clip(a_ctrl + scale a_agent, -1, 1), "
+                   help="train a residual on top of this classical controller of --env "
+                        "(baseline, damping, lqg; v0: baseline): the action is "
+                        "clip(a_ctrl + scale a_agent, -1, 1), "
                         "recorded in run.json so that evaluation rebuilds it")
     p.add_argument("--residual-scale", type=float, default=None, metavar="S",
                    help="weight of the agent's residual, in (0, 2] (default: 0.5)")
@@ -221,16 +222,26 @@ _NO_AGENT = ("none", "passive", "baseline")
 
 
 def _model_path(model: str, env_id: str) -> Path:
-    from agents.evaluate import DEFAULT_MODEL, DEFAULT_MODEL_V1  # optional extra: rl
+    from agents.evaluate import DEFAULT_MODELS  # optional extra: rl
 
     if model != "default":
         return Path(model)
-    if not is_v1(env_id):
-        return DEFAULT_MODEL
-    if not DEFAULT_MODEL_V1.is_file():
-        raise UsageError(f"MODEL default: no committed model for {env_id} yet "
-                         f"({DEFAULT_MODEL_V1.name}); give a model path or none")
-    return DEFAULT_MODEL_V1
+    path = DEFAULT_MODELS.get(env_id)
+    if path is None or not path.is_file():
+        have = ", ".join(k for k, p in DEFAULT_MODELS.items() if p.is_file())
+        raise UsageError(f"MODEL default: no committed model for {env_id} yet (committed: "
+                         f"{have}, with --env); give a model path or none")
+    return path
+
+
+def env_of_model(model: str | Path | None, given: str | None, *, what: str = "MODEL") -> str:
+    """:func:`agents.evaluate.env_of_model`, its error one line of the command."""
+    from agents.evaluate import env_of_model as resolve  # optional extra: rl
+
+    try:
+        return resolve(model, given, what=what)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def _env_kwargs_of(model: Path | None) -> dict[str, Any]:
@@ -268,8 +279,8 @@ def _check_outputs(args: argparse.Namespace) -> Path | None:
             _refuse_existing(sorted(record.glob("*.mcap")), "--record", args.force)
         import mcap  # noqa: F401  optional extra: telemetry (the recordings)
     plots = args.plots
-    if plots is None and args.json and is_v1(args.env):
-        plots = str(Path(args.json).parent)  # v1: beside the JSON
+    if plots is None and args.json and has_regimes(args.env):
+        plots = str(Path(args.json).parent)  # v1, v2: beside the JSON
     if plots is None:
         return None
     flag = "--plots" if args.plots else "--json (its plots)"
@@ -296,15 +307,16 @@ def run_evaluate(args: argparse.Namespace) -> int:
     status 130 if interrupted, 4 if an output could not be written."""
     import gymnasium  # noqa: F401  optional extra: rl
 
-    from agents.evaluate import (  # optional extra: rl (imports gymnasium)
-        compare,
-        model_env_id,
-        resolve_policy,
-    )
+    from agents.evaluate import compare, resolve_policy  # optional extra: rl (gymnasium)
     from agents.metrics import format_table, results_to_json
     from agents.policy_sets import is_deployable, policy_set
 
-    env_id = check_env_id(args.env)
+    agent = not (args.no_agent or args.model in _NO_AGENT)
+    if args.env is not None:
+        check_env_id(args.env)
+    if agent and args.model != "default":
+        args.env = env_of_model(args.model, args.env)
+    env_id = args.env = args.env or DEFAULT_ENV_ID
     if not 1 <= args.episodes <= MAX_EPISODES:
         raise UsageError(f"--episodes must be in [1, {MAX_EPISODES}], got {args.episodes}")
     if args.seed < 0:
@@ -312,18 +324,14 @@ def run_evaluate(args: argparse.Namespace) -> int:
                          f"{args.seed}")
     given = check_env_kwargs(parse_env_kwargs(args.env_kwargs)) if args.env_kwargs else {}
     plots = _check_outputs(args)
-    agent = not (args.no_agent or args.model in _NO_AGENT)
     model = _model_path(args.model, env_id) if agent else None
     if model is not None and not model.exists():
         raise UsageError(f"MODEL {args.model!r} does not exist (a .zip or run directory of "
                          "tlp train, or default, none, passive, baseline)")
-    trained_on = model_env_id(model) if model is not None else None
-    if trained_on is not None and trained_on != env_id:
-        raise UsageError(f"MODEL {args.model!r} was trained on {trained_on}; pass --env "
-                         f"{trained_on}")
+    env_of_model(model, env_id)  # the committed model of --env: the same id
     env_kwargs = check_env_kwargs({**_env_kwargs_of(model), **given})
     control_dt = float(env_kwargs.get("control_dt", 1.0))
-    policies: dict[str, Any] = policy_set(is_v1(env_id), control_dt)
+    policies: dict[str, Any] = policy_set(env_id, control_dt)
     if args.residual_filter is not None:
         if model is None:
             raise UsageError("--residual-filter applies to a residual MODEL (trained with "
@@ -332,13 +340,13 @@ def run_evaluate(args: argparse.Namespace) -> int:
         if why:
             raise UsageError(f"--residual-filter {why}")
     if model is not None:
-        policies["agent"] = resolve_policy(str(model), env_kwargs=env_kwargs)
+        policies["agent"] = resolve_policy(str(model), env_kwargs=env_kwargs, env_id=env_id)
         if args.residual_filter is not None:
             _set_residual_filter(policies["agent"], args.residual_filter, control_dt,
                                  args.model)
     policies = _selected(policies, args.policies)
     sets = {seed_set(args.seed), seed_set(args.seed + args.episodes - 1)}
-    on = "" if env_id == DEFAULT_ENV_ID else f" ({env_id})"
+    on = f" of {env_id}"
     print(f"tlp evaluate: {', '.join(policies)} on {args.episodes} sea states{on}, seeds "
           f"{args.seed}..{args.seed + args.episodes - 1} ({'/'.join(sorted(sets))} set)")
     if sets != {"test"}:
@@ -418,19 +426,22 @@ def build_evaluate(sub: Any) -> None:
                     "test set starts at 10,000,000) and print their metrics: offsets [m], "
                     "time beyond the watch circle [%], top tension [MN] and its rms "
                     "excursion from the pretension [%], actuator travel [m], cost, reward. "
-                    "With --env tlp_env/StationKeeping-v1 also every v1 controller and the "
-                    "preview oracle (not deployable: it reads the future wind and current), "
-                    "the surge std and the seconds outside the watch circle, a table of the "
-                    "hard episodes (storm or eddy) and plots of the distributions. "
+                    f"On {DEFAULT_ENV_ID} (the default) and v1 also the surge damping and "
+                    "LQG controllers, the surge std and the seconds outside the watch circle, "
+                    "a table of the hard episodes (storm or eddy) and plots of the "
+                    "distributions; on v1 also the preview oracle (not deployable: it reads "
+                    "the future wind and current). "
                     f"{_TRUST} Needs the rl extra.",
     )
     p.add_argument("model", metavar="MODEL",
                    help="a model .zip or run directory of tlp train (trusted files only: "
                         "loading runs their code), 'default' (the committed model of --env), "
                         "'none' (only the controllers; also 'passive' or 'baseline')")
-    p.add_argument("--env", default=DEFAULT_ENV_ID, metavar="ID",
-                   help=f"environment, one of {', '.join(ACTIVE_IDS)} (passive runs in its "
-                        "Passive twin)")
+    p.add_argument("--env", default=None, metavar="ID",
+                   help=f"environment, one of {', '.join(ACTIVE_IDS)} (default: the one "
+                        f"MODEL was trained on, from its run.json, else {DEFAULT_ENV_ID}; v0 "
+                        "and v1 are legacy; a MODEL trained on another id is refused; "
+                        "passive runs in its Passive twin)")
     p.add_argument("--no-agent", action="store_true",
                    help="evaluate only passive and the controllers (as MODEL none)")
     p.add_argument("--policies", default=None, metavar="NAMES",

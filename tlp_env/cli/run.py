@@ -20,8 +20,6 @@ from typing import Any
 
 import numpy as np
 
-from agents.baselines import ScheduledController
-
 from ..files import WriteError
 from ..physics import kernels
 from ..sea.current_variation import MAX_HORIZON, check_ramp_within
@@ -49,10 +47,16 @@ from .errors import (
 )
 from .summary import format_summary, ramp_note, recording_statistics
 
-__all__ = ["DEFAULT_CURRENT", "DEFAULT_DURATION", "DEFAULT_ENV", "DEFAULT_HS", "DEFAULT_SEED",
-           "build", "check_episode_size", "default_name", "run_episode"]
+__all__ = ["AGENT_ENV", "DEFAULT_CURRENT", "DEFAULT_DURATION", "DEFAULT_ENV", "DEFAULT_HS",
+           "DEFAULT_SEED", "build", "check_episode_size", "default_name", "run_episode"]
 
 DEFAULT_ENV = "tlp_env/Passive-v0"
+"""``--env`` of the plain ``tlp run`` (``--agent zero``): the paper's passive platform."""
+AGENT_ENV = "tlp_env/StationKeeping-v2"
+"""``--env`` of ``tlp run --agent`` with any other agent (a model: the id it was trained
+on), :data:`agents.env_ids.DEFAULT_ENV_ID`."""
+#: ``--agent`` values that are not a controller or a model.
+_OWN_AGENTS = ("zero", "random")
 DEFAULT_HS = 9.0
 DEFAULT_CURRENT = 1.0
 DEFAULT_SEED = 1
@@ -173,21 +177,26 @@ def check_episode_size(base: Any, duration: float, out_dir: Path, rrd: bool) -> 
 
 
 def run_episode(rec_env: Any, agent: str, seed: int, options: dict[str, Any], duration: float,
-                steps: int | None) -> tuple[float, float, int]:
-    """Run one episode; return (wall time of reset + first step [s], of the rest [s], steps)."""
+                steps: int | None, policy: Any = None) -> tuple[float, float, int]:
+    """Run one episode; return (wall time of reset + first step [s], of the rest [s], steps).
+
+    ``agent`` ``"zero"`` or ``"random"`` acts itself; otherwise ``policy`` (SB3's
+    ``predict``; its ``reset(env)``, if any, is called after the reset) acts."""
     t0 = time.perf_counter()
     obs, _ = rec_env.reset(seed=seed, options=options)
     rng = np.random.default_rng(seed)
     space = rec_env.action_space
-    controller, ctrl_state = None, None
-    if agent == "baseline":
-        controller = ScheduledController(control_dt=float(rec_env.unwrapped.control_dt))
+    ctrl_state, start = None, np.ones(1, dtype=bool)
+    if policy is not None and callable(getattr(policy, "reset", None)):
+        policy.reset(rec_env.unwrapped)
     k, t1 = 0, t0
     while True:
         if agent == "random":
             action = rng.uniform(-1.0, 1.0, size=space.shape).astype(space.dtype)
-        elif controller is not None:
-            action, ctrl_state = controller.predict(obs, ctrl_state)
+        elif policy is not None:
+            action, ctrl_state = policy.predict(obs, state=ctrl_state, episode_start=start,
+                                                deterministic=True)
+            start = np.zeros(1, dtype=bool)
         else:
             action = np.zeros(space.shape, dtype=space.dtype)
         obs, _, terminated, truncated, _ = rec_env.step(action)
@@ -222,11 +231,10 @@ def run_run(args: argparse.Namespace) -> int:
         check_ramp_within(sea, duration)
     except ValueError as exc:
         raise UsageError(named_value_error(exc, args)) from None
-    env_id = args.env or ("tlp_env/StationKeeping-v0" if args.agent == "baseline"
-                          else DEFAULT_ENV)
+    env_id, label = _env_and_label(args)
     try:
         name = check_recording_name(args.name, "--name") if args.name is not None else \
-            default_name(env_id, args.agent, sea, duration)
+            default_name(env_id, label, sea, duration)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     out_dir = check_output_dir(args.out, "--out")
@@ -240,6 +248,7 @@ def run_run(args: argparse.Namespace) -> int:
     if any(p.is_dir() for p in existing):
         raise UsageError(f"{existing[0]} is a directory; give another --name")
     env = _make_env(gym, env_id, duration)
+    policy = _policy(args.agent, env_id, float(getattr(env.unwrapped, "control_dt", 1.0)))
     options = {"sea_state": sea.to_dict()}
     cold = numba_cache_is_cold([kernels])
     print(f"tlp run: {env_id}, Hs {sea.hs:g} m, current {sea.current_tidal:g} m/s, "
@@ -272,7 +281,7 @@ def run_run(args: argparse.Namespace) -> int:
     try:
         try:
             first, rest, steps = run_episode(rec_env, args.agent, sea.seed, options, duration,
-                                             _control_steps(env, duration))
+                                             _control_steps(env, duration), policy)
         finally:
             rec_env.close()
     except WriteError as exc:  # the streamed recording stays: tlp recover salvages it
@@ -314,6 +323,63 @@ def run_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _env_and_label(args: argparse.Namespace) -> tuple[str, str]:
+    """The env id of ``tlp run`` and the agent's label in the recording's default name.
+
+    ``--env`` if given; else :data:`DEFAULT_ENV` for ``--agent zero``, the id a model was
+    trained on (its run.json) for a model, :data:`AGENT_ENV` for the others. A model
+    trained on another id than ``--env`` is refused (one line naming both).
+    """
+    agent = args.agent
+    if agent == "zero":
+        return args.env or DEFAULT_ENV, agent
+    from agents.policy_sets import controller_names
+
+    if agent == "random" or agent in controller_names():
+        if args.env is None:
+            return AGENT_ENV, agent
+        if agent != "random" and args.env.startswith(_ENV_PREFIX):
+            _station_keeping(args.env)
+        return args.env, agent
+    path = Path(agent)
+    if not path.exists():
+        raise UsageError(f"--agent must be zero, random, one of "
+                         f"{', '.join(controller_names())} or a model (.zip or run directory "
+                         f"of tlp train), got {agent!r}: no such file")
+    from agents.evaluate import env_of_model  # optional extra: rl
+
+    try:
+        env_id = env_of_model(path, _station_keeping(args.env) if args.env else None,
+                              what="--agent")
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    stem = path.name if path.is_dir() else path.stem
+    return env_id, "".join(c if c.isalnum() or c in "_.-" else "_" for c in stem) or "model"
+
+
+def _station_keeping(env_id: str) -> str:
+    """``env_id`` if a controller or a model can act in it (:func:`check_env_id`)."""
+    from agents.env_ids import check_env_id
+
+    try:
+        return check_env_id(env_id)
+    except ValueError as exc:
+        raise UsageError(f"{exc} (with --agent)") from None
+
+
+def _policy(agent: str, env_id: str, control_dt: float) -> Any:
+    """The policy of ``--agent`` (None for zero and random): a controller of ``env_id``'s
+    version by name, or the model (after its digests are checked)."""
+    if agent in _OWN_AGENTS:
+        return None
+    from agents.evaluate import resolve_policy  # optional extra: rl
+
+    try:
+        return resolve_policy(agent, env_kwargs={"control_dt": control_dt}, env_id=env_id)
+    except ValueError as exc:
+        raise UsageError(f"--agent {agent!r}: {exc}") from None
+
+
 def build(sub: Any) -> None:
     """Add ``tlp run`` to the sub-parsers ``sub``."""
     p = sub.add_parser(
@@ -326,11 +392,15 @@ def build(sub: Any) -> None:
                     "wave ramp. SI units. Needs the telemetry extra.",
     )
     p.add_argument("--env", default=None,
-                   help=f"environment id, tlp_env/* only (default: {DEFAULT_ENV}; "
-                        "tlp_env/StationKeeping-v0 with --agent baseline)")
-    p.add_argument("--agent", choices=("zero", "random", "baseline"), default="zero",
-                   help="actions: zero (the passive platform), uniform random, or "
-                        "baseline (the current-scheduled tensioner controller of agents/)")
+                   help=f"environment id, tlp_env/* only (default: {DEFAULT_ENV} with --agent "
+                        f"zero; with another --agent {AGENT_ENV}, or for a model the id it "
+                        "was trained on)")
+    p.add_argument("--agent", default="zero", metavar="AGENT",
+                   help="actions: zero (the passive platform), random (uniform), a "
+                        "controller of agents/ for --env's version (baseline: the stroke "
+                        "scheduled on the measured current; damping; lqg) or a model (.zip or "
+                        "run directory of tlp train; trusted files only: loading runs their "
+                        "code)")
     add_sea_state_arguments(p)
     p.set_defaults(hs=DEFAULT_HS, current=DEFAULT_CURRENT, seed=DEFAULT_SEED)
     p.add_argument("--duration", type=float, default=DEFAULT_DURATION,
