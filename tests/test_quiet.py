@@ -55,3 +55,16 @@ def test_check_env_on_a_headless_machine_prints_no_viewer_log():
         check_env(gym.make("tlp_env/StationKeeping-v0").unwrapped)
     """)
     assert "MemorySink" not in err and "re_sdk" not in err, err
+
+
+def test_plain_tlp_run_does_not_warn_about_its_own_default(tmp_path):
+    """Plain `tlp run` records the paper's passive platform, `tlp_env/Passive-v0`, by its
+    own choice: gymnasium's "out of date" warning, which the user could not avoid, is not
+    shown; the same id asked for with --env keeps it."""
+    pytest.importorskip("mcap")
+    run = [sys.executable, "-m", "tlp_env.cli", "run", "--duration", "2", "--no-rrd",
+           "--force", "--out", str(tmp_path)]
+    for extra, shown in (([], False), (["--env", "tlp_env/Passive-v0"], True)):
+        res = subprocess.run(run + extra, capture_output=True, text=True, timeout=600)
+        assert res.returncode == 0, res.stderr
+        assert ("tlp_env/Passive-v0 is out of date" in res.stderr) is shown, res.stderr

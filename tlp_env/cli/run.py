@@ -15,6 +15,7 @@ import os
 import shutil
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -121,8 +122,20 @@ def _control_steps(env: Any, duration: float) -> int | None:
     return None
 
 
-def _make_env(gym: Any, env_id: str, duration: float) -> Any:
-    """The environment with a time limit of at least ``duration`` [s]."""
+def _make_env(gym: Any, env_id: str, duration: float, *, own_default: bool = False) -> Any:
+    """The environment with a time limit of at least ``duration`` [s].
+
+    ``own_default``: ``env_id`` is the command's own :data:`DEFAULT_ENV`, not the user's
+    choice, so gymnasium's "out of date" warning for that legacy id (which the user could
+    not have avoided) is not shown; an id given with ``--env`` keeps it."""
+    with warnings.catch_warnings():
+        if own_default:
+            warnings.filterwarnings("ignore", f".*The environment {env_id} is out of date",
+                                    DeprecationWarning)
+        return _make_time_limited(gym, env_id, duration)
+
+
+def _make_time_limited(gym: Any, env_id: str, duration: float) -> Any:
     if not env_id.startswith(_ENV_PREFIX):
         raise UsageError(f"--env must be a tlp_env/* environment id (e.g. {DEFAULT_ENV}, "
                          f"tlp_env/StationKeeping-v0), got {env_id!r}")
@@ -247,7 +260,7 @@ def run_run(args: argparse.Namespace) -> int:
                          "or --force to overwrite it")
     if any(p.is_dir() for p in existing):
         raise UsageError(f"{existing[0]} is a directory; give another --name")
-    env = _make_env(gym, env_id, duration)
+    env = _make_env(gym, env_id, duration, own_default=args.env is None and env_id == DEFAULT_ENV)
     policy = _policy(args.agent, env_id, float(getattr(env.unwrapped, "control_dt", 1.0)))
     options = {"sea_state": sea.to_dict()}
     cold = numba_cache_is_cold([kernels])
