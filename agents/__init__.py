@@ -3,6 +3,9 @@ evaluation with stable-baselines3, and a committed trained model.
 
 * :mod:`agents.baselines`: :class:`PassiveController`, :class:`ScheduledController`
   (stroke scheduled on the measured current + surge-velocity feedback, tuned gains).
+* :mod:`agents.controllers`, :mod:`agents.lqg`: the v1 and v2 controllers (schedule, surge
+  damping, LQG), reading each version's observation through :mod:`agents.observations`.
+* :mod:`agents.env_ids`: the ids (``tlp_env/StationKeeping-v2`` the default).
 * :mod:`agents.sea_states`: the disjoint seed ranges of training, validation and test.
 * :mod:`agents.config`: :class:`TrainConfig` (TOML/JSON files).
 * :mod:`agents.training`: :func:`train` (``tlp train``).

@@ -187,8 +187,9 @@ class TrainConfig:
     verbose : int
         SB3 verbosity (0, 1 or 2).
     residual : str or None
-        Train a residual on top of this controller (``agents.policy_sets.controller``:
-        ``"baseline"`` or a v1 controller): the env's action is
+        Train a residual on top of this controller of ``env_id``'s version
+        (``agents.policy_sets.controller``: ``"baseline"``, ``"damping"``, ``"lqg"``; v0:
+        ``"baseline"``): the env's action is
         ``clip(a_ctrl + residual_scale a_agent, -1, 1)`` (:mod:`agents.residual`). None: the
         agent acts alone.
     residual_scale : float
