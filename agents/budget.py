@@ -35,8 +35,10 @@ from tlp_env.base.validation import ValidationError
 from tlp_env.env import (
     ENV_ID_STATION_KEEPING,
     ENV_ID_STATION_KEEPING_V1,
+    ENV_ID_STATION_KEEPING_V2,
     OBSERVATION,
     OBSERVATION_V1,
+    OBSERVATION_V2,
 )
 
 __all__ = ["MAX_TRAINING_BYTES", "OBSERVATION_SIZES", "check_training_memory",
@@ -49,7 +51,8 @@ MAX_TRAINING_BYTES = 8 * 1024**3
 
 #: Observation sizes of the project's ids (the action is the one tensioner command).
 OBSERVATION_SIZES = {ENV_ID_STATION_KEEPING: len(OBSERVATION),
-                     ENV_ID_STATION_KEEPING_V1: len(OBSERVATION_V1)}
+                     ENV_ID_STATION_KEEPING_V1: len(OBSERVATION_V1),
+                     ENV_ID_STATION_KEEPING_V2: len(OBSERVATION_V2)}
 ACTION_SIZE = 1
 
 _OFF_POLICY = ("sac", "td3", "tqc")

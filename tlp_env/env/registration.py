@@ -11,6 +11,10 @@ Every id is registered with its default horizon as ``max_episode_steps``
 registry see it; the entry points (:mod:`tlp_env.env.entry`) add a ``TimeLimit`` of
 ``round(episode_seconds / control_dt)`` steps when the keyword arguments change it.
 
+v2 is the default of every command; v0 and v1 stay registered (their published results
+reproduce) as legacy ids, and gymnasium's ``make`` warns that they are "out of date" (a
+``DeprecationWarning``, shown where Python shows those): the right signal, not silenced here.
+
 This module imports only :mod:`.ids` and, when it registers, gymnasium: the entry points are
 strings, so the environment and the physics load at the first ``gymnasium.make``.
 :func:`register_when_gymnasium_loads` (what ``import tlp_env`` calls) registers at once if
@@ -23,7 +27,6 @@ from __future__ import annotations
 import importlib.abc
 import importlib.util
 import sys
-import warnings
 from types import ModuleType
 
 from .ids import (
@@ -43,12 +46,6 @@ _ENTRY_POINT_V1 = "tlp_env.env:make_v1"
 _ENTRY_POINT_V2 = "tlp_env.env:make_v2"
 
 
-#: gymnasium's ``make`` warns that an id is "out of date" when a later version is
-#: registered. v0 and v1 are two tasks, not a revision: v0 stays supported (its published
-#: results reproduce), so that warning is silenced for the ids of tlp_env only.
-_OUT_OF_DATE = r".*The environment tlp_env/[A-Za-z]+-v\d+ is out of date"
-
-
 def register_envs() -> None:
     """Register the six ids (idempotent; imports gymnasium)."""
     from gymnasium.envs.registration import register, registry
@@ -63,7 +60,6 @@ def register_envs() -> None:
         if env_id not in registry:
             register(id=env_id, entry_point=entry, kwargs=kwargs,
                      max_episode_steps=REGISTERED_STEPS[env_id])
-    warnings.filterwarnings("ignore", message=_OUT_OF_DATE, category=DeprecationWarning)
 
 
 class _AfterGymnasiumImport(importlib.abc.MetaPathFinder):
