@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import io
 import json
-import math
 import pickle
 import re
 import zipfile
@@ -39,6 +38,7 @@ from tlp_env.base.progress import Progress
 
 from .algorithms import ON_POLICY, algo_of_policy_module, algorithm_class
 from .env_ids import DEFAULT_ENV_ID, check_env_id, passive_id
+from .episodes import compare_in_pool, run_episode
 from .metrics import (  # noqa: F401 - re-exported: the evaluation's metrics and tables
     EDDY_CURRENT,
     EpisodeMetrics,
@@ -100,6 +100,9 @@ class SB3Agent:
         self.model = model
         self.vecnormalize = vecnormalize
         self.name = name
+        self.source: tuple[str, dict[str, Any]] | None = None
+        """``(model file, env_kwargs)`` it was loaded from (:func:`load_agent`): a pickled
+        agent (an evaluation's worker process) loads it again, digests checked."""
         if vecnormalize is not None:
             vecnormalize.training = False
             vecnormalize.norm_reward = False
@@ -123,6 +126,14 @@ class SB3Agent:
                              else np.asarray(episode_start, dtype=bool).reshape(n))
         return self.model.predict(obs, state=state, episode_start=episode_start,
                                   deterministic=deterministic)
+
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        """Pickled as its source: the model is loaded again (SB3 models hold lambdas and
+        torch state that do not pickle portably)."""
+        if self.source is None:
+            raise TypeError("an SB3Agent not loaded by load_agent cannot be sent to a "
+                            "worker process; evaluate it with workers=1")
+        return _load_sb3_agent, (Path(self.source[0]), self.source[1], self.name)
 
 
 def _run_record(zip_path: Path) -> dict[str, Any]:
@@ -230,6 +241,25 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
     if not p.is_file():
         raise ValueError(f"no model at {str(path)!r} (a .zip of stable-baselines3, a run "
                          "directory of tlp train, 'passive', 'baseline' or 'default')")
+    agent = _load_sb3_agent(p, dict(env_kwargs or {}), name)
+    record = _run_record(p)
+    config = record.get("config") if isinstance(record.get("config"), dict) else {}
+    env_id = config.get("env_id") or _env_of_size(agent.model.observation_space.shape)
+    if config.get("residual"):
+        from .policy_sets import controller
+        from .residual import ResidualPolicy
+
+        control_dt = float({**config.get("env_kwargs", {}), **(env_kwargs or {})}
+                           .get("control_dt", 1.0))
+        return ResidualPolicy(agent, controller(config["residual"], control_dt, env_id),
+                              float(config.get("residual_scale", 0.5)), name=name,
+                              filter_tau=float(config.get("residual_filter", 0.0)),
+                              control_dt=control_dt)
+    return agent
+
+
+def _load_sb3_agent(p: Path, env_kwargs: dict[str, Any], name: str) -> SB3Agent:
+    """The :class:`SB3Agent` of the model file ``p`` (digests checked first)."""
     vn_path = _vecnormalize_of(p)
     contents = {p: p.read_bytes()}
     if vn_path is not None:
@@ -263,16 +293,7 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
         vn = pickle.loads(contents[vn_path])  # VecNormalize.load, from the checked bytes
         vn.set_venv(venv)
     agent = SB3Agent(model, vn, name=name)
-    if config.get("residual"):
-        from .policy_sets import controller
-        from .residual import ResidualPolicy
-
-        control_dt = float({**config.get("env_kwargs", {}), **(env_kwargs or {})}
-                           .get("control_dt", 1.0))
-        return ResidualPolicy(agent, controller(config["residual"], control_dt, env_id),
-                              float(config.get("residual_scale", 0.5)), name=name,
-                              filter_tau=float(config.get("residual_filter", 0.0)),
-                              control_dt=control_dt)
+    agent.source = (str(p), dict(env_kwargs))
     return agent
 
 
@@ -296,84 +317,12 @@ def resolve_policy(spec: str, *, env_kwargs: Mapping[str, Any] | None = None,
     return load_agent(spec, env_kwargs=env_kwargs)
 
 
-# ---------------------------------------------------------------------------- episodes
-def run_episode(env: gym.Env, policy: Any, sea_state: Any, seed: int, *,
-                regime: Mapping[str, Any] | None = None,
-                samples: list[tuple[np.ndarray, np.ndarray]] | None = None
-                ) -> EpisodeMetrics:
-    """Run one episode of ``policy`` in ``env`` with the pinned ``sea_state``.
-
-    :param env: the (time-limited) environment, possibly wrapped (e.g. a recorder).
-    :param policy: anything with SB3's ``predict(obs, state, episode_start, deterministic)``;
-        its ``reset(env.unwrapped)``, if it has one, is called right after the reset.
-    :param sea_state: the :class:`~tlp_env.sea.SeaState` to pin.
-    :param seed: its seed (passed to ``reset`` for the episode's metadata).
-    :param regime: the episode's regime (v1, :func:`agents.sea_states.draw_episodes`):
-        recorded, with the v1 metrics (``outside_s``).
-    :param samples: if given, ``(|surge| [m], T_top [N])`` arrays of the steps are appended.
-    """
-    base = env.unwrapped
-    t0 = base.config.tension_top_still
-    circle = base.watch_circle
-    obs, info = env.reset(seed=int(seed), options={"sea_state": sea_state})
-    reset = getattr(policy, "reset", None)
-    if callable(reset):
-        reset(base)
-    state, start = None, np.ones(1, dtype=bool)
-    steps = outside = 0
-    off_sum = off_max = exc_sq = travel = cost = total = 0.0
-    y_sum = y_sq = 0.0
-    offs: list[float] = []
-    tens: list[float] = []
-    t_min, t_max = math.inf, -math.inf
-    stroke = float(info["stroke"])
-    failure = ""
-    while True:
-        action, state = policy.predict(obs, state=state, episode_start=start,
-                                       deterministic=True)
-        start = np.zeros(1, dtype=bool)
-        obs, reward, terminated, truncated, info = env.step(action)
-        steps += 1
-        y = float(info["surge"])
-        y_sum += y
-        y_sq += y * y
-        off = abs(y)
-        off_sum += off
-        off_max = max(off_max, off)
-        outside += off > circle
-        t = float(info["tension_top"])
-        if samples is not None:
-            offs.append(off)
-            tens.append(t)
-        t_min, t_max = min(t_min, t), max(t_max, t)
-        exc_sq += ((t - t0) / t0) ** 2
-        travel += abs(float(info["stroke"]) - stroke)
-        stroke = float(info["stroke"])
-        cost += float(info["cost"])
-        total += float(reward)
-        if terminated or truncated:
-            failure = str(info["failure"])
-            break
-    metrics = EpisodeMetrics(seed=int(seed), hs=float(sea_state.hs),
-                          current=float(sea_state.current_tidal), steps=steps,
-                          offset_abs_sum=off_sum, offset_max=off_max, outside_steps=int(outside),
-                          tension_min=t_min, tension_max=t_max, excursion_sq_sum=exc_sq,
-                          travel=travel, cost=cost, reward=total, failure=failure,
-                          surge_sum=y_sum, surge_sq_sum=y_sq,
-                          outside_s=(None if regime is None
-                                     else float(outside) * float(base.control_dt)),
-                          regime=None if regime is None else dict(regime))
-    if samples is not None:
-        samples.append((np.asarray(offs), np.asarray(tens)))
-    return metrics
-
-
 def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
             env_kwargs: Mapping[str, Any] | None = None, record: str | Path | None = None,
             sea_states: Sequence[Any] | None = None, env_id: str = DEFAULT_ENV_ID,
             samples: dict[str, list[tuple[np.ndarray, np.ndarray]]] | None = None,
-            progress: bool = False, label: str = "tlp evaluate"
-            ) -> dict[str, list[EpisodeMetrics]]:
+            progress: bool = False, label: str = "tlp evaluate", workers: int = 1,
+            backend: Any = None) -> dict[str, list[EpisodeMetrics]]:
     """Run every policy on the same sea states (seeds ``seed .. seed + episodes - 1``).
 
     :param policies: name -> policy; the name ``"passive"`` runs in the passive twin of
@@ -416,6 +365,15 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
         Path(record).mkdir(parents=True, exist_ok=True)
     results: dict[str, list[EpisodeMetrics]] = {}
     with Progress(label, len(policies) * episodes, "episode", enabled=progress) as bar:
+        if record is None and (backend is not None or workers > 1):
+            if backend is not None:
+                return compare_in_pool(policies, drawn, seed, env_id, kwargs, samples, bar,
+                                       backend)
+            from tlp_env.campaign.backends import ProcessBackend
+
+            with ProcessBackend(workers) as pool:
+                return compare_in_pool(policies, drawn, seed, env_id, kwargs, samples, bar,
+                                       pool)
         for name, policy in policies.items():
             env = gym.make(passive if name == "passive" else env_id, **kwargs)
             if record is not None:
@@ -430,3 +388,50 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
             finally:
                 env.close()
     return results
+
+
+
+def evaluation_card(results: Mapping[str, Sequence[EpisodeMetrics]], *, env_id: str,
+                    env_kwargs: Mapping[str, Any], not_deployable: Sequence[str] = (),
+                    static: str | None = None) -> dict[str, Any]:
+    """The scorecard (:func:`agents.scorecard.scorecard`) and the metadata of an evaluation
+    by :func:`compare`: what ``tlp evaluate --json`` writes beside the per-episode metrics.
+
+    The top reference is the per-episode best of all policies ("best known"); the paired
+    differences are against the best deployable controller (the highest mean return among
+    the policies other than passive, the agent and ``not_deployable``). v2's episodes are
+    weighted back to the site climate (``tlp_env.env.v2.regime_weight``, unless the
+    ``sea_distribution`` was changed) and its cost compared with ``cost_limit``
+    (``COST_LIMIT_FRACTION`` of the episode) [s].
+    """
+    from tlp_env.env.ids import V2_EPISODE_SECONDS
+
+    from .env_ids import version_of
+    from .scorecard import regime_label, run_metadata, scorecard
+
+    names = list(results)
+    episodes = results[names[0]]
+    regimes = [regime_label(e.regime) for e in episodes]
+    weights = cost_limit = None
+    if version_of(env_id) == "v2":
+        from tlp_env.env.v2 import COST_LIMIT_FRACTION, regime_weight
+        from tlp_env.sea.climate import SiteClimate
+
+        if "sea_distribution" not in env_kwargs:
+            weights = [regime_weight(SiteClimate(), e.regime) for e in episodes]
+        cost_limit = COST_LIMIT_FRACTION * float(env_kwargs.get("episode_seconds",
+                                                                V2_EPISODE_SECONDS))
+    mean = {n: float(np.mean([e.reward for e in results[n]])) for n in names}
+    controllers = [n for n in names if n not in ("passive", "agent", static)
+                   and n not in not_deployable]
+    baseline = max(controllers, key=mean.__getitem__) if controllers else None
+    card = scorecard({n: [e.reward for e in results[n]] for n in names}, regimes=regimes,
+                     passive="passive" if "passive" in results else names[0],
+                     static=static, baseline=baseline, weights=weights,
+                     costs={n: [e.cost for e in results[n]] for n in names},
+                     cost_limit=cost_limit)
+    card["baseline"] = baseline
+    meta = run_metadata(env_id=env_id, env_kwargs=env_kwargs,
+                        seeds=[e.seed for e in episodes],
+                        extra={"policies": names, "not_deployable": list(not_deployable)})
+    return {"scorecard": card, "metadata": meta}

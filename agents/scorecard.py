@@ -149,8 +149,9 @@ def scorecard(returns: Mapping[str, Sequence[float]], *, regimes: Sequence[str],
         self-normalised weighted score ``site``.
     :param costs: policy -> per-episode cost [s]; with ``cost_limit`` [s per episode].
     :param seed: seed of the bootstrap (the card is deterministic).
-    :return: JSON-safe dict: ``policies`` -> ``{regime or "all": {n, mean, iqm, ci}, site,
-        return, difference, cost}``; ``top``, ``headroom``; ``regimes`` -> episode counts.
+    :return: JSON-safe dict (an undefined number, where a reference gain is not positive,
+        is None): ``policies`` -> ``{regime or "all": {n, mean, iqm, ci}, site, return,
+        difference, cost}``; ``top``, ``headroom``; ``regimes`` -> episode counts.
     """
     names = list(returns)
     n = len(regimes)
@@ -212,7 +213,19 @@ def scorecard(returns: Mapping[str, Sequence[float]], *, regimes: Sequence[str],
                             "mean": float(_ratio(np.sum(t - s), np.sum(t - p))),
                             "ci": _interval(_ratio(np.sum(tb - s[boot], -1),
                                                    np.sum(tb - pb, -1)))}
-    return card
+    return _json_safe(card)
+
+
+def _json_safe(value: Any) -> Any:
+    """``value`` with every non-finite float as None (JSON has no nan; a score is undefined
+    where the reference gain is not positive)."""
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def run_metadata(*, env_id: str, env_kwargs: Mapping[str, Any], seeds: Sequence[int],

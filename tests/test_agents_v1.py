@@ -151,6 +151,9 @@ def test_cli_evaluate_v1_writes_the_json_layout_and_plots(tmp_path, capsys):
     assert code == 0
     text = capsys.readouterr().out
     data = json.loads(out.read_text())
+    assert list(data) == ["policies", "scorecard", "metadata"]
+    assert data["metadata"]["env_id"] == V1 and data["metadata"]["env_kwargs"] == SHORT
+    data = data["policies"]
     assert list(data)[:2] == ["passive", "baseline"]
     for name, entry in data.items():
         s = entry["summary"]
@@ -319,7 +322,7 @@ def test_v1_evaluation_is_reproduced_by_its_command(tmp_path, capsys):
     argv += ["--plots", str(tmp_path)]
     assert main(argv) == 0
     capsys.readouterr()
-    new = json.loads((tmp_path / "v1.json").read_text())
+    new = json.loads((tmp_path / "v1.json").read_text())["policies"]
     old = json.loads(RESULTS.read_text())
     assert list(new) == list(old)
     for name in old:

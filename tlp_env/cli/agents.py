@@ -319,6 +319,12 @@ def run_evaluate(args: argparse.Namespace) -> int:
     env_id = args.env = args.env or DEFAULT_ENV_ID
     if not 1 <= args.episodes <= MAX_EPISODES:
         raise UsageError(f"--episodes must be in [1, {MAX_EPISODES}], got {args.episodes}")
+    from tlp_env.campaign.backends import check_worker_count, default_workers
+
+    try:
+        check_worker_count("--workers", args.workers)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0 (test sea states from {TEST_SEED_START}), got "
                          f"{args.seed}")
@@ -353,9 +359,10 @@ def run_evaluate(args: argparse.Namespace) -> int:
         print("  note: not the held-out test set (seeds from 10,000,000; agents/sea_states.py)")
     t0 = time.perf_counter()
     samples: dict[str, Any] | None = {} if plots is not None else None
+    workers = min(args.workers or default_workers(), len(policies) * args.episodes)
     results = compare(policies, episodes=args.episodes, seed=args.seed, env_kwargs=env_kwargs,
                       record=args.record, env_id=env_id, samples=samples,
-                      progress=args.progress)
+                      progress=args.progress, workers=workers)
     hidden = [n for n, p in policies.items() if not is_deployable(p)]
     print()
     print(format_table(results, seed=args.seed, not_deployable=hidden))
@@ -367,10 +374,22 @@ def run_evaluate(args: argparse.Namespace) -> int:
         for path in _plots(samples or {}, plots, env_id, env_kwargs, args, hidden):
             print(f"wrote {path}")
     if args.json:
+        from agents.evaluate import evaluation_card
+
+        data = {"policies": results_to_json(results),
+                **evaluation_card(results, env_id=env_id, env_kwargs=env_kwargs,
+                                  not_deployable=hidden)}
         with atomic_write(args.json, "w", encoding="utf-8") as f:
-            f.write(json.dumps(results_to_json(results), indent=1) + "\n")
+            f.write(json.dumps(data, indent=1, allow_nan=False, default=_json_number) + "\n")
         print(f"wrote {args.json}")
     return 0
+
+
+def _json_number(value: Any) -> Any:
+    """numpy scalars as Python numbers (json's ``default``)."""
+    if hasattr(value, "item"):
+        return value.item()
+    raise TypeError(f"not JSON: {type(value).__name__}")
 
 
 def _selected(policies: dict[str, Any], text: str | None) -> dict[str, Any]:
@@ -460,13 +479,20 @@ def build_evaluate(sub: Any) -> None:
                    help="keyword arguments of the env, a JSON object (default: those the "
                         "model was trained with, from its run.json)")
     p.add_argument("--json", default=None, metavar="FILE",
-                   help="also write the per-episode metrics to FILE")
+                   help="also write to FILE the per-episode metrics, the scorecard (scores "
+                        "per regime with paired stratified bootstrap 95 %% intervals, "
+                        "site-weighted, cost against its limit) and the metadata (commit, "
+                        "versions, env id, kwargs, seeds)")
     p.add_argument("--plots", default=None, metavar="DIR",
                    help="write PNGs of the distributions of |offset| and of the top tension "
                         "per policy to DIR (v1 default: beside --json, when given)")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
                    help="episodes done on stderr: a bar on a terminal, a line every 10 s "
                         "elsewhere")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="processes running the episodes (default: all cores; 1: in this "
+                        "process; with --record: in this process). The metrics are the same "
+                        "for any N")
     p.add_argument("--force", action="store_true",
                    help="overwrite an existing --json file, --plots PNGs or --record "
                         "recordings (refused without it)")

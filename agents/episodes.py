@@ -1,0 +1,134 @@
+"""One episode of a policy, measured (:func:`run_episode`), and an evaluation's episodes
+over worker processes (:func:`compare_in_pool`, what :func:`agents.evaluate.compare` runs
+with ``workers > 1``)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from .env_ids import passive_id
+from .metrics import EpisodeMetrics
+
+__all__ = ["compare_in_pool", "run_episode"]
+
+
+def run_episode(env: gym.Env, policy: Any, sea_state: Any, seed: int, *,
+                regime: Mapping[str, Any] | None = None,
+                samples: list[tuple[np.ndarray, np.ndarray]] | None = None
+                ) -> EpisodeMetrics:
+    """Run one episode of ``policy`` in ``env`` with the pinned ``sea_state``.
+
+    :param env: the (time-limited) environment, possibly wrapped (e.g. a recorder).
+    :param policy: anything with SB3's ``predict(obs, state, episode_start, deterministic)``;
+        its ``reset(env.unwrapped)``, if it has one, is called right after the reset.
+    :param sea_state: the :class:`~tlp_env.sea.SeaState` to pin.
+    :param seed: its seed (passed to ``reset`` for the episode's metadata).
+    :param regime: the episode's regime (v1, :func:`agents.sea_states.draw_episodes`):
+        recorded, with the v1 metrics (``outside_s``).
+    :param samples: if given, ``(|surge| [m], T_top [N])`` arrays of the steps are appended.
+    """
+    base = env.unwrapped
+    t0 = base.config.tension_top_still
+    circle = base.watch_circle
+    obs, info = env.reset(seed=int(seed), options={"sea_state": sea_state})
+    reset = getattr(policy, "reset", None)
+    if callable(reset):
+        reset(base)
+    state, start = None, np.ones(1, dtype=bool)
+    steps = outside = 0
+    off_sum = off_max = exc_sq = travel = cost = total = 0.0
+    y_sum = y_sq = 0.0
+    offs: list[float] = []
+    tens: list[float] = []
+    t_min, t_max = math.inf, -math.inf
+    stroke = float(info["stroke"])
+    failure = ""
+    while True:
+        action, state = policy.predict(obs, state=state, episode_start=start,
+                                       deterministic=True)
+        start = np.zeros(1, dtype=bool)
+        obs, reward, terminated, truncated, info = env.step(action)
+        steps += 1
+        y = float(info["surge"])
+        y_sum += y
+        y_sq += y * y
+        off = abs(y)
+        off_sum += off
+        off_max = max(off_max, off)
+        outside += off > circle
+        t = float(info["tension_top"])
+        if samples is not None:
+            offs.append(off)
+            tens.append(t)
+        t_min, t_max = min(t_min, t), max(t_max, t)
+        exc_sq += ((t - t0) / t0) ** 2
+        travel += abs(float(info["stroke"]) - stroke)
+        stroke = float(info["stroke"])
+        cost += float(info["cost"])
+        total += float(reward)
+        if terminated or truncated:
+            failure = str(info["failure"])
+            break
+    metrics = EpisodeMetrics(seed=int(seed), hs=float(sea_state.hs),
+                          current=float(sea_state.current_tidal), steps=steps,
+                          offset_abs_sum=off_sum, offset_max=off_max, outside_steps=int(outside),
+                          tension_min=t_min, tension_max=t_max, excursion_sq_sum=exc_sq,
+                          travel=travel, cost=cost, reward=total, failure=failure,
+                          surge_sum=y_sum, surge_sq_sum=y_sq,
+                          outside_s=(None if regime is None
+                                     else float(outside) * float(base.control_dt)),
+                          regime=None if regime is None else dict(regime))
+    if samples is not None:
+        samples.append((np.asarray(offs), np.asarray(tens)))
+    return metrics
+
+
+def _episodes_task(task: tuple[str, dict[str, Any], Any, list[tuple[int, Any, Any]], bool]
+                   ) -> tuple[Any, list[tuple[int, EpisodeMetrics, Any]]]:
+    """A worker's chunk ``(env_id, kwargs, (name, policy), episodes, samples)``: the policy's
+    name and ``(seed, metrics, samples)`` of each episode ``(seed, sea, regime)``."""
+    import tlp_env  # noqa: F401 - registers the ids (a spawned process)
+
+    env_id, kwargs, (name, policy), episodes, samples = task
+    env = gym.make(env_id, **kwargs)
+    out = []
+    try:
+        for seed, sea, regime in episodes:
+            trace: list[Any] | None = [] if samples else None
+            out.append((seed, run_episode(env, policy, sea, seed, regime=regime,
+                                          samples=trace), trace))
+    finally:
+        env.close()
+    return name, out
+
+
+def compare_in_pool(policies: Mapping[str, Any], drawn: Sequence[tuple[Any, Any]], seed: int,
+                    env_id: str, kwargs: dict[str, Any], samples: dict[str, Any] | None,
+                    bar: Any, backend: Any) -> dict[str, list[EpisodeMetrics]]:
+    """:func:`agents.evaluate.compare`'s episodes on a campaign backend
+    (:mod:`tlp_env.campaign.backends`: a local process pool or a Dask cluster), in chunks of
+    at most four episodes of one policy, so that the progress moves and the load balances.
+    Each episode is reset by its seed and pinned sea state: the metrics do not depend on
+    where or in which order the chunks run."""
+    passive = passive_id(env_id)
+    n = len(drawn)
+    workers = max(1, int(getattr(backend, "workers", 0) or 1))
+    size = max(1, min(4, -(-n * len(policies) // (4 * workers))))
+    tasks = [(passive if name == "passive" else env_id, kwargs, (name, policy),
+              [(seed + k, *drawn[k]) for k in range(lo, min(n, lo + size))],
+              samples is not None)
+             for name, policy in policies.items() for lo in range(0, n, size)]
+    found: dict[str, dict[int, tuple[EpisodeMetrics, Any]]] = {name: {} for name in policies}
+    for name, chunk in backend.map_unordered(_episodes_task, tasks):
+        for episode_seed, metrics, trace in chunk:
+            found[name][episode_seed - seed] = (metrics, trace)
+        bar.update(len(chunk), policy=name)
+    if samples is not None:
+        for name in policies:
+            samples.setdefault(name, []).extend(t for k in range(n) for t in found[name][k][1])
+    return {name: [found[name][k][0] for k in range(n)] for name in policies}
