@@ -70,8 +70,15 @@ def _tlp(args: list[str], *, fsize: int | None = None, cwd: Path | None = None,
             resource.setrlimit(resource.RLIMIT_FSIZE, ({fsize!r}, {fsize!r}))
         from tlp_env.cli import main
         status = main({args!r})
-        # this process's own peak resident set [KiB on Linux], as the last line of stderr
-        print("peak_rss_kib", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)
+        # this program's own peak resident set [KiB], as the last line of stderr: VmHWM, the
+        # high-water mark of the memory map exec made (getrusage's ru_maxrss keeps the
+        # forking parent's size across exec: pytest's, 1.2 GB late in the suite)
+        try:
+            with open("/proc/self/status") as f:
+                hwm = next(line.split()[1] for line in f if line.startswith("VmHWM:"))
+        except OSError:
+            hwm = "unknown"
+        print("peak_rss_kib", hwm, file=sys.stderr)
         sys.exit(status)
     """)
     return subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True,
@@ -265,9 +272,12 @@ def test_recover_of_a_sparse_4_gib_file_stays_small(recording, tmp_path):
     proc = _tlp(["recover", str(big), "-o", str(tmp_path / "out.mcap")])
     assert proc.returncode == 0, proc.stderr
     # The child's own peak (RUSAGE_CHILDREN in this process would be the largest of every
-    # child the suite has waited for, a training run's among them).
+    # child the suite has waited for, a training run's among them; the child's ru_maxrss
+    # includes pytest's size at the fork, so the child reads its VmHWM).
     last = proc.stderr.strip().splitlines()[-1].split()
     assert last[0] == "peak_rss_kib", proc.stderr
+    if last[1] == "unknown":
+        pytest.skip("no /proc/self/status (not Linux): the peak resident set is unknown")
     used = int(last[1]) * 1024
     assert used < 1 << 30, used  # a whole map would be 4.4 GB; python + numpy + mcap ~ 0.1 GB
     assert read_recording(tmp_path / "out.mcap").n_steps == N_STEPS - 1
