@@ -7,7 +7,7 @@
   ``TYPE_CHECKING`` blocks;
 * the core (``tlp_env`` without its command line ``tlp_env.cli``) imports neither
   ``logging_tools`` nor ``agents``; nothing imports the command line;
-* no source module is longer than 600 lines.
+* no source module is longer than 500 lines.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("tlp_env", "logging_tools", "agents")
-MAX_LINES = 600
+MAX_LINES = 500
 
 #: The layers, bottom first: (package, what it may import of ours, what it holds). "below":
 #: its own layer and the ones before it in this table; "nothing": its own package only.

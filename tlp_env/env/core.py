@@ -4,8 +4,9 @@ The environment is a thin layer over the physics core: every control step comman
 tensioner's stroke (:meth:`~tlp_env.model.model.SimState.command_stroke`) and advances the
 one copy of the physics (:meth:`~tlp_env.model.model.SimState.step`); nothing physical is
 computed here. The settings are validated by :mod:`.settings`, the observation is scaled
-by :mod:`.observation`, the reward, cost and termination are :mod:`.reward`'s functions,
-and rendering lives in :mod:`tlp_env.env.render`. See :class:`TLPEnv` for the specification
+by :mod:`.observation`, the reward, cost and termination are :mod:`.reward`'s functions
+(called by :mod:`.step_parts`, which a task overrides), and rendering lives in
+:mod:`tlp_env.env.render`. See :class:`TLPEnv` for the specification
 and ``docs/env.md`` for a guide.
 """
 
@@ -20,7 +21,6 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..model.build import build_model
 from ..model.model import Actuator, Model, SimState
 from ..params.config import TLPConfig
 from ..physics import layout as lay
@@ -30,29 +30,25 @@ from ..sea.distribution import SeaStateDistribution
 from . import render
 from .action import parse_action
 from .loggers import LoggerInterface
-from .observation import Observer, markdown_table, observation_table
+from .observation import markdown_table
 from .reward import (
     REWARD_TERMS,
-    constraint_cost,
-    constraint_cost_v1,
     failure_of,
     reward_terms,
     reward_terms_v1,
 )
 from .settings import OBS_CLIP, RENDER_MODES, EnvSettings
+from .step_parts import INFO_KEYS, StepParts
 
 __all__ = ["TLPEnv"]
 
-_MODEL_CACHE_SIZE = 16
 #: Most physics steps in one control step (a tiny ``numerics.dt`` would stall ``step()``
 #: for hours: refused at ``reset()``).
 MAX_SUBSTEPS = 1_000_000
 _OPTION_KEYS = frozenset({"sea_state"})
-_INFO = tuple(q.name for q in quantities.QUANTITIES if q.info)
-_INFO_INDEX = np.array([quantities.INDEX[n] for n in _INFO], dtype=np.intp)
 
 
-class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
+class TLPEnv(StepParts, LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
     """Station keeping of a single-tendon tension leg platform with a top tensioner.
 
     ## Description
@@ -293,7 +289,7 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self._last_t_top = 0.0
         self._ep_min_tension = self._step_min = math.inf
         self._ep_max_tension = self._step_max = -math.inf
-        self._info_values = (0.0,) * len(_INFO)
+        self._info_values = (0.0,) * len(INFO_KEYS)
         self._failure = ""
         self._terms = (0.0,) * len(self.REWARD_KEYS)
         self._cost = 0.0
@@ -486,69 +482,6 @@ class TLPEnv(LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
-
-    # ------------------------------------------------------------------ internals
-    def _make_observer(self, settings: EnvSettings) -> Observer:
-        """The observer of the task's observation table (a subclass may read others)."""
-        return Observer(settings, observation_table(settings.task))
-
-    def _score(self, surge: float, t_top: float, stroke_change: float, t_min: float,
-               t_max: float, failure: str) -> float:
-        """Set ``self._terms`` (the reward terms, :attr:`REWARD_KEYS`) and ``self._cost`` of
-        the step, return the reward (surge [m], top tension [N], stroke change [m], the
-        step's smallest and largest tensions [N], the failure or ``""``)."""
-        self._terms = terms = self._reward_terms(
-            self._w, surge, self.watch_circle, t_top, self._t0, stroke_change,
-            self._effort_scale, bool(failure))
-        if self._v1:
-            self._cost = constraint_cost_v1(surge, self.watch_circle, t_min, t_max, self._t_lo,
-                                            self._t_hi, self._t0)
-        else:
-            self._cost = constraint_cost(t_min, t_max, self._t_lo, self._t_hi, self._t0)
-        w_alive, r_offset, r_tension, r_effort, r_failure = terms
-        return w_alive + r_offset + r_tension + r_effort + r_failure
-
-    def _model_for(self, sea: SeaState) -> Model:
-        """The physics model of ``sea`` (an LRU cache: pinned sea states skip the static
-        solve; models are read-only for the kernels)."""
-        model = self._models.get(sea)
-        if model is not None:
-            self._models.move_to_end(sea)
-            return model
-        model = build_model(self.config, sea, tendon_loads=self.tendon_loads,
-                            sync_dt=self.control_dt, actuator=self.tensioner)
-        self._models[sea] = model
-        if len(self._models) > _MODEL_CACHE_SIZE:
-            self._models.popitem(last=False)
-        return model
-
-    def _observe(self, state: SimState,
-                 first: bool = False) -> tuple[np.ndarray, bool, float, float]:
-        """The scaled observation, whether the readings were finite, surge [m] and top
-        tension [N] (``first``: the episode's first, which resets the observer)."""
-        values = state.quantities(self._values)
-        if first:
-            obs, finite = self._observer.reset(values, self._noise_seed)
-        else:
-            obs, finite = self._observer.observe(values)
-        return (obs, finite, float(values[quantities.INDEX["surge"]]),
-                float(values[quantities.INDEX["tension_top"]]))
-
-    def _info(self, state: SimState, clipped: bool, invalid: bool) -> dict[str, Any]:
-        """The step ``info`` (physical values of the last finite state, as :meth:`_observe`
-        read them into ``self._values``; ``state`` is not read again)."""
-        if self._failure != "non_finite":  # the values _observe read from this state
-            self._info_values = tuple(self._values[_INFO_INDEX].tolist())
-        terms = self._terms
-        info: dict[str, Any] = dict(zip(self.REWARD_KEYS, terms, strict=True))
-        info["cost"] = self._cost
-        info["failure"] = self._failure
-        info.update(zip(_INFO, self._info_values, strict=True))
-        info["tension_min"] = self._step_min
-        info["tension_max"] = self._step_max
-        info["action_clipped"] = clipped
-        info["action_invalid"] = invalid
-        return info
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()

@@ -37,12 +37,13 @@ from ..model.model import Model
 from ..params.config import TLPConfig
 from ..sea import SeaState
 from ..sea.climate import EDDY_STATES, SiteClimate
-from .core import _MODEL_CACHE_SIZE, TLPEnv
+from .core import TLPEnv
 from .fatigue import RainflowDamage, TendonFatigue
 from .ids import V2_EPISODE_SECONDS
 from .loggers import _TELEMETRY
 from .sensors import ObserverV2
 from .settings import EnvSettings
+from .step_parts import MODEL_CACHE_SIZE
 from .v1 import v1_platform
 
 __all__ = [
@@ -310,7 +311,7 @@ class TLPEnvV2(TLPEnv):
         model = build_model(config, sea, tendon_loads=self.tendon_loads,
                             sync_dt=self.control_dt, actuator=self.tensioner)
         self._models[key] = model  # type: ignore[index]
-        if len(self._models) > _MODEL_CACHE_SIZE:
+        if len(self._models) > MODEL_CACHE_SIZE:
             self._models.popitem(last=False)
         return model
 
