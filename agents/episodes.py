@@ -1,4 +1,5 @@
-"""One episode of a policy, measured (:func:`run_episode`), and an evaluation's episodes
+"""One episode of a policy, measured (:func:`run_episode`, on the shared episode loop
+:func:`tlp_env.env.episode.run_policy`), and an evaluation's episodes
 over worker processes (:func:`compare_in_pool`, what :func:`agents.evaluate.compare` runs
 with ``workers > 1``)."""
 
@@ -10,6 +11,8 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+
+from tlp_env.env.episode import policy_actions, run_policy
 
 from .env_ids import passive_id
 from .metrics import EpisodeMetrics
@@ -36,53 +39,47 @@ def run_episode(env: gym.Env, policy: Any, sea_state: Any, seed: int, *,
     t0 = base.config.tension_top_still
     circle = base.watch_circle
     obs, info = env.reset(seed=int(seed), options={"sea_state": sea_state})
-    reset = getattr(policy, "reset", None)
-    if callable(reset):
-        reset(base)
-    state, start = None, np.ones(1, dtype=bool)
-    steps = outside = 0
-    off_sum = off_max = exc_sq = travel = cost = total = 0.0
-    y_sum = y_sq = 0.0
     offs: list[float] = []
     tens: list[float] = []
-    t_min, t_max = math.inf, -math.inf
-    stroke = float(info["stroke"])
-    failure = ""
-    while True:
-        action, state = policy.predict(obs, state=state, episode_start=start,
-                                       deterministic=True)
-        start = np.zeros(1, dtype=bool)
-        obs, reward, terminated, truncated, info = env.step(action)
-        steps += 1
+    # sums and extremes of the steps: outside steps, offset sum and max, squared tension
+    # excursion, stroke travel, cost, reward, surge sum and squares; tension min and max
+    acc = {"outside": 0, "off_sum": 0.0, "off_max": 0.0, "exc_sq": 0.0, "travel": 0.0,
+           "cost": 0.0, "total": 0.0, "y_sum": 0.0, "y_sq": 0.0, "t_min": math.inf,
+           "t_max": -math.inf, "stroke": float(info["stroke"])}
+
+    def on_step(reward: float, info: Mapping[str, Any]) -> None:
         y = float(info["surge"])
-        y_sum += y
-        y_sq += y * y
+        acc["y_sum"] += y
+        acc["y_sq"] += y * y
         off = abs(y)
-        off_sum += off
-        off_max = max(off_max, off)
-        outside += off > circle
+        acc["off_sum"] += off
+        acc["off_max"] = max(acc["off_max"], off)
+        acc["outside"] += off > circle
         t = float(info["tension_top"])
         if samples is not None:
             offs.append(off)
             tens.append(t)
-        t_min, t_max = min(t_min, t), max(t_max, t)
-        exc_sq += ((t - t0) / t0) ** 2
-        travel += abs(float(info["stroke"]) - stroke)
+        acc["t_min"], acc["t_max"] = min(acc["t_min"], t), max(acc["t_max"], t)
+        acc["exc_sq"] += ((t - t0) / t0) ** 2
         stroke = float(info["stroke"])
-        cost += float(info["cost"])
-        total += float(reward)
-        if terminated or truncated:
-            failure = str(info["failure"])
-            break
+        acc["travel"] += abs(stroke - acc["stroke"])
+        acc["stroke"] = stroke
+        acc["cost"] += float(info["cost"])
+        acc["total"] += float(reward)
+
+    run = run_policy(env, policy_actions(policy, base), obs, on_step=on_step)
+    failure = str(run.info["failure"])  # (the loop ends only at the episode end)
+    outside = acc["outside"]
     metrics = EpisodeMetrics(seed=int(seed), hs=float(sea_state.hs),
-                          current=float(sea_state.current_tidal), steps=steps,
-                          offset_abs_sum=off_sum, offset_max=off_max, outside_steps=int(outside),
-                          tension_min=t_min, tension_max=t_max, excursion_sq_sum=exc_sq,
-                          travel=travel, cost=cost, reward=total, failure=failure,
-                          surge_sum=y_sum, surge_sq_sum=y_sq,
-                          outside_s=(None if regime is None
-                                     else float(outside) * float(base.control_dt)),
-                          regime=None if regime is None else dict(regime))
+                             current=float(sea_state.current_tidal), steps=run.steps,
+                             offset_abs_sum=acc["off_sum"], offset_max=acc["off_max"],
+                             outside_steps=int(outside), tension_min=acc["t_min"],
+                             tension_max=acc["t_max"], excursion_sq_sum=acc["exc_sq"],
+                             travel=acc["travel"], cost=acc["cost"], reward=acc["total"],
+                             failure=failure, surge_sum=acc["y_sum"], surge_sq_sum=acc["y_sq"],
+                             outside_s=(None if regime is None
+                                        else float(outside) * float(base.control_dt)),
+                             regime=None if regime is None else dict(regime))
     if samples is not None:
         samples.append((np.asarray(offs), np.asarray(tens)))
     return metrics

@@ -186,6 +186,8 @@ class McapRecorder(gym.Wrapper):
         self._warned_no_file = False
         #: Paths of every file this recorder has opened, in order.
         self.paths: list[Path] = []
+        #: The ``tlp_env.episode_end`` record of the last finished file (None before).
+        self.last_end: dict[str, Any] | None = None
 
     # ------------------------------------------------------------------ public
     @property
@@ -203,6 +205,16 @@ class McapRecorder(gym.Wrapper):
         """Reset the environment, finish the previous file and start the next one."""
         self._finish(closed_by="reset")
         obs, info = self.env.reset(seed=seed, options=options)
+        self.begin(obs, info, seed=seed, options=options)
+        return obs, info
+
+    def begin(self, obs: Any, info: dict[str, Any], *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> None:
+        """Start the file of the episode that ``self.env.reset(seed=seed, options=options)``
+        (called by the caller, not through the recorder) has just begun, with its ``obs``
+        and ``info`` as step 0: for a caller that checks the reset state before any file
+        exists (``tlp run``). The file is the same as after :meth:`reset`."""
+        self._finish(closed_by="reset")
         self._episode += 1
         self._step = 0
         self._episode_reward = 0.0
@@ -211,7 +223,6 @@ class McapRecorder(gym.Wrapper):
         with CRITICAL:
             self._open(seed, options)
             self._write_step(None, obs, 0.0, False, False, info, force_flush=True)
-        return obs, info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         """Step the environment and record the step; finish the file at the episode end."""
@@ -391,6 +402,7 @@ class McapRecorder(gym.Wrapper):
                 "closed_by": closed_by, "wall_time": time.perf_counter() - self._wall_start,
             }
             f.end_scene(time_end, self._current_shape)
+            self.last_end = end
             f.add_metadata(METADATA_EPISODE_END, {k: dumps_json(v) for k, v in end.items()})
             f.finish()
         except OSError:

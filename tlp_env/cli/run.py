@@ -19,8 +19,6 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from ..base.files import WriteError
 from ..physics import kernels
 from ..sea.current_variation import MAX_HORIZON, check_ramp_within
@@ -46,10 +44,10 @@ from .errors import (
     one_line_failures,
     simulator_errors,
 )
-from .summary import format_summary, ramp_note, recording_statistics
+from .summary import format_summary, ramp_note
 
 __all__ = ["AGENT_ENV", "DEFAULT_CURRENT", "DEFAULT_DURATION", "DEFAULT_ENV", "DEFAULT_HS",
-           "DEFAULT_SEED", "build", "check_episode_size", "default_name", "run_episode"]
+           "DEFAULT_SEED", "build", "check_episode_size", "default_name"]
 
 DEFAULT_ENV = "tlp_env/Passive-v0"
 """``--env`` of the plain ``tlp run`` (``--agent zero``): the paper's passive platform."""
@@ -112,49 +110,37 @@ def default_name(env_id: str, agent: str, sea: Any, duration: float) -> str:
             f"-{duration:g}s")
 
 
-def _control_steps(env: Any, duration: float) -> int | None:
-    """Steps of ``duration`` [s] if the environment tells its control interval."""
-    base = env.unwrapped
-    for name in ("dt", "control_dt", "control_interval"):
-        dt = getattr(base, name, None)
-        if isinstance(dt, (int, float)) and dt > 0:
-            return max(1, math.ceil(duration / dt - 1e-9))
-    return None
-
-
-def _make_env(gym: Any, env_id: str, duration: float, *, own_default: bool = False) -> Any:
-    """The environment with a time limit of at least ``duration`` [s].
+def _make_env(gym: Any, env_id: str, duration: float, *,
+              own_default: bool = False) -> tuple[Any, int]:
+    """The environment with a time limit of at least ``duration`` [s], and the control steps
+    of ``duration``: one ``gymnasium.make``, the longer limit (if needed) read from the id's
+    registered keyword arguments.
 
     ``own_default``: ``env_id`` is the command's own :data:`DEFAULT_ENV`, not the user's
     choice, so gymnasium's "out of date" warning for that legacy id (which the user could
     not have avoided) is not shown; an id given with ``--env`` keeps it."""
-    with warnings.catch_warnings():
-        if own_default:
-            warnings.filterwarnings("ignore", f".*The environment {env_id} is out of date",
-                                    DeprecationWarning)
-        return _make_time_limited(gym, env_id, duration)
-
-
-def _make_time_limited(gym: Any, env_id: str, duration: float) -> Any:
     if not env_id.startswith(_ENV_PREFIX):
         raise UsageError(f"--env must be a tlp_env/* environment id (e.g. {DEFAULT_ENV}, "
                          f"tlp_env/StationKeeping-v0), got {env_id!r}")
     try:
-        env = gym.make(env_id, disable_env_checker=True)
+        spec = gym.spec(env_id)
     except gym.error.Error as exc:
         known = sorted(k for k in gym.registry if k.startswith(_ENV_PREFIX))
         raise UsageError(f"--env {env_id!r}: {exc} (known: {', '.join(known)})") from None
-    steps = _control_steps(env, duration)
-    base = env.unwrapped
-    limit = getattr(base, "max_episode_steps", None)
-    if steps is not None and limit is not None and limit < steps:  # a longer episode
+    from ..env.settings import DEFAULT_CONTROL_DT
+
+    control_dt = float(spec.kwargs.get("control_dt", DEFAULT_CONTROL_DT))
+    steps = max(1, math.ceil(duration / control_dt - 1e-9))
+    longer = {}
+    if spec.max_episode_steps is not None and spec.max_episode_steps < steps:
         # the entry point's own TimeLimit follows episode_seconds; gymnasium.make's outer
         # one (the registered default horizon) needs the same number of steps
-        seconds = steps * float(base.control_dt)
-        env.close()
-        env = gym.make(env_id, episode_seconds=seconds, max_episode_steps=steps,
-                       disable_env_checker=True)
-    return env
+        longer = {"episode_seconds": steps * control_dt, "max_episode_steps": steps}
+    with warnings.catch_warnings():
+        if own_default:
+            warnings.filterwarnings("ignore", f".*The environment {env_id} is out of date",
+                                    DeprecationWarning)
+        return gym.make(env_id, disable_env_checker=True, **longer), steps
 
 
 def check_episode_size(base: Any, duration: float, out_dir: Path, rrd: bool) -> None:
@@ -189,49 +175,22 @@ def check_episode_size(base: Any, duration: float, out_dir: Path, rrd: bool) -> 
                          f"more than the {format_size(free)} free under --out {out_dir}")
 
 
-def run_episode(rec_env: Any, agent: str, seed: int, options: dict[str, Any], duration: float,
-                steps: int | None, policy: Any = None) -> tuple[float, float, int]:
-    """Run one episode; return (wall time of reset + first step [s], of the rest [s], steps).
-
-    ``agent`` ``"zero"`` or ``"random"`` acts itself; otherwise ``policy`` (SB3's
-    ``predict``; its ``reset(env)``, if any, is called after the reset) acts."""
-    t0 = time.perf_counter()
-    obs, _ = rec_env.reset(seed=seed, options=options)
-    rng = np.random.default_rng(seed)
-    space = rec_env.action_space
-    ctrl_state, start = None, np.ones(1, dtype=bool)
-    if policy is not None and callable(getattr(policy, "reset", None)):
-        policy.reset(rec_env.unwrapped)
-    k, t1 = 0, t0
-    while True:
-        if agent == "random":
-            action = rng.uniform(-1.0, 1.0, size=space.shape).astype(space.dtype)
-        elif policy is not None:
-            action, ctrl_state = policy.predict(obs, state=ctrl_state, episode_start=start,
-                                                deterministic=True)
-            start = np.zeros(1, dtype=bool)
-        else:
-            action = np.zeros(space.shape, dtype=space.dtype)
-        obs, _, terminated, truncated, _ = rec_env.step(action)
-        k += 1
-        if k == 1:
-            t1 = time.perf_counter()
-        t = float(rec_env.unwrapped.telemetry()["time"])
-        if terminated or truncated:
-            break
-        if (steps is not None and k >= steps) or t >= duration - 1e-9:
-            break
-    return t1 - t0, time.perf_counter() - t1, k
-
-
 @one_line_failures()
 def run_run(args: argparse.Namespace) -> int:
     """Run ``tlp run``: one recorded episode."""
     import gymnasium as gym  # optional extra: telemetry
     import mcap  # noqa: F401  optional extra: telemetry
 
-    from logging_tools.reader import read_recording  # optional extra: telemetry
     from logging_tools.recorder import McapRecorder, check_recording_name  # (telemetry)
+
+    from ..env.episode import (
+        TelemetryColumns,
+        policy_actions,
+        random_actions,
+        run_policy,
+        telemetry_statistics,
+        zero_actions,
+    )
 
     if not args.no_rrd:
         import rerun  # noqa: F401  optional extra: telemetry (the .rrd file)
@@ -260,9 +219,9 @@ def run_run(args: argparse.Namespace) -> int:
                          "or --force to overwrite it")
     if any(p.is_dir() for p in existing):
         raise UsageError(f"{existing[0]} is a directory; give another --name")
-    env = _make_env(gym, env_id, duration, own_default=args.env is None and env_id == DEFAULT_ENV)
-    policy = _policy(args.agent, env_id, float(getattr(env.unwrapped, "control_dt", 1.0)))
-    options = {"sea_state": sea.to_dict()}
+    env, steps = _make_env(gym, env_id, duration,
+                           own_default=args.env is None and env_id == DEFAULT_ENV)
+    policy = _policy(args.agent, env_id, float(env.unwrapped.control_dt))
     cold = numba_cache_is_cold([kernels])
     print(f"tlp run: {env_id}, Hs {sea.hs:g} m, current {sea.current_tidal:g} m/s, "
           f"seed {sea.seed}, {duration:g} s, agent {args.agent}", flush=True)
@@ -271,8 +230,9 @@ def run_run(args: argparse.Namespace) -> int:
         print(f"compiling the simulator once: about {idle} s on this machine when idle, up "
               f"to {busy} s when it is busy (later runs use numba's cache)...", flush=True)
     t0 = time.perf_counter()
+    options = {"sea_state": sea}
     with simulator_errors(args):  # the sea state and the static equilibrium, no file yet
-        env.reset(seed=sea.seed, options=options)
+        obs, info = env.reset(seed=sea.seed, options=options)
         failure, why = env.unwrapped.static_failure()
         if failure:
             loads = given_flags(args, LOAD_FLAGS) or "the default current and wind"
@@ -280,49 +240,51 @@ def run_run(args: argparse.Namespace) -> int:
                              f"{failure} limit ({why}): the episode would end at its first "
                              "step; give a current the platform can hold")
         check_episode_size(env.unwrapped, duration, out_dir, not args.no_rrd)
-        env.step(np.zeros(env.action_space.shape, dtype=env.action_space.dtype))
-    warm = time.perf_counter() - t0
-    config = getattr(env.unwrapped, "config", None)
-    note = ramp_note(duration, config.numerics.ramp_duration) if config is not None else None
-    if note:
+    ramp = env.unwrapped.config.numerics.ramp_duration
+    if note := ramp_note(duration, ramp):
         warn(note)
     out_dir.mkdir(parents=True, exist_ok=True)
     # the recording is created exclusively (a link or another run's file there is refused;
     # --force unlinks the old one first); a failed write is one line naming tlp recover
     flush = {} if args.flush_interval is None else {"flush_interval": args.flush_interval}
     rec_env = McapRecorder(env, mcap_path, overwrite=args.force, **flush)
+    columns = TelemetryColumns(env)
     try:
         try:
-            first, rest, steps = run_episode(rec_env, args.agent, sea.seed, options, duration,
-                                             _control_steps(env, duration), policy)
+            rec_env.begin(obs, info, seed=sea.seed, options=options)
+            columns.add()  # the reset state, step 0 of the recording
+            act = (zero_actions(env.action_space) if args.agent == "zero" else
+                   random_actions(env.action_space, sea.seed) if args.agent == "random" else
+                   policy_actions(policy, env.unwrapped))
+            warm = time.perf_counter() - t0
+            run = run_policy(rec_env, act, obs, max_steps=steps, until=duration,
+                             on_step=columns.add)
         finally:
             rec_env.close()
     except WriteError as exc:  # the streamed recording stays: tlp recover salvages it
         raise CommandFailedError(str(exc), EXIT_WRITE_FAILED) from None
-    rec = read_recording(mcap_path)
-    ramp = float((rec.metadata.get("config") or {}).get("numerics", {})
-                 .get("ramp_duration", 0.0))
-    t_end = float(rec.telemetry["time"][-1])
-    end = rec.end or {}
-    failure = next((f for f in rec.telemetry["failure"][::-1] if f), "") \
-        if "failure" in rec.telemetry else ""
-    notes = [f"{rec.n_steps} steps to t = {t_end:.1f} s",
+    t_end = float(run.info["time"])
+    failure = str(run.info["failure"])
+    end = rec_env.last_end or {}
+    notes = [f"{run.steps} steps to t = {t_end:.1f} s",
              f"episode end: {end.get('closed_by', 'not finished')}"]
     if failure:
         notes.append(f"failure: {failure}")
-    print(format_summary(recording_statistics(rec, ramp), ramp=ramp, duration=t_end,
-                         notes=notes))
-    per_step = t_end / max(steps, 1)
+    print(format_summary(telemetry_statistics(columns.arrays(), ramp), ramp=ramp,
+                         duration=t_end, notes=notes))
+    first, rest = run.first_step_wall, run.rest_wall
+    per_step = t_end / max(run.steps, 1)
     speed = (f"{(t_end - per_step) / rest:,.0f} x real time after the first step"
-             if steps > 1 and rest > 0 else "one step")
+             if run.steps > 1 and rest > 0 else "one step")
     compiled = f"; compiling {warm + first:.1f} s" if cold else ""
     print(f"wall time {warm + first + rest:.2f} s ({speed}{compiled}); wrote {mcap_path} "
           f"({format_size(mcap_path.stat().st_size)})")
     if not args.no_rrd:
-        from logging_tools.replay import to_rerun  # optional extra: telemetry (rerun)
+        from logging_tools.reader import read_recording  # optional extra: telemetry
+        from logging_tools.replay import to_rerun  # (rerun)
 
         try:
-            to_rerun(rec, save=rrd_path)
+            to_rerun(read_recording(mcap_path), save=rrd_path)
         except WriteError as exc:
             raise CommandFailedError(f"{exc}; the recording {mcap_path} is complete: write "
                                      f"the .rrd later with `tlp replay {mcap_path} --save "

@@ -1,9 +1,9 @@
 """The one summary table of a response, printed by ``tlp simulate`` and ``tlp run``.
 
 ``tlp simulate`` fills it from a :class:`~tlp_env.model.simulate.Response` (its
-:meth:`~tlp_env.model.simulate.Response.summary`), ``tlp run`` from a recording's telemetry with
-the same statistics (after the wave ramp); a recording adds the actuator stroke, the reward
-and the cost.
+:meth:`~tlp_env.model.simulate.Response.summary`), ``tlp run`` from its episode's telemetry
+(:func:`tlp_env.env.episode.telemetry_statistics`) with the same statistics (after the wave
+ramp); an episode adds the actuator stroke, the reward and the cost.
 """
 
 from __future__ import annotations
@@ -11,8 +11,6 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from typing import Any
-
-import numpy as np
 
 __all__ = ["ROWS", "format_summary", "ramp_note", "recording_statistics",
            "response_statistics"]
@@ -45,55 +43,12 @@ def response_statistics(res: Any) -> dict[str, float]:
 
 
 def recording_statistics(rec: Any, ramp: float) -> dict[str, float]:
-    """The statistics of a recording's telemetry, as :meth:`Response.summary` computes them.
+    """The statistics of a recording's telemetry (its ``telemetry`` arrays, SI units), as
+    :meth:`Response.summary` computes them, after the wave ``ramp`` [s]:
+    :func:`tlp_env.env.episode.telemetry_statistics`."""
+    from ..env.episode import telemetry_statistics
 
-    Parameters
-    ----------
-    rec : logging_tools.Recording
-        The recording (its ``telemetry`` arrays, SI units).
-    ramp : float
-        Wave ramp [s]: statistics use the samples at ``time >= ramp`` (all of them if none).
-
-    Returns
-    -------
-    dict
-        The keys of :data:`ROWS` that the recording has: the minimum tension over all
-        samples [N], the slack episodes counted where the smallest tension falls to zero or
-        below, the largest stroke [m], the total reward and cost [-].
-    """
-    tel = rec.telemetry
-    t = tel["time"]
-    s = t >= ramp
-    if not np.any(s):
-        s = np.ones_like(t, dtype=bool)
-    out: dict[str, float] = {}
-
-    def add(key: str, column: str, fn: Any) -> None:
-        if column in tel:
-            out[key] = float(fn(tel[column][s]))
-
-    add("surge_mean", "surge", np.mean)
-    add("surge_std", "surge", np.std)
-    add("surge_max_abs", "surge", lambda a: np.max(np.abs(a)))
-    add("setdown_mean", "setdown", np.mean)
-    add("setdown_max", "setdown", np.max)
-    add("tension_top_min", "tension_top", np.min)
-    add("tension_top_max", "tension_top", np.max)
-    add("tension_bottom_min", "tension_bottom", np.min)
-    add("tension_bottom_max", "tension_bottom", np.max)
-    add("pitch_std", "pitch", np.std)
-    add("pitch_max_abs", "pitch", lambda a: np.max(np.abs(a)))
-    if "tension_min" in tel:
-        slack = tel["tension_min"] <= 0.0
-        out["min_tension"] = float(np.min(tel["tension_min"]))
-        out["slack_events"] = float(np.sum(slack[1:] & ~slack[:-1]) + bool(slack[:1].any()))
-    if "stroke" in tel:
-        out["stroke_max_abs"] = float(np.max(np.abs(tel["stroke"])))
-    if "reward" in tel:
-        out["reward_total"] = float(np.sum(tel["reward"]))
-    if "cost" in tel:
-        out["cost_total"] = float(np.sum(tel["cost"]))
-    return out
+    return telemetry_statistics(rec.telemetry, ramp)
 
 
 def ramp_note(duration: float, ramp: float) -> str | None:

@@ -30,6 +30,7 @@ from .ids import (
 )
 
 __all__ = [
+    "DEFAULT_CONTROL_DT",
     "DEFAULT_TENSIONER",
     "ENV_ID_PASSIVE",
     "ENV_ID_PASSIVE_V1",
@@ -46,6 +47,9 @@ __all__ = [
     "TASKS",
     "EnvSettings",
 ]
+
+#: The control step [s] of an environment made without ``control_dt`` (every registered id).
+DEFAULT_CONTROL_DT = 1.0
 
 TASKS = ("v0", "v1", "v2")
 """Values of ``task``: the observation table, reward and cost of each benchmark version."""
@@ -161,7 +165,7 @@ class EnvSettings:
     sensor_delay: float = 0.0
 
     @classmethod
-    def from_kwargs(cls, *, config: TLPConfig | None = None, control_dt: Any = 1.0,
+    def from_kwargs(cls, *, config: TLPConfig | None = None, control_dt: Any = DEFAULT_CONTROL_DT,
                     episode_seconds: Any = 600.0, actuation: Any = True,
                     tensioner: Any = None, sea_distribution: Any = None,
                     reward_weights: Any = None, watch_circle: Any = None,
