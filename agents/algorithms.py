@@ -17,9 +17,15 @@ from __future__ import annotations
 from importlib import import_module
 from typing import Any
 
-from .config import ALL_ALGORITHMS
+ALGORITHMS = ("sac", "td3", "ppo")
+"""Supported stable-baselines3 algorithms."""
+CONTRIB_ALGORITHMS = ("tqc", "recurrent_ppo")
+"""Supported sb3-contrib algorithms: TQC and RecurrentPPO (an LSTM policy)."""
+ALL_ALGORITHMS = ALGORITHMS + CONTRIB_ALGORITHMS
+"""Every ``--algo`` choice."""
 
-__all__ = ["ON_POLICY", "algo_of_policy_module", "algorithm_class", "policy_name"]
+__all__ = ["ALGORITHMS", "ALL_ALGORITHMS", "CONTRIB_ALGORITHMS", "ON_POLICY",
+           "algo_of_policy_module", "algorithm_class", "policy_name"]
 
 _CLASSES = {"sac": ("stable_baselines3", "SAC"), "td3": ("stable_baselines3", "TD3"),
             "ppo": ("stable_baselines3", "PPO"), "tqc": ("sb3_contrib", "TQC"),
@@ -30,7 +36,7 @@ as ``{"pi": ..., "vf": ...}``)."""
 
 
 def algorithm_class(algo: str) -> Any:
-    """The SB3 / sb3-contrib class of ``algo`` (one of :data:`agents.config.ALL_ALGORITHMS`).
+    """The SB3 / sb3-contrib class of ``algo`` (one of :data:`ALL_ALGORITHMS`).
 
     :raises ValueError: an unknown name, or sb3-contrib is missing (install the rl extra).
     """

@@ -21,24 +21,31 @@ memory the config implies (replay or rollout buffer, networks, a batch) is check
 if it is at most :data:`MAX_CONFIG_BYTES` and nests at most
 :data:`tlp_env.base.validation.MAX_NESTING` levels.
 
-This module imports only the standard library, :mod:`tlp_env.base.validation` (the project's
-one wording of number and choice checks), :mod:`.env_ids` and :mod:`.budget`.
+Every field's type, range and choices are declared on a pydantic model
+(:mod:`.config_schema`: one-line errors that name the field, e.g. ``TrainConfig.timesteps
+must be an int in [1, 1_000_000_000], got 0``); ``algo_kwargs`` is checked against the model
+of its algorithm's keywords, ``policy_kwargs`` against that of the policy's. This module
+imports only the standard library, pydantic, :mod:`tlp_env.base.validation`,
+:mod:`.config_schema`, :mod:`.env_ids` and :mod:`.budget`.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
-from tlp_env.base.validation import ValidationError, check_bool, check_choice, check_int, check_real
+from pydantic import BaseModel, Field, StrictBool, StrictInt, StrictStr, model_validator
+from pydantic import ValidationError as PydanticError
 
+from tlp_env.base.validation import ValidationError
+
+from .algorithms import ALGORITHMS, ALL_ALGORITHMS, CONTRIB_ALGORITHMS
 from .budget import check_training_memory
 from .config_file import MAX_CONFIG_BYTES, read_config_file
+from .config_schema import BOOL, FROZEN, checked, choice, integer, kwargs_model, one_line, real
 from .env_ids import DEFAULT_ENV_ID, check_env_id
+from .sea_states import MAX_EPISODES
 
 __all__ = [
     "ALGORITHMS",
@@ -57,12 +64,6 @@ __all__ = [
 
 
 
-ALGORITHMS = ("sac", "td3", "ppo")
-"""Supported stable-baselines3 algorithms."""
-CONTRIB_ALGORITHMS = ("tqc", "recurrent_ppo")
-"""Supported sb3-contrib algorithms: TQC and RecurrentPPO (an LSTM policy)."""
-ALL_ALGORITHMS = ALGORITHMS + CONTRIB_ALGORITHMS
-"""Every ``--algo`` choice."""
 
 ALGO_DEFAULTS: Mapping[str, Mapping[str, Any]] = {
     # Off-policy: the action's effect on the offset builds up over the 117 s surge period
@@ -112,28 +113,171 @@ a longer low-pass leaves the residual a constant offset."""
 def residual_filter_error(tau: Any) -> str | None:
     """Why ``tau`` is not a residual filter time constant (None: it is one): a real number
     of seconds in ``[0, RESIDUAL_FILTER_MAX]``."""
-    if (isinstance(tau, (int, float)) and not isinstance(tau, bool) and math.isfinite(tau)
-            and 0.0 <= tau <= RESIDUAL_FILTER_MAX):
-        return None
-    return f"must be in [0, {RESIDUAL_FILTER_MAX:g}] s, got {tau!r}"
+    try:
+        _FILTER.model_validate({"tau": tau})
+    except PydanticError:
+        return f"must be in [0, {RESIDUAL_FILTER_MAX:g}] s, got {tau!r}"
+    return None
 
 
-#: Most sea states drawn at once (an evaluation's episodes) [-]: at some 0.3 s per
-#: episode and policy, 100,000 episodes of the six v1 policies are two days of one core;
-#: more is a campaign (``tlp campaign``), not one evaluation (1e8 ran for ever before).
-MAX_EPISODES = 100_000
+
+NOISE_KWARGS = frozenset({"action_noise", "action_noise_sigma", "action_noise_steps"})
+"""Keys of TD3's ``algo_kwargs`` that are not SB3 keywords (the exploration noise)."""
+
+
+def _ent_coef_sac(v: Any) -> Any:
+    """SAC's and TQC's ``ent_coef``: ``"auto"``, ``"auto_<initial value>"`` or a number >= 0."""
+    if isinstance(v, str):
+        head, _, init = v.partition("_")
+        if head == "auto" and (not init or _is_float(init)):
+            return v
+        raise ValueError("not 'auto' or 'auto_<initial value>'")
+    return _ENT_COEF.model_validate({"v": v}).v
+
+
+def _target_entropy(v: Any) -> Any:
+    return v if v == "auto" else _ANY_REAL.model_validate({"v": v}).v
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+_FILTER = kwargs_model("ResidualFilter", {"tau": real(ge=0.0, le=RESIDUAL_FILTER_MAX)})
+_ENT_COEF = kwargs_model("EntCoef", {"v": real(ge=0.0)})
+_ANY_REAL = kwargs_model("Real", {"v": real()})
+
+#: The type and range of every accepted ``algo_kwargs`` key in SB3's constructor
+#: (``tests/test_agents_inputs.py`` checks that every key is a parameter of the constructor
+#: of its algorithm, the noise keys of TD3 excepted, and that SB3's default passes).
+_KWARG_TYPES: Mapping[str, Any] = {
+    "learning_rate": real(gt=0.0),
+    "buffer_size": integer(1),
+    "learning_starts": integer(0),
+    "batch_size": integer(1),
+    "tau": real(ge=0.0, le=1.0),
+    "gamma": real(ge=0.0, le=1.0),
+    "train_freq": integer(1),
+    "gradient_steps": integer(-1),
+    "use_sde": BOOL,
+    "sde_sample_freq": integer(-1),
+    "target_update_interval": integer(1),
+    "target_entropy": checked(_target_entropy, "'auto' or a finite number"),
+    "optimize_memory_usage": BOOL,
+    "action_noise": choice(("normal", "ou")),
+    "action_noise_sigma": real(ge=0.0),
+    "action_noise_steps": real(ge=1.0),
+    "policy_delay": integer(1),
+    "target_policy_noise": real(ge=0.0),
+    "target_noise_clip": real(ge=0.0),
+    "n_steps": integer(1),
+    "n_epochs": integer(1),
+    "gae_lambda": real(ge=0.0, le=1.0),
+    "clip_range": real(gt=0.0),
+    "vf_coef": real(ge=0.0),
+    "max_grad_norm": real(gt=0.0),
+    "clip_range_vf": real(gt=0.0, none=True),
+    "normalize_advantage": BOOL,
+    "target_kl": real(gt=0.0, none=True),
+    "top_quantiles_to_drop_per_net": integer(0),
+}
+_SAC_ENT_COEF = checked(_ent_coef_sac, "'auto', 'auto_<initial value>' or a number >= 0")
+#: ``ent_coef`` per algorithm (SAC's and TQC's may be learned: "auto").
+_ENT_COEF_TYPES = {"sac": _SAC_ENT_COEF, "tqc": _SAC_ENT_COEF, "ppo": real(ge=0.0),
+                   "recurrent_ppo": real(ge=0.0)}
+#: SB3 keywords accepted in ``algo_kwargs`` beyond the defaults' keys.
+_OTHER_ALGO_KEYS: Mapping[str, frozenset[str]] = {
+    "sac": frozenset({"use_sde", "sde_sample_freq", "target_update_interval",
+                      "target_entropy", "learning_starts", "optimize_memory_usage"}),
+    "td3": frozenset({"policy_delay", "target_policy_noise", "target_noise_clip"}),
+    "ppo": frozenset({"use_sde", "sde_sample_freq", "vf_coef", "max_grad_norm",
+                      "clip_range_vf", "normalize_advantage", "target_kl"}),
+    "tqc": frozenset({"use_sde", "sde_sample_freq", "target_update_interval",
+                      "target_entropy", "optimize_memory_usage"}),
+    "recurrent_ppo": frozenset({"use_sde", "sde_sample_freq", "vf_coef", "max_grad_norm",
+                                "clip_range_vf", "normalize_advantage", "target_kl"}),
+}
+
+
+def algo_kwarg_keys(algo: str) -> frozenset[str]:
+    """The ``algo_kwargs`` keys accepted for ``algo`` (SB3 constructor keywords, and the
+    exploration-noise keys of TD3)."""
+    return frozenset(ALGO_DEFAULTS[algo]) | _OTHER_ALGO_KEYS[algo]
+
+
+#: The model of each algorithm's ``algo_kwargs`` (the keys of :func:`algo_kwarg_keys`).
+_ALGO_KWARGS: Mapping[str, type[BaseModel]] = {
+    algo: kwargs_model(f"{algo}_kwargs", {
+        key: _ENT_COEF_TYPES[algo] if key == "ent_coef" else _KWARG_TYPES[key]
+        for key in sorted(algo_kwarg_keys(algo))})
+    for algo in ALL_ALGORITHMS
+}
+
+#: The model of ``policy_kwargs`` (the counts bounded: each multiplies the networks'
+#: memory, which :mod:`.budget` then checks as a whole).
+_POLICY_KWARGS = kwargs_model("policy_kwargs", {
+    "log_std_init": real(), "ortho_init": BOOL, "squash_output": BOOL,
+    "use_expln": BOOL, "full_std": BOOL, "n_critics": integer(1, 16),
+    "share_features_extractor": BOOL, "n_quantiles": integer(1, 1000),
+    "lstm_hidden_size": integer(1, 65536), "n_lstm_layers": integer(1, 16),
+    "shared_lstm": BOOL, "enable_critic_lstm": BOOL,
+})
+#: Most hidden layers of ``net_arch``.
+_MAX_LAYERS = 64
+
+
+def check_algo_kwargs(algo: str, kwargs: Mapping[str, Any], *,
+                      name: str = "TrainConfig.algo_kwargs") -> None:
+    """Check the keys and the value types and ranges of ``algo_kwargs`` for ``algo``.
+
+    :param algo: one of :data:`ALL_ALGORITHMS`.
+    :param kwargs: the keywords (values as read from a file or a flag).
+    :param name: how the message names them: ``"TrainConfig.algo_kwargs"`` gives
+        ``TrainConfig.algo_kwargs.learning_rate must be > 0, got ...``; a flag such as
+        ``"--algo-kwarg"`` gives ``--algo-kwarg learning_rate must be > 0, got ...``.
+    :raises ValueError: one line naming ``name``, the key and its allowed values.
+    """
+    if algo not in _ALGO_KWARGS:
+        raise ValidationError("algo", f"algo must be one of {list(ALL_ALGORITHMS)}, "
+                                      f"got {algo!r}")
+    model = _ALGO_KWARGS[algo]
+    try:
+        model.model_validate(dict(kwargs))
+    except PydanticError as exc:
+        raise one_line(exc, model, kwargs, name=name, sep=" " if name.startswith("-") else ".",
+                       unknown=lambda keys: f"{name} has key(s) {keys} that {algo} does not "
+                                            f"take here; known: {sorted(model.model_fields)}"
+                       ) from None
+
+
+def _check_residual(v: Any) -> Any:
+    if v is not None and not (isinstance(v, str) and v):
+        raise ValueError("must be a controller name or None")
+    return v
+
+
+def _check_env_id(v: Any) -> str:
+    if not isinstance(v, str):
+        raise ValueError(f"TrainConfig.env_id must be a string, got {v!r}")
+    return check_env_id(v, flag="TrainConfig.env_id")  # never a "module:" to import
+
 
 #: Upper bounds of TrainConfig's counts, refused up front (a typo's extra zeros would
 #: otherwise start a training that cannot end or fit): ``timesteps`` 1e9 (some 400 steps/s
 #: here: a month); ``n_envs`` 256 environments (each holds its model and buffers, and SB3
 #: steps them in one process or one process each); ``eval_episodes`` as many sea states as
 #: one evaluation draws (:data:`MAX_EPISODES`); ``torch_threads`` 256.
-_INT_MAX = {"timesteps": 1_000_000_000, "n_envs": 256, "eval_episodes": MAX_EPISODES,
-            "torch_threads": 256}
+_COUNT_MAX = {"timesteps": 1_000_000_000, "n_envs": 256, "eval_episodes": MAX_EPISODES,
+              "torch_threads": 256}
+_TABLE = "a table/dict"
+_FLAG = Annotated[StrictBool, Field(json_schema_extra={"rule": "true or false"})]
 
 
-@dataclass(frozen=True, kw_only=True)
-class TrainConfig:
+class TrainConfig(BaseModel):
     """What ``tlp train`` trains (every field has a default).
 
     Attributes
@@ -199,90 +343,69 @@ class TrainConfig:
         ``[0, RESIDUAL_FILTER_MAX]`` = [0, 600] (0: none; :class:`agents.residual.ResidualFilter`).
     """
 
-    algo: str = "td3"
-    timesteps: int = 100_000
-    seed: int = 0
-    n_envs: int = 1
-    vec_env: str = "dummy"
-    env_id: str = DEFAULT_ENV_ID
-    env_kwargs: dict[str, Any] = field(default_factory=dict)
-    net_arch: list[int] = field(default_factory=lambda: [64, 64])
-    policy_kwargs: dict[str, Any] = field(default_factory=dict)
-    normalize_obs: bool = True
-    normalize_reward: bool = True
-    clip_obs: float = 10.0
-    algo_kwargs: dict[str, Any] = field(default_factory=dict)
-    eval_freq: int = 10_000
-    eval_episodes: int = 32
-    checkpoint_freq: int = 20_000
-    tensorboard: bool = False
-    progress_bar: bool = True
-    torch_threads: int = 1
-    device: str = "cpu"
-    verbose: int = 0
-    residual: str | None = None
-    residual_scale: float = 0.5
-    residual_filter: float = 0.0
 
-    def __post_init__(self) -> None:
-        if self.algo not in ALL_ALGORITHMS:
-            raise ValueError(f"TrainConfig.algo must be one of {ALL_ALGORITHMS}, "
-                             f"got {self.algo!r}")
-        if not isinstance(self.env_id, str):
-            raise ValueError(f"TrainConfig.env_id must be a string, got {self.env_id!r}")
-        check_env_id(self.env_id, flag="TrainConfig.env_id")  # never a "module:" to import
-        if self.residual is not None and not (isinstance(self.residual, str) and self.residual):
-            raise ValueError(f"TrainConfig.residual must be a controller name or None, "
-                             f"got {self.residual!r}")
-        if not (isinstance(self.residual_scale, (int, float))
-                and not isinstance(self.residual_scale, bool)
-                and math.isfinite(self.residual_scale) and 0.0 < self.residual_scale <= 2.0):
-            raise ValueError(f"TrainConfig.residual_scale must be in (0, 2], "
-                             f"got {self.residual_scale!r}")
-        why = residual_filter_error(self.residual_filter)
-        if why:
-            raise ValueError(f"TrainConfig.residual_filter {why}")
-        if self.vec_env not in _VEC_ENVS:
-            raise ValueError(f"TrainConfig.vec_env must be one of {_VEC_ENVS}, "
-                             f"got {self.vec_env!r}")
-        for name, lo in (("timesteps", 1), ("seed", 0), ("n_envs", 1), ("eval_freq", 0),
-                         ("eval_episodes", 1), ("checkpoint_freq", 0), ("torch_threads", 1),
-                         ("verbose", 0)):
-            v = getattr(self, name)
-            hi = _INT_MAX.get(name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < lo or (hi and v > hi):
-                allowed = f"in [{lo}, {hi:_}]" if hi else f">= {lo}"
-                raise ValueError(f"TrainConfig.{name} must be an int {allowed}, got {v!r}")
-        for name in ("normalize_obs", "normalize_reward", "tensorboard", "progress_bar"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"TrainConfig.{name} must be true or false, "
-                                 f"got {getattr(self, name)!r}")
-        if not (isinstance(self.clip_obs, (int, float)) and math.isfinite(self.clip_obs)
-                and self.clip_obs > 0):
-            raise ValueError(f"TrainConfig.clip_obs must be > 0, got {self.clip_obs!r}")
-        for name in ("env_kwargs", "algo_kwargs", "policy_kwargs"):
-            v = getattr(self, name)
-            if not isinstance(v, Mapping):
-                raise ValueError(f"TrainConfig.{name} must be a table/dict, got {v!r}")
-            object.__setattr__(self, name, dict(v))
+    model_config = FROZEN
+
+    algo: choice(ALL_ALGORITHMS) = "td3"  # type: ignore[valid-type]
+    timesteps: integer(1, _COUNT_MAX["timesteps"]) = 100_000  # type: ignore[valid-type]
+    seed: integer(0) = 0  # type: ignore[valid-type]
+    n_envs: integer(1, _COUNT_MAX["n_envs"]) = 1  # type: ignore[valid-type]
+    vec_env: choice(_VEC_ENVS) = "dummy"  # type: ignore[valid-type]
+    env_id: checked(_check_env_id, "a project id") = DEFAULT_ENV_ID  # type: ignore[valid-type]
+    env_kwargs: Annotated[dict[str, Any], Field(json_schema_extra={"rule": _TABLE})] = \
+        Field(default_factory=dict)
+    net_arch: Annotated[list[StrictInt], Field(
+        min_length=1, json_schema_extra={"rule": "a list of layer sizes > 0"})] = \
+        Field(default_factory=lambda: [64, 64])
+    policy_kwargs: Annotated[dict[str, Any], Field(json_schema_extra={"rule": _TABLE})] = \
+        Field(default_factory=dict)
+    normalize_obs: _FLAG = True
+    normalize_reward: _FLAG = True
+    clip_obs: real(gt=0.0) = 10.0  # type: ignore[valid-type]
+    algo_kwargs: Annotated[dict[str, Any], Field(json_schema_extra={"rule": _TABLE})] = \
+        Field(default_factory=dict)
+    eval_freq: integer(0) = 10_000  # type: ignore[valid-type]
+    eval_episodes: integer(1, _COUNT_MAX["eval_episodes"]) = 32  # type: ignore[valid-type]
+    checkpoint_freq: integer(0) = 20_000  # type: ignore[valid-type]
+    tensorboard: _FLAG = False
+    progress_bar: _FLAG = True
+    torch_threads: integer(1, _COUNT_MAX["torch_threads"]) = 1  # type: ignore[valid-type]
+    device: Annotated[StrictStr, Field(json_schema_extra={"rule": "a string"})] = "cpu"
+    verbose: integer(0) = 0  # type: ignore[valid-type]
+    residual: checked(_check_residual, "a controller name or None") = None  # type: ignore[valid-type]
+    residual_scale: real(gt=0.0, le=2.0) = 0.5  # type: ignore[valid-type]
+    residual_filter: real(ge=0.0, le=RESIDUAL_FILTER_MAX, unit="s") = 0.0  # type: ignore[valid-type]
+
+    def __init__(self, **fields: Any) -> None:
+        try:
+            super().__init__(**fields)
+        except PydanticError as exc:
+            raise one_line(exc, type(self), fields, name="TrainConfig",
+                           unknown=lambda keys: f"TrainConfig has no field(s) {keys}; fields "
+                                                f"are {sorted(_FIELDS)}") from None
+
+    @model_validator(mode="after")
+    def _across_fields(self) -> TrainConfig:
+        """What depends on more than one field: ``algo_kwargs`` of ``algo``, the net's
+        layers, ``policy_kwargs``, and the memory of the whole (:mod:`.budget`)."""
         check_algo_kwargs(self.algo, self.algo_kwargs)
-        bad = sorted(set(self.policy_kwargs) - _POLICY_KEYS)
-        if bad:
-            raise ValueError(f"TrainConfig.policy_kwargs has key(s) {bad}; known: "
-                             f"{sorted(_POLICY_KEYS)}")
-        for key, value in self.policy_kwargs.items():
-            _POLICY_CHECKS[key](f"TrainConfig.policy_kwargs.{key}", value)
-        arch = self.net_arch
-        if not (isinstance(arch, (list, tuple)) and arch and
-                all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in arch)):
-            raise ValueError(f"TrainConfig.net_arch must be a list of layer sizes > 0, "
-                             f"got {arch!r}")
-        object.__setattr__(self, "net_arch", [int(n) for n in arch])
+        if any(n <= 0 for n in self.net_arch):
+            raise ValidationError("TrainConfig.net_arch", "TrainConfig.net_arch must be a "
+                                  f"list of layer sizes > 0, got {self.net_arch!r}")
         if len(self.net_arch) > _MAX_LAYERS:
-            raise ValueError(f"TrainConfig.net_arch has {len(self.net_arch)} layers; at most "
-                             f"{_MAX_LAYERS}")
+            raise ValidationError("TrainConfig.net_arch", f"TrainConfig.net_arch has "
+                                  f"{len(self.net_arch)} layers; at most {_MAX_LAYERS}")
+        try:
+            _POLICY_KWARGS.model_validate(self.policy_kwargs)
+        except PydanticError as exc:
+            name = "TrainConfig.policy_kwargs"
+            raise one_line(exc, _POLICY_KWARGS, self.policy_kwargs, name=name,
+                           unknown=lambda keys: f"{name} has key(s) {keys}; known: "
+                                                f"{sorted(_POLICY_KWARGS.model_fields)}"
+                           ) from None
         check_training_memory(self.algo, self.algorithm_kwargs(), self.net_arch, self.n_envs,
                               self.policy_kwargs, self.env_id)
+        return self
 
     # ------------------------------------------------------------------ helpers
     def algorithm_kwargs(self) -> dict[str, Any]:
@@ -291,16 +414,12 @@ class TrainConfig:
 
     def replace(self, **changes: Any) -> TrainConfig:
         """A copy with ``changes`` (validated); ``None`` values are ignored (unset flags)."""
-        changes = {k: v for k, v in changes.items() if v is not None}
-        unknown = sorted(set(changes) - _FIELDS)
-        if unknown:
-            raise ValueError(f"TrainConfig has no field(s) {unknown}; fields are "
-                             f"{sorted(_FIELDS)}")
-        return dataclasses.replace(self, **changes)
+        return type(self)(**{**self.to_dict(),
+                             **{k: v for k, v in changes.items() if v is not None}})
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-safe dict of the fields."""
-        return dataclasses.asdict(self)
+        return self.model_dump()
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> TrainConfig:
@@ -314,141 +433,7 @@ class TrainConfig:
         return cls(**d)
 
 
-_FIELDS = frozenset(f.name for f in dataclasses.fields(TrainConfig))
-#: SB3 keywords accepted in ``algo_kwargs`` beyond the defaults' keys.
-_OTHER_ALGO_KEYS: Mapping[str, frozenset[str]] = {
-    "sac": frozenset({"use_sde", "sde_sample_freq", "target_update_interval",
-                      "target_entropy", "learning_starts", "optimize_memory_usage"}),
-    "td3": frozenset({"policy_delay", "target_policy_noise", "target_noise_clip"}),
-    "ppo": frozenset({"use_sde", "sde_sample_freq", "vf_coef", "max_grad_norm",
-                      "clip_range_vf", "normalize_advantage", "target_kl"}),
-    "tqc": frozenset({"use_sde", "sde_sample_freq", "target_update_interval",
-                      "target_entropy", "optimize_memory_usage"}),
-    "recurrent_ppo": frozenset({"use_sde", "sde_sample_freq", "vf_coef", "max_grad_norm",
-                                "clip_range_vf", "normalize_advantage", "target_kl"}),
-}
-
-
-NOISE_KWARGS = frozenset({"action_noise", "action_noise_sigma", "action_noise_steps"})
-"""Keys of TD3's ``algo_kwargs`` that are not SB3 keywords (the exploration noise)."""
-
-
-def _real(**bounds: Any) -> Any:
-    return lambda name, v: check_real(name, v, **bounds)
-
-
-def _int(**bounds: Any) -> Any:
-    return lambda name, v: check_int(name, v, **bounds)
-
-
-def _bool(name: str, v: Any) -> Any:
-    return check_bool(name, v)
-
-
-def _ent_coef_sac(name: str, v: Any) -> Any:
-    if isinstance(v, str):  # "auto" or "auto_<initial value>"
-        head, _, init = v.partition("_")
-        if head == "auto" and (not init or _is_float(init)):
-            return v
-        raise ValidationError(name, f"{name} must be 'auto', 'auto_<initial value>' or a "
-                              f"number >= 0, got {v!r}")
-    return check_real(name, v, ge=0.0)
-
-
-def _target_entropy(name: str, v: Any) -> Any:
-    if v == "auto":
-        return v
-    return check_real(name, v, rule="'auto' or a finite number")
-
-
-def _is_float(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
-
-
-#: The check of every accepted ``algo_kwargs`` key: its type and range in SB3's constructor
-#: (``tests/test_agents_validation.py`` checks that every key is a parameter of the
-#: constructor of its algorithm, the noise keys of TD3 excepted).
-_KWARG_CHECKS: Mapping[str, Any] = {
-    "learning_rate": _real(gt=0.0),
-    "buffer_size": _int(lo=1),
-    "learning_starts": _int(lo=0),
-    "batch_size": _int(lo=1),
-    "tau": _real(ge=0.0, le=1.0),
-    "gamma": _real(ge=0.0, le=1.0),
-    "train_freq": _int(lo=1),
-    "gradient_steps": _int(lo=-1),
-    "use_sde": _bool,
-    "sde_sample_freq": _int(lo=-1),
-    "target_update_interval": _int(lo=1),
-    "target_entropy": _target_entropy,
-    "optimize_memory_usage": _bool,
-    "action_noise": lambda name, v: check_choice(name, v, ("normal", "ou")),
-    "action_noise_sigma": _real(ge=0.0),
-    "action_noise_steps": _real(ge=1.0),
-    "policy_delay": _int(lo=1),
-    "target_policy_noise": _real(ge=0.0),
-    "target_noise_clip": _real(ge=0.0),
-    "n_steps": _int(lo=1),
-    "n_epochs": _int(lo=1),
-    "gae_lambda": _real(ge=0.0, le=1.0),
-    "clip_range": _real(gt=0.0),
-    "vf_coef": _real(ge=0.0),
-    "max_grad_norm": _real(gt=0.0),
-    "clip_range_vf": _real(gt=0.0, allow_none=True),
-    "normalize_advantage": _bool,
-    "target_kl": _real(gt=0.0, allow_none=True),
-    "top_quantiles_to_drop_per_net": _int(lo=0),
-}
-_ALGO_KWARG_CHECKS = {("sac", "ent_coef"): _ent_coef_sac, ("ppo", "ent_coef"): _real(ge=0.0),
-                      ("tqc", "ent_coef"): _ent_coef_sac,
-                      ("recurrent_ppo", "ent_coef"): _real(ge=0.0)}
-
-
-def algo_kwarg_keys(algo: str) -> frozenset[str]:
-    """The ``algo_kwargs`` keys accepted for ``algo`` (SB3 constructor keywords, and the
-    exploration-noise keys of TD3)."""
-    return frozenset(ALGO_DEFAULTS[algo]) | _OTHER_ALGO_KEYS[algo]
-
-
-def check_algo_kwargs(algo: str, kwargs: Mapping[str, Any], *,
-                      name: str = "TrainConfig.algo_kwargs") -> None:
-    """Check the keys and the value types and ranges of ``algo_kwargs`` for ``algo``.
-
-    :param algo: one of :data:`ALL_ALGORITHMS`.
-    :param kwargs: the keywords (values as read from a file or a flag).
-    :param name: how the message names them: ``"TrainConfig.algo_kwargs"`` gives
-        ``TrainConfig.algo_kwargs.learning_rate must be > 0, got ...``; a flag such as
-        ``"--algo-kwarg"`` gives ``--algo-kwarg learning_rate must be > 0, got ...``.
-    :raises ValueError: one line naming ``name``, the key and its allowed values.
-    """
-    algo = check_choice("algo", algo, ALL_ALGORITHMS)
-    known = algo_kwarg_keys(algo)
-    unknown = sorted(set(kwargs) - known)
-    if unknown:
-        raise ValidationError(name, f"{name} has key(s) {unknown} that {algo} does not take "
-                              f"here; known: {sorted(known)}")
-    sep = " " if name.startswith("-") else "."
-    for key, value in kwargs.items():
-        check = _ALGO_KWARG_CHECKS.get((algo, key), _KWARG_CHECKS.get(key))
-        check(f"{name}{sep}{key}", value)
-
-
-#: The check of every accepted ``policy_kwargs`` key (the counts bounded: each multiplies
-#: the networks' memory, which :mod:`.budget` then checks as a whole).
-_POLICY_CHECKS: Mapping[str, Any] = {
-    "log_std_init": _real(), "ortho_init": _bool, "squash_output": _bool,
-    "use_expln": _bool, "full_std": _bool, "n_critics": _int(lo=1, hi=16),
-    "share_features_extractor": _bool, "n_quantiles": _int(lo=1, hi=1000),
-    "lstm_hidden_size": _int(lo=1, hi=65536), "n_lstm_layers": _int(lo=1, hi=16),
-    "shared_lstm": _bool, "enable_critic_lstm": _bool,
-}
-_POLICY_KEYS = frozenset(_POLICY_CHECKS)
-#: Most hidden layers of ``net_arch``.
-_MAX_LAYERS = 64
+_FIELDS = frozenset(TrainConfig.model_fields)
 
 
 def load_config(path: str | Path, **overrides: Any) -> TrainConfig:

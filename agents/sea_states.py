@@ -29,7 +29,10 @@ from tlp_env.sea import SeaState
 from tlp_env.sea.climate import SiteClimate, distribution_from
 from tlp_env.sea.distribution import SeaStateDistribution
 
-from .config import MAX_EPISODES
+#: Most sea states drawn at once (an evaluation's episodes) [-]: at some 0.3 s per
+#: episode and policy, 100,000 episodes of the six v1 policies are two days of one core;
+#: more is a campaign (``tlp campaign``), not one evaluation (1e8 ran for ever before).
+MAX_EPISODES = 100_000
 
 __all__ = [
     "MAX_EPISODES",

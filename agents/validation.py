@@ -31,8 +31,6 @@ from tlp_env.base.paths import check_output_dir, check_output_file
 from tlp_env.base.validation import ValidationError, parse_value
 from tlp_env.env import TLPEnv
 
-from .config import check_algo_kwargs
-
 __all__ = [
     "ENV_KWARGS",
     "check_env_kwargs",
@@ -66,6 +64,8 @@ def parse_algo_kwargs(items: Sequence[str] | None, algo: str, *,
     :raises ValueError: one line naming ``flag``: an item without ``=`` or key, a key
         ``algo`` does not take, a value of the wrong type or range (``learning_rate=abc``).
     """
+    from .config import check_algo_kwargs  # (pydantic: training only)
+
     out: dict[str, Any] = {}
     for item in items or ():
         key, sep, value = str(item).partition("=")

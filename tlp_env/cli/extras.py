@@ -27,7 +27,7 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
     "io": ("xarray", "netCDF4"),
     "telemetry": ("gymnasium", "mcap", "mcap_protobuf", "google.protobuf",
                   "foxglove_schemas_protobuf", "rerun"),
-    "rl": ("torch", "stable_baselines3", "sb3_contrib", "gymnasium", "tqdm", "rich"),
+    "rl": ("torch", "stable_baselines3", "sb3_contrib", "pydantic", "gymnasium", "tqdm", "rich"),
     "campaign": ("pydantic", "xarray", "netCDF4", "matplotlib", "dask", "distributed"),
     "viz": ("matplotlib",),
     "env": ("gymnasium",),
@@ -64,6 +64,7 @@ def _rl(algo: str | None) -> list[Need]:
     out: list[Need] = [("torch", "rl", "the agents' networks"),
                        ("stable_baselines3", "rl", "the agents"),
                        ("gymnasium", "rl", "the environment"),
+                       ("pydantic", "rl", "the training configuration"),
                        ("tqdm", "rl", "progress")]
     if algo in ("tqc", "recurrent_ppo"):
         out.append(("sb3_contrib", "rl", f"the {algo} algorithm"))
