@@ -36,7 +36,7 @@ import numpy as np
 
 from tlp_env.base.progress import Progress
 
-from .algorithms import ON_POLICY, algo_of_policy_module, algorithm_class
+from .algorithms import ALL_ALGORITHMS, ON_POLICY, algo_of_policy_module, algorithm_class
 from .env_ids import DEFAULT_ENV_ID, check_env_id, passive_id
 from .episodes import compare_in_pool, run_episode
 from .metrics import (  # noqa: F401 - re-exported: the evaluation's metrics and tables
@@ -49,7 +49,7 @@ from .metrics import (  # noqa: F401 - re-exported: the evaluation's metrics and
     summarise,
 )
 from .sea_states import draw_episodes
-from .trust import verify_model_files
+from .trust import run_record, verify_model_files
 from .validation import check_output_dir
 
 __all__ = [
@@ -62,6 +62,8 @@ __all__ = [
     "env_of_model",
     "format_table",
     "load_agent",
+    "model_env",
+    "model_env_id",
     "resolve_policy",
     "run_episode",
     "summarise",
@@ -136,25 +138,11 @@ class SB3Agent:
         return _load_sb3_agent, (Path(self.source[0]), self.source[1], self.name)
 
 
-def _run_record(zip_path: Path) -> dict[str, Any]:
-    """The model's sidecar ``<stem>.json`` or its run's ``run.json`` ({} if none)."""
-    for side in (zip_path.with_suffix(".json"), zip_path.parent / "run.json",
-                 zip_path.parent.parent / "run.json"):
-        if side.is_file():
-            try:
-                data = json.loads(side.read_text())
-            except json.JSONDecodeError:
-                continue
-            if isinstance(data, dict):
-                return data
-    return {}
-
-
-def _algo_of(zip_path: Path) -> str:
+def _algo_of(zip_path: Path, record: Mapping[str, Any]) -> str:
     """The algorithm (``"sac"``, ``"td3"``, ``"ppo"``, ``"tqc"``, ``"recurrent_ppo"``) from
-    the sidecar JSON or the zip's policy class."""
-    algo = _run_record(zip_path).get("algo")
-    if algo in ("sac", "td3", "ppo", "tqc", "recurrent_ppo"):
+    the model's ``record`` (:func:`agents.trust.run_record`) or the zip's policy class."""
+    algo = record.get("algo")
+    if algo in ALL_ALGORITHMS:
         return algo
     try:
         with zipfile.ZipFile(zip_path) as z:
@@ -167,32 +155,47 @@ def _algo_of(zip_path: Path) -> str:
     return algo
 
 
+def _config_of(record: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``config`` of a model's record (``{}`` if it has none)."""
+    config = record.get("config")
+    return config if isinstance(config, dict) else {}
+
+
 def model_env_id(path: str | Path) -> str | None:
     """The env id a model was trained on (its run.json's ``config.env_id``), if recorded."""
-    p = Path(path)
-    record = _run_record(p / "model.zip" if p.is_dir() else p)
-    env_id = record.get("config", {}).get("env_id") if isinstance(record.get("config"),
-                                                                   dict) else None
+    env_id = _config_of(run_record(path)).get("env_id")
     return env_id if isinstance(env_id, str) else None
 
 
-def env_of_model(model: str | Path | None, given: str | None = None, *,
-                 what: str = "MODEL") -> str:
-    """The env id a model runs in: ``given`` (``--env``) if not None, else the id the model
-    was trained on (:func:`model_env_id`), else :data:`agents.env_ids.DEFAULT_ENV_ID`.
+def model_env(model: str | Path | None, given: str | None = None, *,
+              what: str = "MODEL") -> tuple[str, dict[str, Any]]:
+    """The env id a model runs in and the env keyword arguments it was trained with, from
+    one look-up of its record (:func:`agents.trust.run_record`): ``given`` (``--env``) if not
+    None, else the id the model was trained on (``config.env_id``), else
+    :data:`agents.env_ids.DEFAULT_ENV_ID`; its ``config.env_kwargs`` (``{}`` if none).
 
-    :param model: the model (a ``.zip`` or run directory; None or a missing path: no id).
+    :param model: the model (a ``.zip`` or run directory; None or a missing path: none).
     :param given: the id asked for, or None.
     :param what: how the model is named in the error (``"MODEL"``, ``"--agent"``).
     :raises ValueError: ``given`` is not an active id, or the model was trained on another
         id than ``given`` (one line naming both).
     """
     env_id = check_env_id(given) if given is not None else None
-    trained_on = model_env_id(model) if model is not None and Path(model).exists() else None
+    config = (_config_of(run_record(model)) if model is not None and Path(model).exists()
+              else {})
+    trained_on = config.get("env_id") if isinstance(config.get("env_id"), str) else None
     if env_id is not None and trained_on is not None and trained_on != env_id:
         raise ValueError(f"{what} {str(model)!r} was trained on {trained_on}, not --env "
                          f"{env_id}; pass --env {trained_on} or leave --env out")
-    return env_id or trained_on or DEFAULT_ENV_ID
+    kwargs = config.get("env_kwargs")
+    return env_id or trained_on or DEFAULT_ENV_ID, dict(kwargs) if isinstance(kwargs,
+                                                                              dict) else {}
+
+
+def env_of_model(model: str | Path | None, given: str | None = None, *,
+                 what: str = "MODEL") -> str:
+    """The env id a model runs in (:func:`model_env`)."""
+    return model_env(model, given, what=what)[0]
 
 
 def _vecnormalize_of(zip_path: Path) -> Path | None:
@@ -241,9 +244,9 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
     if not p.is_file():
         raise ValueError(f"no model at {str(path)!r} (a .zip of stable-baselines3, a run "
                          "directory of tlp train, 'passive', 'baseline' or 'default')")
-    agent = _load_sb3_agent(p, dict(env_kwargs or {}), name)
-    record = _run_record(p)
-    config = record.get("config") if isinstance(record.get("config"), dict) else {}
+    record = run_record(p)
+    agent = _load_sb3_agent(p, dict(env_kwargs or {}), name, record)
+    config = _config_of(record)
     env_id = config.get("env_id") or _env_of_size(agent.model.observation_space.shape)
     if config.get("residual"):
         from .policy_sets import controller
@@ -258,8 +261,10 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
     return agent
 
 
-def _load_sb3_agent(p: Path, env_kwargs: dict[str, Any], name: str) -> SB3Agent:
-    """The :class:`SB3Agent` of the model file ``p`` (digests checked first)."""
+def _load_sb3_agent(p: Path, env_kwargs: dict[str, Any], name: str,
+                    record: Mapping[str, Any] | None = None) -> SB3Agent:
+    """The :class:`SB3Agent` of the model file ``p`` (digests checked first; ``record``:
+    its :func:`agents.trust.run_record`, read if not given)."""
     vn_path = _vecnormalize_of(p)
     contents = {p: p.read_bytes()}
     if vn_path is not None:
@@ -272,11 +277,10 @@ def _load_sb3_agent(p: Path, env_kwargs: dict[str, Any], name: str) -> SB3Agent:
 
     import tlp_env  # noqa: F401 - registers the ids
 
-    algo = _algo_of(p)
+    record = run_record(p) if record is None else record
+    algo = _algo_of(p, record)
     cls = algorithm_class(algo)
-    record = _run_record(p)
-    config = record.get("config") if isinstance(record.get("config"), dict) else {}
-    env_id = config.get("env_id")
+    env_id = _config_of(record).get("env_id")
     # schedules are pickled functions: replace them, inference does not need them
     custom = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0}
     if algo in ON_POLICY:
@@ -322,7 +326,7 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
             sea_states: Sequence[Any] | None = None, env_id: str = DEFAULT_ENV_ID,
             samples: dict[str, list[tuple[np.ndarray, np.ndarray]]] | None = None,
             progress: bool = False, label: str = "tlp evaluate", workers: int = 1,
-            backend: Any = None) -> dict[str, list[EpisodeMetrics]]:
+            backend: Any = None, settings: Any = None) -> dict[str, list[EpisodeMetrics]]:
     """Run every policy on the same sea states (seeds ``seed .. seed + episodes - 1``).
 
     :param policies: name -> policy; the name ``"passive"`` runs in the passive twin of
@@ -340,6 +344,9 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
         every step (the distributions of :mod:`agents.plots`).
     :param progress: report the episodes done on stderr (:class:`tlp_env.base.progress.Progress`:
         a bar on a terminal, a line every 10 s elsewhere), headed ``label``.
+    :param settings: the settings of ``env_id`` with ``env_kwargs``
+        (:func:`tlp_env.env.settings_of`: their sea distribution), if the caller has them;
+        else made here (no environment is built for them).
     :return: name -> per-episode metrics, in the order of the sea states.
     """
     import tlp_env  # noqa: F401 - registers the ids
@@ -348,11 +355,12 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
         check_output_dir(record, "--record")
     kwargs = dict(env_kwargs or {})
     passive = passive_id(env_id)
-    probe = gym.make(env_id, **kwargs)
-    dist = probe.unwrapped.sea_distribution
-    probe.close()
+    if settings is None and sea_states is None:
+        from tlp_env.env import settings_of
+
+        settings = settings_of(env_id, kwargs)
     drawn = ([(sea, None) for sea in sea_states] if sea_states is not None
-             else draw_episodes(episodes, seed, dist))
+             else draw_episodes(episodes, seed, settings.sea_distribution))
     seas = [sea for sea, _ in drawn]
     if len(seas) != episodes:
         raise ValueError(f"{len(seas)} sea states for {episodes} episodes")

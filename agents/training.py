@@ -323,7 +323,7 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
     out = check_train_out(out, force=force)
     _check_constructor(config)
     check_env_id(config.env_id, flag="TrainConfig.env_id")  # TrainConfig checked it too
-    check_env_kwargs(config.env_kwargs, flag="TrainConfig.env_kwargs")
+    check_env_kwargs(config.env_kwargs, flag="TrainConfig.env_kwargs", env_id=config.env_id)
     residual = None
     if config.residual is not None:
         residual = (check_residual(config.residual, flag="TrainConfig.residual"),

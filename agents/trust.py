@@ -38,6 +38,7 @@ __all__ = [
     "digest_table",
     "record_files",
     "recorded_digest",
+    "run_record",
     "sha256_bytes",
     "sha256_file",
     "verify_model_files",
@@ -92,15 +93,35 @@ def record_files(model: str | Path) -> list[Path]:
     return [p.with_suffix(".json"), p.parent / "run.json", p.parent.parent / "run.json"]
 
 
-def _read_digests(record: Path) -> Mapping[str, Any] | None:
-    """The digest table of a record file (None if missing, unreadable or without one).
-    Only parsed as JSON: nothing in it is executed."""
+def _read_record(record: Path) -> dict[str, Any] | None:
+    """A record file's JSON object (None if missing, unreadable or not an object). Only
+    parsed as JSON: nothing in it is executed."""
     if not record.is_file():
         return None
     try:
-        table = json.loads(record.read_text()).get(DIGESTS_KEY)
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError, AttributeError):
+        data = json.loads(record.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
         return None
+    return data if isinstance(data, dict) else None
+
+
+def run_record(model: str | Path) -> dict[str, Any]:
+    """The training record of ``model`` (a ``.zip``, or a run directory: its
+    ``model.zip``): the first of its :func:`record_files` that holds a JSON object (the
+    sidecar of a committed model, or the ``run.json`` of ``tlp train``: ``algo``,
+    ``config`` with ``env_id`` and ``env_kwargs``, the digests); ``{}`` if none does.
+    The one look-up of a model's record (evaluation, ``tlp run --agent``, the digests)."""
+    p = Path(model)
+    for record in record_files(p / "model.zip" if p.is_dir() else p):
+        data = _read_record(record)
+        if data is not None:
+            return data
+    return {}
+
+
+def _read_digests(record: Path) -> Mapping[str, Any] | None:
+    """The digest table of a record file (None if missing, unreadable or without one)."""
+    table = (_read_record(record) or {}).get(DIGESTS_KEY)
     return table if isinstance(table, Mapping) else None
 
 

@@ -9,6 +9,7 @@ and before any output directory, model or environment exists:
 :func:`check_train_out`     ``--out`` of training: not a file, not a used directory (or force)
 :func:`parse_env_kwargs`    ``--env-kwargs JSON`` -> dict of ``TLPEnv`` keyword arguments
 :func:`check_env_kwargs`    the same check of a dict (e.g. merged with the model's run.json)
+:func:`env_settings`        that check, returning the env's settings (no env is built)
 :func:`check_output_file`   ``--json FILE``: a file that can be written (:mod:`tlp_env.base.paths`)
 :func:`check_output_dir`    ``--record DIR`` / ``--plots DIR``: a directory that exists or
                             can be created (:mod:`tlp_env.base.paths`)
@@ -31,13 +32,17 @@ from tlp_env.base.paths import check_output_dir, check_output_file
 from tlp_env.base.validation import ValidationError, parse_value
 from tlp_env.env import TLPEnv
 
+from .env_ids import DEFAULT_ENV_ID
+
 __all__ = [
     "ENV_KWARGS",
+    "check_env_kwarg_names",
     "check_env_kwargs",
     "check_output_dir",
     "check_output_file",
     "check_residual",
     "check_train_out",
+    "env_settings",
     "parse_algo_kwargs",
     "parse_env_kwargs",
     "parse_value",
@@ -97,15 +102,26 @@ def check_train_out(out: str | os.PathLike[str], *, force: bool = False,
     return p
 
 
-def check_env_kwargs(kwargs: Mapping[str, Any], *, flag: str = "--env-kwargs"
-                     ) -> dict[str, Any]:
+def check_env_kwargs(kwargs: Mapping[str, Any], *, flag: str = "--env-kwargs",
+                     env_id: str = DEFAULT_ENV_ID) -> dict[str, Any]:
     """Check keyword arguments of the environment: known names and values the env accepts.
 
     :param kwargs: names of :data:`ENV_KWARGS` -> values (as decoded from JSON).
     :param flag: the flag's name in messages.
+    :param env_id: the id they are for (its defaults complete them).
     :return: a copy as a dict.
     :raises ValueError: one line naming ``flag``: not a mapping, an unknown name, or a
-        value ``TLPEnv`` refuses (it is constructed once, without a reset, to check them).
+        value the env refuses (:func:`env_settings`).
+    """
+    env_settings(env_id, kwargs, flag=flag)
+    return dict(kwargs)
+
+
+def check_env_kwarg_names(kwargs: Any, *, flag: str = "--env-kwargs") -> dict[str, Any]:
+    """``kwargs`` as a dict if it is a mapping of names of :data:`ENV_KWARGS` (the values
+    are checked by :func:`env_settings`, once, with the rest of the env's arguments).
+
+    :raises ValueError: one line naming ``flag``: not a mapping, or an unknown name.
     """
     if not isinstance(kwargs, Mapping):
         raise ValidationError(flag, f"{flag} must be a JSON object of the env's keyword "
@@ -114,16 +130,29 @@ def check_env_kwargs(kwargs: Mapping[str, Any], *, flag: str = "--env-kwargs"
     if unknown:
         raise ValidationError(flag, f"{flag} has unknown key(s) {unknown}; the env's keyword "
                                     f"arguments are {list(ENV_KWARGS)}")
-    try:
-        TLPEnv(**kwargs).close()
-    except (TypeError, ValueError) as exc:
-        raise ValidationError(flag, f"{flag}: {str(exc).splitlines()[0]}") from None
     return dict(kwargs)
 
 
-def parse_env_kwargs(text: str | None, *, flag: str = "--env-kwargs") -> dict[str, Any]:
+def env_settings(env_id: str, kwargs: Mapping[str, Any], *, flag: str = "--env-kwargs") -> Any:
+    """The settings of ``gymnasium.make(env_id, **kwargs)`` (:func:`tlp_env.env.settings_of`:
+    the values checked, no environment built), after :func:`check_env_kwarg_names`.
+
+    :raises ValueError: one line naming ``flag`` and the value the env refuses.
+    """
+    from tlp_env.env import settings_of
+
+    kwargs = check_env_kwarg_names(kwargs, flag=flag)
+    try:
+        return settings_of(env_id, kwargs)
+    except (TypeError, ValueError) as exc:
+        raise ValidationError(flag, f"{flag}: {str(exc).splitlines()[0]}") from None
+
+
+def parse_env_kwargs(text: str | None, *, flag: str = "--env-kwargs",
+                     values: bool = True) -> dict[str, Any]:
     """``'{"episode_seconds": 60}'`` -> ``{"episode_seconds": 60}``, checked
-    (:func:`check_env_kwargs`); None or ``""`` -> ``{}``.
+    (:func:`check_env_kwargs`; ``values=False``: the names only, for a caller that checks
+    the values with the rest of the env's arguments); None or ``""`` -> ``{}``.
 
     :raises ValueError: one line naming ``flag``: invalid JSON, not an object
         (``'[1, 2]'``), unknown keys (``'{"foo": 1}'``) or values the env refuses.
@@ -135,7 +164,8 @@ def parse_env_kwargs(text: str | None, *, flag: str = "--env-kwargs") -> dict[st
     except json.JSONDecodeError as exc:
         raise ValidationError(flag, f"{flag} must be a JSON object such as "
                                     f"'{{\"episode_seconds\": 60}}': {exc}") from None
-    return check_env_kwargs(data, flag=flag)
+    return check_env_kwargs(data, flag=flag) if values else check_env_kwarg_names(data,
+                                                                                   flag=flag)
 
 
 def check_residual(name: str, *, flag: str = "--residual") -> str:

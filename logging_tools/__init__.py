@@ -45,6 +45,7 @@ __all__ = [
     "TruncatedRecordingError",
     "make_recording_vec_env",
     "read_recording",
+    "record_episode",
     "recover",
     "resimulate",
     "to_rerun",
@@ -53,6 +54,7 @@ __all__ = [
 _WHERE = {
     "McapRecorder": "recorder",
     "make_recording_vec_env": "recorder",
+    "record_episode": "recorder",
     "CorruptRecordingError": "mcap_format",
     "NotMcapError": "mcap_format",
     "Recording": "reader",

@@ -37,7 +37,7 @@ from .signals import CRITICAL
 from .topics import FILE_FORMAT_VERSION, METADATA_EPISODE, METADATA_EPISODE_END
 
 __all__ = ["DEFAULT_FLUSH_INTERVAL", "McapRecorder", "check_recording_name", "json_safe",
-           "make_recording_vec_env", "package_versions", "step_fields"]
+           "make_recording_vec_env", "package_versions", "record_episode", "step_fields"]
 
 _COMPRESSION = ("zstd", "lz4", "none")
 #: Simulated time between flushes by default [s]: a SIGKILL loses at most this much (5 of
@@ -408,6 +408,40 @@ class McapRecorder(gym.Wrapper):
         except OSError:
             f.abandon()
             raise
+
+
+def record_episode(env: gym.Env, path: str | os.PathLike[str], act: Any, obs: Any,
+                   info: dict[str, Any], *, seed: int | None = None,
+                   options: dict[str, Any] | None = None, max_steps: int | None = None,
+                   until: float | None = None, **recorder_kwargs: Any
+                   ) -> tuple[Any, dict[str, Any], dict[str, Any]]:
+    """Record the episode that ``env.reset(seed=seed, options=options)`` has just begun (the
+    caller reset it, e.g. to check the reset state first) to the file ``path``, stepping it
+    with :func:`tlp_env.env.episode.run_policy` (``act``, ``max_steps``, ``until``) while
+    collecting the response's telemetry columns; the file is finished at the end.
+
+    :param env: the environment (a :class:`~tlp_env.env.TLPEnv` or a wrapper of one).
+    :param path: the ``.mcap`` file (``recorder_kwargs``: those of :class:`McapRecorder`).
+    :param act: the actions (:func:`tlp_env.env.episode.zero_actions`, ...).
+    :param obs: what the reset returned, with ``info``.
+    :return: the :class:`~tlp_env.env.episode.EpisodeRun`, the columns of
+        :func:`tlp_env.env.episode.telemetry_statistics` (the recorded values, step 0
+        included) and the file's ``tlp_env.episode_end`` record.
+    :raises tlp_env.base.files.WriteError: a write failed (what was streamed stays, for
+        ``tlp recover``).
+    """
+    from tlp_env.env.episode import TelemetryColumns, run_policy
+
+    recorder = McapRecorder(env, path, **recorder_kwargs)
+    columns = TelemetryColumns(env)
+    try:
+        recorder.begin(obs, info, seed=seed, options=options)
+        columns.add()  # the reset state, step 0 of the recording
+        run = run_policy(recorder, act, obs, max_steps=max_steps, until=until,
+                         on_step=columns.add)
+    finally:
+        recorder.close()
+    return run, columns.arrays(), dict(recorder.last_end or {})
 
 
 # ============================================================================ vector envs

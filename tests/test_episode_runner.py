@@ -13,7 +13,6 @@ gym = pytest.importorskip("gymnasium")
 
 import tlp_env  # noqa: E402,F401 - registers the ids
 from tlp_env.env.episode import (  # noqa: E402
-    TelemetryColumns,
     run_policy,
     telemetry_statistics,
     zero_actions,
@@ -71,11 +70,12 @@ def test_run_policy_stops_at_max_steps_time_or_episode_end():
 
 
 def test_begin_records_the_file_that_reset_records(tmp_path):
-    """The same episode through ``reset()`` and through a reset outside then ``begin()``:
-    every telemetry value and metadata entry equal (but the clock's)."""
+    """The same episode through ``reset()`` and through a reset outside then ``begin()``
+    (:func:`~logging_tools.recorder.record_episode`, what ``tlp run`` calls): every
+    telemetry value and metadata entry equal (but the clock's)."""
     pytest.importorskip("mcap")
     from logging_tools.reader import read_recording
-    from logging_tools.recorder import McapRecorder
+    from logging_tools.recorder import McapRecorder, record_episode
 
     sea = SeaState(hs=9.0, current_tidal=1.0, seed=4)
     paths = tmp_path / "reset.mcap", tmp_path / "begin.mcap"
@@ -85,15 +85,10 @@ def test_begin_records_the_file_that_reset_records(tmp_path):
     first.close()
     env = _short_env()
     obs, info = env.reset(seed=4, options={"sea_state": sea})
-    second = McapRecorder(env, paths[1])
-    second.begin(obs, info, seed=4, options={"sea_state": sea})
-    columns = TelemetryColumns(env)
-    columns.add()
-    run_policy(second, zero_actions(second.action_space), obs, max_steps=6,
-               on_step=columns.add)
-    second.close()
+    run, kept, end = record_episode(env, paths[1], zero_actions(env.action_space), obs, info,
+                                    seed=4, options={"sea_state": sea}, max_steps=6)
     a, b = (read_recording(p) for p in paths)
-    assert a.n_steps == b.n_steps == 6 and set(a.telemetry) == set(b.telemetry)
+    assert run.steps == a.n_steps == b.n_steps == 6 and set(a.telemetry) == set(b.telemetry)
     for key in a.telemetry:
         np.testing.assert_array_equal(a.telemetry[key], b.telemetry[key], err_msg=key)
     clock = {"created_utc", "wall_time"}
@@ -101,9 +96,8 @@ def test_begin_records_the_file_that_reset_records(tmp_path):
         {k: v for k, v in b.metadata.items() if k not in clock}
     assert {k: v for k, v in a.end.items() if k not in clock} == \
         {k: v for k, v in b.end.items() if k not in clock}
-    assert second.last_end is not None and second.last_end["closed_by"] == "close"
+    assert end == b.end and end["closed_by"] == "close"
     # what tlp run summarises (collected while running) is what the file holds
-    kept = columns.arrays()
     for key, values in kept.items():
         np.testing.assert_array_equal(values, b.telemetry[key], err_msg=key)
 

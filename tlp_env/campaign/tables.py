@@ -35,15 +35,6 @@ class SpecError(ValidationError):
         where = f"{source}: " if source else ""
         super().__init__(key, f"{where}campaign spec key '{key}': {message}")
 
-    @classmethod
-    def from_validation(cls, key: str, exc: ValidationError, source: str | None
-                        ) -> SpecError:
-        """The :class:`SpecError` of a failed :mod:`tlp_env.base.validation` check of ``key``
-        (its message without the leading field name: ``"must be > 0 s, got -1"``)."""
-        text = str(exc)
-        prefix = f"{exc.field} "
-        return cls(key, text[len(prefix):] if text.startswith(prefix) else text, source)
-
 
 class SpecFileNotFoundError(SpecError, FileNotFoundError):
     """The spec file does not exist (both a :class:`SpecError`, key ``"<file>"``, and a

@@ -27,11 +27,11 @@ from agents.env_ids import ACTIVE_IDS, DEFAULT_ENV_ID, check_env_id, has_regimes
 from agents.sea_states import MAX_EPISODES, TEST_SEED_START, TRAIN_SEED_END, seed_set
 from agents.trust import TRUST_NOTE
 from agents.validation import (
-    check_env_kwargs,
     check_output_dir,
     check_output_file,
     check_residual,
     check_train_out,
+    env_settings,
     parse_algo_kwargs,
     parse_env_kwargs,
 )
@@ -234,27 +234,16 @@ def _model_path(model: str, env_id: str) -> Path:
     return path
 
 
-def env_of_model(model: str | Path | None, given: str | None, *, what: str = "MODEL") -> str:
-    """:func:`agents.evaluate.env_of_model`, its error one line of the command."""
-    from agents.evaluate import env_of_model as resolve  # optional extra: rl
+def model_env(model: str | Path | None, given: str | None, *,
+              what: str = "MODEL") -> tuple[str, dict[str, Any]]:
+    """:func:`agents.evaluate.model_env` (the env id and keyword arguments of a model, from
+    its run.json), its error one line of the command."""
+    from agents.evaluate import model_env as resolve  # optional extra: rl
 
     try:
         return resolve(model, given, what=what)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-
-
-def _env_kwargs_of(model: Path | None) -> dict[str, Any]:
-    """The env keyword arguments the model was trained with (its run.json), if known."""
-    if model is None:
-        return {}
-    p = model
-    side = [p / "run.json"] if p.is_dir() else [p.with_suffix(".json"), p.parent / "run.json",
-                                                 p.parent.parent / "run.json"]
-    for s in side:
-        if s.is_file():
-            return dict(json.loads(s.read_text()).get("config", {}).get("env_kwargs", {}))
-    return {}
 
 
 def _refuse_existing(paths: list[Path], flag: str, force: bool) -> None:
@@ -314,8 +303,9 @@ def run_evaluate(args: argparse.Namespace) -> int:
     agent = not (args.no_agent or args.model in _NO_AGENT)
     if args.env is not None:
         check_env_id(args.env)
-    if agent and args.model != "default":
-        args.env = env_of_model(args.model, args.env)
+    recorded: dict[str, Any] = {}  # the env kwargs the model was trained with
+    if agent and args.model != "default":  # the id the model was trained on (its run.json)
+        args.env, recorded = model_env(args.model, args.env)
     env_id = args.env = args.env or DEFAULT_ENV_ID
     if not 1 <= args.episodes <= MAX_EPISODES:
         raise UsageError(f"--episodes must be in [1, {MAX_EPISODES}], got {args.episodes}")
@@ -328,15 +318,17 @@ def run_evaluate(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0 (test sea states from {TEST_SEED_START}), got "
                          f"{args.seed}")
-    given = check_env_kwargs(parse_env_kwargs(args.env_kwargs)) if args.env_kwargs else {}
+    given = parse_env_kwargs(args.env_kwargs, values=False)  # the names; values below
     plots = _check_outputs(args)
     model = _model_path(args.model, env_id) if agent else None
     if model is not None and not model.exists():
         raise UsageError(f"MODEL {args.model!r} does not exist (a .zip or run directory of "
                          "tlp train, or default, none, passive, baseline)")
-    env_of_model(model, env_id)  # the committed model of --env: the same id
-    env_kwargs = check_env_kwargs({**_env_kwargs_of(model), **given})
-    control_dt = float(env_kwargs.get("control_dt", 1.0))
+    if args.model == "default" and model is not None:  # the committed model of --env
+        recorded = model_env(model, env_id)[1]
+    env_kwargs = {**recorded, **given}
+    settings = env_settings(env_id, env_kwargs)  # the values, once: no env is built
+    control_dt = settings.control_dt
     policies: dict[str, Any] = policy_set(env_id, control_dt)
     if args.residual_filter is not None:
         if model is None:
@@ -362,7 +354,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
     workers = min(args.workers or default_workers(), len(policies) * args.episodes)
     results = compare(policies, episodes=args.episodes, seed=args.seed, env_kwargs=env_kwargs,
                       record=args.record, env_id=env_id, samples=samples,
-                      progress=args.progress, workers=workers)
+                      progress=args.progress, workers=workers, settings=settings)
     hidden = [n for n, p in policies.items() if not is_deployable(p)]
     print()
     print(format_table(results, seed=args.seed, not_deployable=hidden))
@@ -371,7 +363,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
           f"T0 the still-water top tension; outside = beyond the watch circle"
           + (f"; recordings in {args.record}" if args.record else "") + ")")
     if plots is not None:
-        for path in _plots(samples or {}, plots, env_id, env_kwargs, args, hidden):
+        for path in _plots(samples or {}, plots, env_id, settings, args, hidden):
             print(f"wrote {path}")
     if args.json:
         from agents.evaluate import evaluation_card
@@ -416,18 +408,13 @@ def _set_residual_filter(policy: Any, tau: float, control_dt: float, model: str)
     policy.filter = ResidualFilter(tau, control_dt)
 
 
-def _plots(samples: dict[str, Any], out: Path, env_id: str, env_kwargs: dict[str, Any],
+def _plots(samples: dict[str, Any], out: Path, env_id: str, settings: Any,
            args: argparse.Namespace, hidden: list[str]) -> list[Path]:
-    import gymnasium as gym
-
     from agents.plots import plot_distributions
 
-    probe = gym.make(env_id, **env_kwargs)
-    base = probe.unwrapped
-    circle, t0 = float(base.watch_circle), float(base.config.tension_top_still)
-    probe.close()
     return plot_distributions(
-        samples, out, watch_circle=circle, tension_still=t0,
+        samples, out, watch_circle=float(settings.watch_circle),
+        tension_still=float(settings.tension_top_still),
         labels={n: f"{n} (not deployable)" for n in hidden},
         title=f"{env_id}: {args.episodes} sea states, seeds {args.seed}.."
               f"{args.seed + args.episodes - 1}")

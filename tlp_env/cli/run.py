@@ -181,16 +181,9 @@ def run_run(args: argparse.Namespace) -> int:
     import gymnasium as gym  # optional extra: telemetry
     import mcap  # noqa: F401  optional extra: telemetry
 
-    from logging_tools.recorder import McapRecorder, check_recording_name  # (telemetry)
+    from logging_tools.recorder import check_recording_name, record_episode  # (telemetry)
 
-    from ..env.episode import (
-        TelemetryColumns,
-        policy_actions,
-        random_actions,
-        run_policy,
-        telemetry_statistics,
-        zero_actions,
-    )
+    from ..env.episode import policy_actions, random_actions, telemetry_statistics, zero_actions
 
     if not args.no_rrd:
         import rerun  # noqa: F401  optional extra: telemetry (the .rrd file)
@@ -247,30 +240,23 @@ def run_run(args: argparse.Namespace) -> int:
     # the recording is created exclusively (a link or another run's file there is refused;
     # --force unlinks the old one first); a failed write is one line naming tlp recover
     flush = {} if args.flush_interval is None else {"flush_interval": args.flush_interval}
-    rec_env = McapRecorder(env, mcap_path, overwrite=args.force, **flush)
-    columns = TelemetryColumns(env)
+    act = (zero_actions(env.action_space) if args.agent == "zero" else
+           random_actions(env.action_space, sea.seed) if args.agent == "random" else
+           policy_actions(policy, env.unwrapped))
+    warm = time.perf_counter() - t0
     try:
-        try:
-            rec_env.begin(obs, info, seed=sea.seed, options=options)
-            columns.add()  # the reset state, step 0 of the recording
-            act = (zero_actions(env.action_space) if args.agent == "zero" else
-                   random_actions(env.action_space, sea.seed) if args.agent == "random" else
-                   policy_actions(policy, env.unwrapped))
-            warm = time.perf_counter() - t0
-            run = run_policy(rec_env, act, obs, max_steps=steps, until=duration,
-                             on_step=columns.add)
-        finally:
-            rec_env.close()
+        run, columns, end = record_episode(env, mcap_path, act, obs, info, seed=sea.seed,
+                                           options=options, max_steps=steps, until=duration,
+                                           overwrite=args.force, **flush)
     except WriteError as exc:  # the streamed recording stays: tlp recover salvages it
         raise CommandFailedError(str(exc), EXIT_WRITE_FAILED) from None
     t_end = float(run.info["time"])
     failure = str(run.info["failure"])
-    end = rec_env.last_end or {}
     notes = [f"{run.steps} steps to t = {t_end:.1f} s",
              f"episode end: {end.get('closed_by', 'not finished')}"]
     if failure:
         notes.append(f"failure: {failure}")
-    print(format_summary(telemetry_statistics(columns.arrays(), ramp), ramp=ramp,
+    print(format_summary(telemetry_statistics(columns, ramp), ramp=ramp,
                          duration=t_end, notes=notes))
     first, rest = run.first_step_wall, run.rest_wall
     per_step = t_end / max(run.steps, 1)

@@ -32,6 +32,7 @@ _LAZY: dict[str, tuple[str, str]] = {
     "make_time_limited": (".entry", "make_time_limited"),
     "make_v1": (".entry", "make_v1"),
     "make_v2": (".entry", "make_v2"),
+    "settings_of": (".entry", "settings_of"),
     "ENV_ID_PASSIVE": (".ids", "ENV_ID_PASSIVE"),
     "ENV_ID_PASSIVE_V1": (".ids", "ENV_ID_PASSIVE_V1"),
     "ENV_ID_PASSIVE_V2": (".ids", "ENV_ID_PASSIVE_V2"),

@@ -14,21 +14,25 @@ limit would stop it first. The entry point cannot see that argument, so it warns
 from __future__ import annotations
 
 import sys
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
 
 from .core import TLPEnv
 from .ids import (
+    ENV_ID_PASSIVE_V1,
+    ENV_ID_PASSIVE_V2,
     ENV_ID_STATION_KEEPING,
     ENV_ID_STATION_KEEPING_V1,
     ENV_ID_STATION_KEEPING_V2,
     REGISTERED_STEPS,
 )
+from .settings import EnvSettings
 from .v1 import v1_kwargs
-from .v2 import TLPEnvV2
+from .v2 import V2_ONLY_KWARGS, TLPEnvV2, v2_kwargs
 
-__all__ = ["REGISTERED_STEPS", "make_time_limited", "make_v1", "make_v2"]
+__all__ = ["REGISTERED_STEPS", "make_time_limited", "make_v1", "make_v2", "settings_of"]
 
 _WARNED: set[tuple[int, int]] = set()
 
@@ -77,6 +81,29 @@ def make_v2(**kwargs: Any) -> gym.Env:
     """Entry point of ``tlp_env/StationKeeping-v2`` and ``tlp_env/Passive-v2``:
     :class:`~tlp_env.env.v2.TLPEnvV2` (its defaults overridden by ``kwargs``)."""
     return _limited(TLPEnvV2(**kwargs), REGISTERED_STEPS[ENV_ID_STATION_KEEPING_V2])
+
+
+def settings_of(env_id: str, kwargs: Mapping[str, Any] | None = None) -> EnvSettings:
+    """The validated settings of ``gymnasium.make(env_id, **kwargs)`` without making it: the
+    id's registered keyword arguments and its version's defaults (:func:`v1_kwargs`,
+    :func:`v2_kwargs`), then ``kwargs``; no physics is set up. What a caller needs before
+    (or instead of) an environment: the sea distribution, the watch circle, the still-water
+    tension, the control step.
+
+    :param env_id: a registered ``tlp_env/*`` id.
+    :param kwargs: keyword arguments of ``gymnasium.make`` (v2's own ``cost_weight``,
+        ``model_uncertainty``, ``model_coefficients`` and ``scf`` are not settings: not
+        checked here).
+    :raises ValueError: a value the environment refuses (the message of
+        :meth:`EnvSettings.from_kwargs <tlp_env.env.settings.EnvSettings.from_kwargs>`).
+    """
+    spec = gym.spec(env_id)
+    merged = {**spec.kwargs, **(kwargs or {})}
+    if env_id in (ENV_ID_STATION_KEEPING_V1, ENV_ID_PASSIVE_V1):
+        merged = v1_kwargs(**merged)
+    elif env_id in (ENV_ID_STATION_KEEPING_V2, ENV_ID_PASSIVE_V2):
+        merged = {k: v for k, v in v2_kwargs(**merged).items() if k not in V2_ONLY_KWARGS}
+    return EnvSettings.from_kwargs(**merged)
 
 
 for _fn in (make_time_limited, make_v1, make_v2):

@@ -6,8 +6,6 @@ capped so that rewards and costs stay finite.
 
 from __future__ import annotations
 
-import math
-
 from ..physics import layout as lay
 
 __all__ = ["OFFSET_CAP", "OFFSET_FREE", "REWARD_TERMS", "constraint_cost", "constraint_cost_v1",
@@ -113,8 +111,3 @@ def constraint_cost(t_min: float, t_max: float, t_low: float, t_high: float, t0:
     if t_max > t_high:
         cost += (t_max - t_high) / t0
     return min(float(cost), _COST_CAP) if cost == cost else _COST_CAP
-
-
-def finite_pair(a: float, b: float) -> bool:
-    """Both finite."""
-    return math.isfinite(a) and math.isfinite(b)

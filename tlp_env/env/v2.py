@@ -49,8 +49,9 @@ from .v1 import v1_platform
 __all__ = [
     "COST_LIMIT_FRACTION", "COST_WEIGHT", "DESIGN_FATIGUE_FACTOR", "DESIGN_LIFE",
     "ENERGY_CAP", "FATIGUE_CAP", "FATIGUE_WINDOW", "MAX_STROKE", "OFFSET_CAP",
-    "SITE_EDDY_FREQUENCIES", "SITE_STORM_FREQUENCY", "V2_EPISODE_SECONDS", "ModelUncertainty",
-    "TLPEnvV2", "regime_weight", "site_weighted_mean", "v2_platform", "worst_step_reward",
+    "SITE_EDDY_FREQUENCIES", "SITE_STORM_FREQUENCY", "V2_EPISODE_SECONDS", "V2_ONLY_KWARGS",
+    "ModelUncertainty", "TLPEnvV2", "regime_weight", "site_weighted_mean", "v2_kwargs",
+    "v2_platform", "worst_step_reward",
 ]
 
 COST_LIMIT_FRACTION = 0.01
@@ -94,6 +95,23 @@ def v2_platform() -> TLPConfig:
     wave-frequency tension cycles that fatigue now counts)."""
     return v1_platform().replace(**{"hydro.ca": 1.0,
                                     "hydro.vertical_wave_force": "froude_krylov"})
+
+
+def v2_kwargs(**kwargs: Any) -> dict[str, Any]:
+    """The :class:`~tlp_env.env.TLPEnv` keyword arguments of a v2 env: the v2 defaults
+    (one-hour episodes, the instruments' noise, :func:`v2_platform`, the site climate), then
+    ``kwargs`` (which win)."""
+    out: dict[str, Any] = {"task": "v2", "episode_seconds": V2_EPISODE_SECONDS,
+                           "sensor_noise": 1.0, **kwargs}
+    if out.get("config") is None:
+        out["config"] = v2_platform()
+    if out.get("sea_distribution") is None:
+        out["sea_distribution"] = SiteClimate()
+    return out
+
+
+#: The keyword arguments of :class:`TLPEnvV2` that :class:`~tlp_env.env.TLPEnv` does not take.
+V2_ONLY_KWARGS = ("cost_weight", "model_uncertainty", "model_coefficients", "scf")
 
 
 def worst_step_reward(weights: Mapping[str, float]) -> float:
@@ -226,13 +244,8 @@ class TLPEnvV2(TLPEnv):
                  model_uncertainty: ModelUncertainty | Mapping[str, Any] | None = None,
                  model_coefficients: Mapping[str, float] | None = None,
                  scf: float | None = None, **kwargs: Any) -> None:
-        kwargs.setdefault("episode_seconds", V2_EPISODE_SECONDS)
-        kwargs.setdefault("sensor_noise", 1.0)
-        if kwargs.get("config") is None:
-            kwargs["config"] = v2_platform()
-        if kwargs.get("sea_distribution") is None:
-            kwargs["sea_distribution"] = SiteClimate()
-        task = kwargs.pop("task", "v2")
+        kwargs = v2_kwargs(**kwargs)
+        task = kwargs.pop("task")
         if task != "v2":
             raise ValidationError("task", f"task of TLPEnvV2 must be 'v2', got {task!r}")
         super().__init__(task="v2", **kwargs)
