@@ -37,7 +37,7 @@ from .signals import CRITICAL
 from .topics import FILE_FORMAT_VERSION, METADATA_EPISODE, METADATA_EPISODE_END
 
 __all__ = ["DEFAULT_FLUSH_INTERVAL", "McapRecorder", "check_recording_name", "json_safe",
-           "make_recording_vec_env", "package_versions", "step_fields"]
+           "make_recording_vec_env", "package_versions", "record_episode", "step_fields"]
 
 _COMPRESSION = ("zstd", "lz4", "none")
 #: Simulated time between flushes by default [s]: a SIGKILL loses at most this much (5 of
@@ -186,6 +186,8 @@ class McapRecorder(gym.Wrapper):
         self._warned_no_file = False
         #: Paths of every file this recorder has opened, in order.
         self.paths: list[Path] = []
+        #: The ``tlp_env.episode_end`` record of the last finished file (None before).
+        self.last_end: dict[str, Any] | None = None
 
     # ------------------------------------------------------------------ public
     @property
@@ -203,6 +205,16 @@ class McapRecorder(gym.Wrapper):
         """Reset the environment, finish the previous file and start the next one."""
         self._finish(closed_by="reset")
         obs, info = self.env.reset(seed=seed, options=options)
+        self.begin(obs, info, seed=seed, options=options)
+        return obs, info
+
+    def begin(self, obs: Any, info: dict[str, Any], *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> None:
+        """Start the file of the episode that ``self.env.reset(seed=seed, options=options)``
+        (called by the caller, not through the recorder) has just begun, with its ``obs``
+        and ``info`` as step 0: for a caller that checks the reset state before any file
+        exists (``tlp run``). The file is the same as after :meth:`reset`."""
+        self._finish(closed_by="reset")
         self._episode += 1
         self._step = 0
         self._episode_reward = 0.0
@@ -211,7 +223,6 @@ class McapRecorder(gym.Wrapper):
         with CRITICAL:
             self._open(seed, options)
             self._write_step(None, obs, 0.0, False, False, info, force_flush=True)
-        return obs, info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         """Step the environment and record the step; finish the file at the episode end."""
@@ -391,11 +402,46 @@ class McapRecorder(gym.Wrapper):
                 "closed_by": closed_by, "wall_time": time.perf_counter() - self._wall_start,
             }
             f.end_scene(time_end, self._current_shape)
+            self.last_end = end
             f.add_metadata(METADATA_EPISODE_END, {k: dumps_json(v) for k, v in end.items()})
             f.finish()
         except OSError:
             f.abandon()
             raise
+
+
+def record_episode(env: gym.Env, path: str | os.PathLike[str], act: Any, obs: Any,
+                   info: dict[str, Any], *, seed: int | None = None,
+                   options: dict[str, Any] | None = None, max_steps: int | None = None,
+                   until: float | None = None, **recorder_kwargs: Any
+                   ) -> tuple[Any, dict[str, Any], dict[str, Any]]:
+    """Record the episode that ``env.reset(seed=seed, options=options)`` has just begun (the
+    caller reset it, e.g. to check the reset state first) to the file ``path``, stepping it
+    with :func:`tlp_env.env.episode.run_policy` (``act``, ``max_steps``, ``until``) while
+    collecting the response's telemetry columns; the file is finished at the end.
+
+    :param env: the environment (a :class:`~tlp_env.env.TLPEnv` or a wrapper of one).
+    :param path: the ``.mcap`` file (``recorder_kwargs``: those of :class:`McapRecorder`).
+    :param act: the actions (:func:`tlp_env.env.episode.zero_actions`, ...).
+    :param obs: what the reset returned, with ``info``.
+    :return: the :class:`~tlp_env.env.episode.EpisodeRun`, the columns of
+        :func:`tlp_env.env.episode.telemetry_statistics` (the recorded values, step 0
+        included) and the file's ``tlp_env.episode_end`` record.
+    :raises tlp_env.base.files.WriteError: a write failed (what was streamed stays, for
+        ``tlp recover``).
+    """
+    from tlp_env.env.episode import TelemetryColumns, run_policy
+
+    recorder = McapRecorder(env, path, **recorder_kwargs)
+    columns = TelemetryColumns(env)
+    try:
+        recorder.begin(obs, info, seed=seed, options=options)
+        columns.add()  # the reset state, step 0 of the recording
+        run = run_policy(recorder, act, obs, max_steps=max_steps, until=until,
+                         on_step=columns.add)
+    finally:
+        recorder.close()
+    return run, columns.arrays(), dict(recorder.last_end or {})
 
 
 # ============================================================================ vector envs

@@ -37,19 +37,21 @@ from ..model.model import Model
 from ..params.config import TLPConfig
 from ..sea import SeaState
 from ..sea.climate import EDDY_STATES, SiteClimate
-from .core import _MODEL_CACHE_SIZE, TLPEnv
+from .core import TLPEnv
 from .fatigue import RainflowDamage, TendonFatigue
 from .ids import V2_EPISODE_SECONDS
 from .loggers import _TELEMETRY
 from .sensors import ObserverV2
 from .settings import EnvSettings
+from .step_parts import MODEL_CACHE_SIZE
 from .v1 import v1_platform
 
 __all__ = [
     "COST_LIMIT_FRACTION", "COST_WEIGHT", "DESIGN_FATIGUE_FACTOR", "DESIGN_LIFE",
     "ENERGY_CAP", "FATIGUE_CAP", "FATIGUE_WINDOW", "MAX_STROKE", "OFFSET_CAP",
-    "SITE_EDDY_FREQUENCIES", "SITE_STORM_FREQUENCY", "V2_EPISODE_SECONDS", "ModelUncertainty",
-    "TLPEnvV2", "regime_weight", "site_weighted_mean", "v2_platform", "worst_step_reward",
+    "SITE_EDDY_FREQUENCIES", "SITE_STORM_FREQUENCY", "V2_EPISODE_SECONDS", "V2_ONLY_KWARGS",
+    "ModelUncertainty", "TLPEnvV2", "regime_weight", "site_weighted_mean", "v2_kwargs",
+    "v2_platform", "worst_step_reward",
 ]
 
 COST_LIMIT_FRACTION = 0.01
@@ -93,6 +95,23 @@ def v2_platform() -> TLPConfig:
     wave-frequency tension cycles that fatigue now counts)."""
     return v1_platform().replace(**{"hydro.ca": 1.0,
                                     "hydro.vertical_wave_force": "froude_krylov"})
+
+
+def v2_kwargs(**kwargs: Any) -> dict[str, Any]:
+    """The :class:`~tlp_env.env.TLPEnv` keyword arguments of a v2 env: the v2 defaults
+    (one-hour episodes, the instruments' noise, :func:`v2_platform`, the site climate), then
+    ``kwargs`` (which win)."""
+    out: dict[str, Any] = {"task": "v2", "episode_seconds": V2_EPISODE_SECONDS,
+                           "sensor_noise": 1.0, **kwargs}
+    if out.get("config") is None:
+        out["config"] = v2_platform()
+    if out.get("sea_distribution") is None:
+        out["sea_distribution"] = SiteClimate()
+    return out
+
+
+#: The keyword arguments of :class:`TLPEnvV2` that :class:`~tlp_env.env.TLPEnv` does not take.
+V2_ONLY_KWARGS = ("cost_weight", "model_uncertainty", "model_coefficients", "scf")
 
 
 def worst_step_reward(weights: Mapping[str, float]) -> float:
@@ -225,13 +244,8 @@ class TLPEnvV2(TLPEnv):
                  model_uncertainty: ModelUncertainty | Mapping[str, Any] | None = None,
                  model_coefficients: Mapping[str, float] | None = None,
                  scf: float | None = None, **kwargs: Any) -> None:
-        kwargs.setdefault("episode_seconds", V2_EPISODE_SECONDS)
-        kwargs.setdefault("sensor_noise", 1.0)
-        if kwargs.get("config") is None:
-            kwargs["config"] = v2_platform()
-        if kwargs.get("sea_distribution") is None:
-            kwargs["sea_distribution"] = SiteClimate()
-        task = kwargs.pop("task", "v2")
+        kwargs = v2_kwargs(**kwargs)
+        task = kwargs.pop("task")
         if task != "v2":
             raise ValidationError("task", f"task of TLPEnvV2 must be 'v2', got {task!r}")
         super().__init__(task="v2", **kwargs)
@@ -310,7 +324,7 @@ class TLPEnvV2(TLPEnv):
         model = build_model(config, sea, tendon_loads=self.tendon_loads,
                             sync_dt=self.control_dt, actuator=self.tensioner)
         self._models[key] = model  # type: ignore[index]
-        if len(self._models) > _MODEL_CACHE_SIZE:
+        if len(self._models) > MODEL_CACHE_SIZE:
             self._models.popitem(last=False)
         return model
 
