@@ -55,8 +55,15 @@ storm or an eddy onset: the mild ones return ~3600 whatever the controller does)
   the surge standard deviation in storms, ``tests/test_controllers_v1.py``); the
   return-optimal gain on this grid is ``k_d`` = 0 (the bias alone).
 
-v2 (``layout="v2"``: :data:`V2_CONTROLLERS`, derived, not tuned; issue 21 tunes)
--------------------------------------------------------------------------------------
+v2 (``layout="v2"``: :data:`V2_CONTROLLERS`, tuned; the derived values are the start)
+-----------------------------------------------------------------------------------------
+The v2 controllers use by default the parameters tuned by :mod:`agents.tuning_v2` (optuna's
+seeded TPE on training seeds, re-scored on validation seeds) and committed in
+``agents/tuned/v2_<name>.json`` (:func:`tuned_scheduled_gains_v2`,
+:func:`tuned_damping_gains_v2`; the LQG's in :mod:`agents.lqg`). The derived values below,
+:data:`V2_SCHEDULED_GAINS` and :data:`DAMPING_GAINS_V2`, are the untuned start (the first
+trial of the tuning) and stay available by name.
+
 The same four controllers read v2's observation through :mod:`agents.observations`
 (the ADCP's 2-minute current, the GNSS surge with its 0.1 m noise). v2's reward has no
 tension-excursion term: pulling in costs the tensioner's energy once (and the fatigue of
@@ -104,6 +111,7 @@ from .baselines import (
     positive_control_dt,
 )
 from .observations import ObservationLayout, batch, layout, restart
+from .tuned_params import tuned_parameters
 
 __all__ = [
     "CONTROLLERS",
@@ -118,6 +126,8 @@ __all__ = [
     "DampingGains",
     "PassiveV1",
     "policies",
+    "tuned_damping_gains_v2",
+    "tuned_scheduled_gains_v2",
     "v1_policies",
 ]
 
@@ -152,13 +162,19 @@ V1_SCHEDULED_GAINS = ScheduledGains(current_start=0.3, current_full=1.3, velocit
 
 V2_SCHEDULED_GAINS = ScheduledGains(current_start=0.3, current_full=0.5, velocity_gain=0.0,
                                     velocity_filter=10.0)
-"""Gains of :class:`BaselineV1` on v2, derived, not tuned (module docstring, "v2")."""
+"""Gains of :class:`BaselineV1` on v2, derived, not tuned (module docstring, "v2"): the
+start of the tuning; the default is :func:`tuned_scheduled_gains_v2`."""
+
+
+def tuned_scheduled_gains_v2() -> ScheduledGains:
+    """The committed tuned gains of the v2 schedule (``agents/tuned/v2_baseline.json``)."""
+    return ScheduledGains(**tuned_parameters("baseline"))
 
 
 class BaselineV1(ScheduledController):
     """:class:`~agents.baselines.ScheduledController` on v1 observations with the v1 gains
-    :data:`V1_SCHEDULED_GAINS`; ``layout="v2"``: on v2's (its ADCP current) with
-    :data:`V2_SCHEDULED_GAINS`."""
+    :data:`V1_SCHEDULED_GAINS`; ``layout="v2"``: on v2's (its ADCP current) with the tuned
+    :func:`tuned_scheduled_gains_v2` (the derived :data:`V2_SCHEDULED_GAINS` by name)."""
 
     name = "baseline"
     deployable = True
@@ -167,7 +183,7 @@ class BaselineV1(ScheduledController):
                  layout: str | ObservationLayout = "v1") -> None:
         lay = _layout_of(layout)
         if gains is None:
-            gains = V2_SCHEDULED_GAINS if lay.version == "v2" else V1_SCHEDULED_GAINS
+            gains = tuned_scheduled_gains_v2() if lay.version == "v2" else V1_SCHEDULED_GAINS
         super().__init__(gains, control_dt=control_dt, layout=lay)
 
     def reset(self, env: Any = None) -> None:
@@ -215,7 +231,14 @@ DAMPING_GAINS = DampingGains(bias_start=0.2, bias_full=0.6, damping_gain=2.0, fi
 
 DAMPING_GAINS_V2 = DampingGains(bias_start=0.02, bias_full=0.05, damping_gain=2.0,
                                 filter_time=8.0)
-"""Gains of :class:`DampingController` on v2, derived, not tuned (module docstring, "v2")."""
+"""Gains of :class:`DampingController` on v2, derived, not tuned (module docstring, "v2"):
+the start of the tuning; the default is :func:`tuned_damping_gains_v2`."""
+
+
+def tuned_damping_gains_v2() -> DampingGains:
+    """The committed tuned gains of the v2 damping controller
+    (``agents/tuned/v2_damping.json``)."""
+    return DampingGains(**tuned_parameters("damping"))
 
 
 class DampingController:
@@ -224,7 +247,7 @@ class DampingController:
     Parameters
     ----------
     gains : DampingGains, optional
-        Default :data:`DAMPING_GAINS` (v1), :data:`DAMPING_GAINS_V2` (v2).
+        Default :data:`DAMPING_GAINS` (v1), :func:`tuned_damping_gains_v2` (v2).
     control_dt : float
         Control step [s] (the filters' sample time), > 0.
     layout : str or ObservationLayout
@@ -238,7 +261,7 @@ class DampingController:
                  layout: str | ObservationLayout = "v1") -> None:
         self.layout = _layout_of(layout)
         if gains is None:
-            gains = DAMPING_GAINS_V2 if self.layout.version == "v2" else DAMPING_GAINS
+            gains = tuned_damping_gains_v2() if self.layout.version == "v2" else DAMPING_GAINS
         self.gains = gains
         self.control_dt = positive_control_dt(control_dt)
         self._alpha = 1.0 - math.exp(-self.control_dt / self.gains.filter_time)

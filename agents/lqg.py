@@ -50,6 +50,7 @@ import numpy as np
 from .observations import ObservationLayout, batch
 from .observations import layout as _layout
 from .surge_model import SurgeModel, identify_surge_model
+from .tuned_params import tuned_parameters
 
 __all__ = ["V2_TARGET", "WAVE_NOISE", "LQGController"]
 
@@ -62,6 +63,8 @@ V2_TARGET = {"offset_margin": 0.0, "offset_band": 1.0, "tension_weight": 0.0,
 its energy weight ``w_e`` (``REWARD_WEIGHTS_V2["energy"]``) over its 3600-step episode."""
 _V1_TARGET = {"offset_margin": 0.45, "offset_band": 0.5, "tension_weight": 1.0,
               "energy_weight": 0.0, "horizon": 3600}
+_V1_WEIGHTS = {"q_y": 1.0, "r_u": 0.01, "force_noise": 2e4}
+"""The LQR weights and the Kalman force noise of v1 (and the untuned start of v2's)."""
 
 
 class LQGController:
@@ -74,13 +77,18 @@ class LQGController:
         :meth:`reset`, or of the v1 defaults).
     control_dt : float
         Control step [s].
-    offset_margin : float
-        ``e_0`` [-]: the target's offset term starts at this fraction of the watch circle.
-    q_y, q_v, r_u : float
+    offset_margin : float, optional
+        ``e_0`` [-]: the target's offset term starts at this fraction of the watch circle
+        (default: v1 0.45; v2 the tuned value).
+    q_y, q_v, r_u : float, optional
         LQR weights on ``((y - y_ss) / (R / 2))^2`` [-], ``v^2`` [s^2/m^2] and ``s_c^2``
-        [1/m^2].
-    force_noise : float
-        Standard deviation of the force's random walk per step [N].
+        [1/m^2] (defaults: v1 1, 0, 0.01; v2 ``q_y`` and ``r_u`` tuned).
+    force_noise : float, optional
+        Standard deviation of the force's random walk per step [N] (v1 2e4; v2 tuned).
+
+    On v2 the defaults of ``offset_margin``, ``q_y``, ``r_u`` and ``force_noise`` are the
+    committed tuned values (``agents/tuned/v2_lqg.json``, :mod:`agents.tuning_v2`); the
+    untuned start was v1's weights with v2's target (margin 0).
     layout : str or ObservationLayout
         The observation read (:mod:`agents.observations`; default ``"v1"``); with ``"v2"``
         the target's defaults are :data:`V2_TARGET`.
@@ -95,13 +103,21 @@ class LQGController:
     deployable = True
 
     def __init__(self, model: SurgeModel | None = None, *, control_dt: float = 1.0,
-                 offset_margin: float | None = None, q_y: float = 1.0, q_v: float = 0.0,
-                 r_u: float = 0.01, force_noise: float = 2e4,
+                 offset_margin: float | None = None, q_y: float | None = None,
+                 q_v: float = 0.0, r_u: float | None = None, force_noise: float | None = None,
                  layout: str | ObservationLayout = "v1", offset_band: float | None = None,
                  tension_weight: float | None = None, energy_weight: float | None = None,
                  horizon: int | None = None) -> None:
         self.layout = layout if isinstance(layout, ObservationLayout) else _layout(layout)
         target = V2_TARGET if self.layout.version == "v2" else _V1_TARGET
+        weights = _V1_WEIGHTS
+        if self.layout.version == "v2":  # the committed tuned values (agents.tuning_v2)
+            tuned = tuned_parameters("lqg")
+            target = {**target, "offset_margin": tuned["offset_margin"]}
+            weights = {k: tuned[k] for k in _V1_WEIGHTS}
+        given_w = {"q_y": q_y, "r_u": r_u, "force_noise": force_noise}
+        weights = {k: (weights[k] if v is None else v) for k, v in given_w.items()}
+        q_y, r_u, force_noise = weights["q_y"], weights["r_u"], weights["force_noise"]
         given = {"offset_margin": offset_margin, "offset_band": offset_band,
                  "tension_weight": tension_weight, "energy_weight": energy_weight,
                  "horizon": horizon}

@@ -7,8 +7,11 @@
   (:class:`agents.oracle.PreviewOracle`: it reads the future wind and current from the
   env, so it is a bound, not deployable).
 * v2 (``tlp_env/StationKeeping-v2``, the default): ``passive``, ``baseline``, ``damping``
-  and ``lqg`` of :data:`agents.controllers.V2_CONTROLLERS` on v2's observation (no oracle
-  yet: the preview oracle's model and reward are v1's; issue 21).
+  and ``lqg`` of :data:`agents.controllers.V2_CONTROLLERS` on v2's observation, with their
+  committed tuned parameters (:mod:`agents.tuning_v2`), and ``static``
+  (:class:`agents.static_oracle.StaticOracle`: the best constant stroke of each episode in
+  hindsight, not deployable; the scorecard's dynamic headroom is measured from it). The
+  preview oracle's model and reward are v1's: it is not in the v2 set.
 
 Policies follow SB3's ``predict(obs, state, episode_start, deterministic)``; the optional
 attribute ``deployable`` (default True) and method ``reset(env)`` (called by
@@ -25,6 +28,7 @@ from .baselines import PassiveController, ScheduledController
 from .controllers import CONTROLLERS, V1_CONTROLLERS, policies
 from .env_ids import version_of
 from .oracle import PreviewOracle
+from .static_oracle import StaticOracle
 
 __all__ = ["controller", "controller_names", "is_deployable", "policy_set"]
 
@@ -43,7 +47,8 @@ def policy_set(env: bool | str, control_dt: float = 1.0, *, oracle: bool = True
     :param env: the env id (``tlp_env/StationKeeping-vN``) or its version ``"vN"`` (a bool:
         True for v1, False for v0, as before v2).
     :param control_dt: control step of the env [s] (the controllers' filters).
-    :param oracle: include the (non-deployable) preview oracle (v1 only).
+    :param oracle: include the (non-deployable) hindsight reference: the preview oracle on
+        v1, the static oracle on v2.
     """
     version = _version(env)
     if version == "v0":
@@ -52,6 +57,8 @@ def policy_set(env: bool | str, control_dt: float = 1.0, *, oracle: bool = True
     out = policies(version, control_dt)
     if oracle and version == "v1":
         out["oracle"] = PreviewOracle()
+    if oracle and version == "v2":
+        out["static"] = StaticOracle()
     return out
 
 

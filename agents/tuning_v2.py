@@ -76,9 +76,10 @@ SEARCH_SPACES: dict[str, tuple[Dimension, ...]] = {
         Dimension("current_span", 0.02, 1.0, True, "m/s",
                   "u_1 - u_0: from a near step (0.02 m/s, twice the ADCP noise) to a ramp "
                   "over the whole tidal range; log: the step's sharpness matters in ratio"),
-        Dimension("velocity_gain", 0.0, 4.0, False, "1/(m/s)",
-                  "k_v: 0 (v1's tuned value) to 4, where the hindsight feedback of "
-                  "benchmarks/headroom_v2.py stops helping (fatigue of the modulation)"),
+        Dimension("velocity_gain", 0.0, 1.0, False, "1/(m/s)",
+                  "k_v: 0 (v1's tuned value) to 1; a first search to 4 (the end of the "
+                  "hindsight feedback's grid, benchmarks/headroom_v2.py) lost 80 to 670 per "
+                  "episode with every k_v >= 1.2 (fatigue of the modulation)"),
     ),
     "damping": (
         Dimension("bias_start", 0.0, 0.1, False, "-",
@@ -92,16 +93,18 @@ SEARCH_SPACES: dict[str, tuple[Dimension, ...]] = {
                   "on); the derived 2 inside"),
     ),
     "lqg": (
-        Dimension("force_noise", 1e3, 1e5, True, "N",
-                  "the Kalman filter's force random walk per step: a decade either side of "
-                  "the untuned 2e4 N (the v1 audit found 5e3 N better: storm waves leak "
-                  "into the force estimate at large values)"),
+        Dimension("force_noise", 1e2, 1e5, True, "N",
+                  "the Kalman filter's force random walk per step: from 5x above the "
+                  "untuned 2e4 N to 1e2 N (the v1 audit found 5e3 N better: storm waves "
+                  "leak into the force estimate at large values; a first search from 1e3 N "
+                  "put its best trials at that bound)"),
         Dimension("q_y", 0.1, 10.0, True, "-",
                   "LQR weight of ((y - y_ss) / (R / 2))^2 against the tension change "
                   "(weight 1): a decade either side of the untuned 1"),
-        Dimension("r_u", 1e-3, 1.0, True, "1/m^2",
+        Dimension("r_u", 1e-3, 10.0, True, "1/m^2",
                   "LQR weight of the stroke command: from the untuned 0.01 a decade "
-                  "cheaper to 100 times dearer (less stroke chatter)"),
+                  "cheaper to 1000 times dearer (less stroke chatter; a first search to 1 "
+                  "put its best trials near that bound)"),
         Dimension("offset_margin", 0.0, 0.1, False, "-",
                   "e_0 of the target (fraction of R): 0 (v2's offset term, untuned) to "
                   "2.25 m of dead zone before the target pulls in"),
@@ -217,6 +220,11 @@ def tune(controller: str, *, trials: int, episodes: int, seed: int = 0,
             raise ValueError(f"{name} must be an int in [1, 10000], got {value!r}")
     _check_seeds(seed, episodes, validation_seed, validation_episodes)
     kwargs = {} if episode_seconds is None else {"episode_seconds": float(episode_seconds)}
+    train_seeds = list(range(seed, seed + episodes))
+    valid_seeds = list(range(validation_seed, validation_seed + validation_episodes))
+    # the commit and versions the run starts from (the code that computes the record)
+    meta = run_metadata(env_id=ENV_ID, env_kwargs=kwargs, seeds=train_seeds + valid_seeds,
+                        extra={"optuna": optuna.__version__})
     env = gym.make(ENV_ID, **kwargs)
     start = time.perf_counter()
     try:
@@ -277,9 +285,7 @@ def tune(controller: str, *, trials: int, episodes: int, seed: int = 0,
         "trials": [{"number": t.number, "value": t.value, "params": t.params}
                    for t in study.trials],
         "command": command, "wall_seconds": round(time.perf_counter() - start, 1),
-        "metadata": run_metadata(env_id=ENV_ID, env_kwargs=kwargs,
-                                 seeds=[s for s, _, _ in train + valid],
-                                 extra={"optuna": optuna.__version__}),
+        "metadata": meta,
     }
     _write(record, tuned_path(controller) if out is None else Path(out))
     return record

@@ -378,7 +378,8 @@ def run_evaluate(args: argparse.Namespace) -> int:
 
         data = {"policies": results_to_json(results),
                 **evaluation_card(results, env_id=env_id, env_kwargs=env_kwargs,
-                                  not_deployable=hidden)}
+                                  not_deployable=hidden,
+                                  static="static" if "static" in results else None)}
         with atomic_write(args.json, "w", encoding="utf-8") as f:
             f.write(json.dumps(data, indent=1, allow_nan=False, default=_json_number) + "\n")
         print(f"wrote {args.json}")

@@ -1,0 +1,146 @@
+"""The static oracle: the best constant stroke of each episode in hindsight. NOT deployable.
+
+:class:`StaticOracle` (``name = "static"``, ``deployable = False``) is the lower end of the
+dynamic references: what holding one stroke for the whole episode can score when the stroke
+is chosen knowing the episode. The dynamic headroom of ``agents.scorecard.scorecard``
+(``static=``) is ``(top - static) / (top - passive)``: what any time-varying policy adds
+over it.
+
+How it knows the episode
+------------------------
+:meth:`StaticOracle.reset` receives the unwrapped env right after its reset (the pattern of
+:class:`agents.oracle.PreviewOracle`) and deep-copies it: the copy has the episode's sea
+state, drawn hull coefficients, simulator state and random streams (the sensor noise) as
+they are at the reset, so stepping a copy with a constant action replays exactly the
+episode the real env will run with that action (``tests/test_static_oracle.py`` checks that
+the predicted return is the realised one). Each candidate is one whole episode simulated on
+a fresh copy of the reset state (about 0.7-1 s for 3600 s on one core).
+
+The search
+----------
+The return as a function of the constant action ``a`` in [-1, 1] (``a`` = 1: full pull-in,
++3 m of the default tensioner) is close to unimodal: a pull-in lowers the mean offset term
+through the stiffness ``(T0 + k s) / L`` smoothly, and the energy and fatigue it costs grow
+smoothly with ``s``. Checked on 17 evenly spaced constants (spacing 1/8) of training seeds
+0-5 of ``tlp_env/StationKeeping-v2`` (3600 s; ``docs/agents.md``, "v2 references"): every
+curve was unimodal on that grid, its maximum at +1 (strong current) or inside (the calm
+and mild seeds, where the curve is flat within a few tenths of a reward unit). So:
+
+1. **bracket**: the constants of ``grid`` (default -1, -0.5, 0, 0.5, 1);
+2. **refine**: bounded Brent (:func:`scipy.optimize.minimize_scalar`, ``method="bounded"``)
+   between the neighbours of the best grid point, to ``xatol`` = 1/32 of the half stroke
+   (0.09 m; the brief's tolerance is 1/16), at most ``max_refine`` = 7 evaluations;
+3. the best of every evaluated constant (a grid end, +1 or -1, is kept: Brent never
+   evaluates the bounds).
+
+Budget: at most 5 + 7 = 12 episode simulations per episode (measured: 9-12). On a curve
+with several maxima the search finds the best of the bracket only; it is then still a
+constant policy, scored by the real episode, so never above what a constant can do.
+
+This module imports numpy and scipy.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+__all__ = ["StaticOracle", "constant_return"]
+
+
+def constant_return(env: Any, level: float) -> float:
+    """Return of the episode of ``env`` (an unwrapped env just reset; left untouched) with
+    the constant action ``level`` in [-1, 1], simulated on a copy: the sum of the step
+    rewards until a failure terminates it or ``env.max_episode_steps`` steps."""
+    twin = copy.deepcopy(env)
+    action = np.array([level], dtype=np.float32)
+    total = 0.0
+    try:
+        for _ in range(int(twin.max_episode_steps)):
+            _, reward, terminated, _, _ = twin.step(action)
+            total += float(reward)
+            if terminated:
+                break
+    finally:
+        twin.close()
+    return total
+
+
+class StaticOracle:
+    """The best constant action of each episode in hindsight (module docstring); NOT
+    deployable (it simulates the episode ahead).
+
+    Parameters
+    ----------
+    grid : sequence of float
+        The bracketing constants in [-1, 1] (at least two, sorted on use).
+    xatol : float
+        Absolute tolerance of the refinement in action units (1 = the half stroke, 3 m by
+        default), > 0.
+    max_refine : int
+        Most evaluations of the refinement, >= 0 (0: the grid only).
+
+    Attributes
+    ----------
+    level : float
+        The episode's constant action (after :meth:`reset`).
+    evaluations : dict of float to float
+        Every evaluated constant and its return in the last :meth:`reset`.
+    """
+
+    name = "static"
+    deployable = False
+
+    def __init__(self, *, grid: Sequence[float] = (-1.0, -0.5, 0.0, 0.5, 1.0),
+                 xatol: float = 1.0 / 32.0, max_refine: int = 7) -> None:
+        points = sorted(float(g) for g in grid)
+        if len(points) < 2 or not all(-1.0 <= g <= 1.0 and math.isfinite(g) for g in points):
+            raise ValueError(f"grid must have at least two actions in [-1, 1], got {grid!r}")
+        if not (math.isfinite(xatol) and xatol > 0.0):
+            raise ValueError(f"xatol must be > 0 (action units), got {xatol!r}")
+        if isinstance(max_refine, bool) or not isinstance(max_refine, int) or max_refine < 0:
+            raise ValueError(f"max_refine must be an int >= 0, got {max_refine!r}")
+        self.grid, self.xatol, self.max_refine = tuple(points), float(xatol), max_refine
+        self.level: float | None = None
+        self.evaluations: dict[float, float] = {}
+
+    def reset(self, env: Any) -> None:
+        """Find the episode's best constant on copies of ``env`` (the unwrapped env, just
+        reset; it is not stepped)."""
+        from scipy.optimize import minimize_scalar
+
+        base = getattr(env, "unwrapped", env)
+        pristine = copy.deepcopy(base)
+        found: dict[float, float] = {}
+
+        def value(level: float) -> float:
+            level = float(level)
+            if level not in found:
+                found[level] = constant_return(pristine, level)
+            return found[level]
+
+        for g in self.grid:
+            value(g)
+        i = max(range(len(self.grid)), key=lambda j: found[self.grid[j]])
+        lo, hi = self.grid[max(0, i - 1)], self.grid[min(len(self.grid) - 1, i + 1)]
+        if self.max_refine > 0 and hi > lo:
+            minimize_scalar(lambda x: -value(x), bounds=(lo, hi), method="bounded",
+                            options={"xatol": self.xatol, "maxiter": self.max_refine})
+        pristine.close()
+        self.evaluations = found
+        self.level = max(found, key=found.__getitem__)
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, None]:
+        """The episode's constant action, ``(1,)`` for one observation or ``(n, 1)`` for a
+        batch."""
+        if self.level is None:
+            raise RuntimeError("StaticOracle.reset(env) must be called after env.reset")
+        obs = np.asarray(observation)
+        if obs.ndim == 1:
+            return np.array([self.level], dtype=np.float32), None
+        return np.full((obs.shape[0], 1), self.level, dtype=np.float32), None
