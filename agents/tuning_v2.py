@@ -93,18 +93,16 @@ SEARCH_SPACES: dict[str, tuple[Dimension, ...]] = {
                   "on); the derived 2 inside"),
     ),
     "lqg": (
-        Dimension("force_noise", 1e2, 1e5, True, "N",
-                  "the Kalman filter's force random walk per step: from 5x above the "
-                  "untuned 2e4 N to 1e2 N (the v1 audit found 5e3 N better: storm waves "
-                  "leak into the force estimate at large values; a first search from 1e3 N "
-                  "put its best trials at that bound)"),
+        Dimension("force_noise", 1e3, 1e5, True, "N",
+                  "the Kalman filter's force random walk per step: a decade either side of "
+                  "the untuned 2e4 N (the v1 audit found 5e3 N better: storm waves leak "
+                  "into the force estimate at large values)"),
         Dimension("q_y", 0.1, 10.0, True, "-",
                   "LQR weight of ((y - y_ss) / (R / 2))^2 against the tension change "
                   "(weight 1): a decade either side of the untuned 1"),
-        Dimension("r_u", 1e-3, 10.0, True, "1/m^2",
+        Dimension("r_u", 1e-3, 1.0, True, "1/m^2",
                   "LQR weight of the stroke command: from the untuned 0.01 a decade "
-                  "cheaper to 1000 times dearer (less stroke chatter; a first search to 1 "
-                  "put its best trials near that bound)"),
+                  "cheaper to 100 times dearer (less stroke chatter)"),
         Dimension("offset_margin", 0.0, 0.1, False, "-",
                   "e_0 of the target (fraction of R): 0 (v2's offset term, untuned) to "
                   "2.25 m of dead zone before the target pulls in"),

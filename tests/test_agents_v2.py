@@ -80,8 +80,8 @@ def test_the_v2_schedule_follows_the_adcp_current():
     """The v2 baseline's action for a synthetic observation is the closed-form ramp
     ``clip((|u| - u_0) / (u_1 - u_0), 0, 1)`` of the ADCP entry (u in m/s, scale 2 m/s)."""
     lay = layout("v2")
-    ctrl = BaselineV1(layout="v2")
-    assert ctrl.gains == V2_SCHEDULED_GAINS
+    # the derived gains (the default is the tuned record's: tests/test_tuning_v2.py)
+    ctrl = BaselineV1(V2_SCHEDULED_GAINS, layout="v2")
     g = V2_SCHEDULED_GAINS
     for u, expected in ((0.1, 0.0), (0.4, (0.4 - g.current_start) /
                                       (g.current_full - g.current_start)), (-0.9, 1.0)):
@@ -97,11 +97,12 @@ def test_the_v2_schedule_follows_the_adcp_current():
 # ---------------------------------------------------------------------------- behaviour
 def test_v2_policies_beat_passive_in_a_storm_inside_an_eddy():
     """Every deployable v2 reference scores above passive on a storm-plus-eddy test episode
-    and holds the hull closer. The measured gains are 27 % (baseline, lqg) and 26 %
-    (damping) of passive's return; 10 % leaves room for other machines' rounding and
-    still fails a controller that does nothing (0 %) or pays out (negative)."""
+    and holds the hull closer. The measured gains with the tuned parameters are 27.4 %
+    (baseline, lqg) and 27.1 % (damping) of passive's return (the derived ones: 27 %, 26 %);
+    10 % leaves room for other machines' rounding and still fails a controller that does
+    nothing (0 %) or pays out (negative)."""
     pytest.importorskip("control")
-    policies = policy_set(V2)
+    policies = policy_set(V2, oracle=False)  # the deployable ones (static: its own test)
     assert list(policies) == ["passive", "baseline", "damping", "lqg"]
     res = evaluate.compare(policies, episodes=1, seed=STORM_EDDY_SEED)
     passive = res["passive"][0]
@@ -111,8 +112,11 @@ def test_v2_policies_beat_passive_in_a_storm_inside_an_eddy():
         assert m.steps == passive.steps == 3600 and not m.failure, name
         assert m.reward > passive.reward + 0.10 * abs(passive.reward), (name, m.reward)
         assert m.offset_abs_sum < passive.offset_abs_sum, name
-    # damping moves the stroke with the surge mode, the schedule holds it
-    assert res["damping"][0].travel > 5 * res["baseline"][0].travel
+    # damping moves the stroke with the surge mode, the schedule holds it: measured 15.9 m
+    # against 3.5 m of travel (4.5x) with the tuned k_d = 0.38 (the derived k_d = 2: over
+    # 5x); 3x fails a damping term of zero, whose saturated bias holds the stroke as the
+    # schedule does (about 1x)
+    assert res["damping"][0].travel > 3 * res["baseline"][0].travel
 
 
 def test_damping_reads_v2_surge_in_metres():

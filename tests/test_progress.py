@@ -61,8 +61,8 @@ def test_evaluate_shows_progress_with_its_output_redirected(tmp_path):
         "evaluate", "none", "--episodes", "2", "--seed", "5",
         "--env-kwargs", json.dumps({"episode_seconds": 30.0})])
     assert code == 0, err
-    # v2 (the default): passive, baseline, damping and lqg, 2 episodes each
-    assert "tlp evaluate: 8/8 episodes (100 %)" in err
+    # v2 (the default): passive, baseline, damping, lqg and static, 2 episodes each
+    assert "tlp evaluate: 10/10 episodes (100 %)" in err
     assert "policy=lqg" in err
 
 
