@@ -22,9 +22,12 @@ The return as a function of the constant action ``a`` in [-1, 1] (``a`` = 1: ful
 +3 m of the default tensioner) is close to unimodal: a pull-in lowers the mean offset term
 through the stiffness ``(T0 + k s) / L`` smoothly, and the energy and fatigue it costs grow
 smoothly with ``s``. Checked on 17 evenly spaced constants (spacing 1/8) of training seeds
-0-5 of ``tlp_env/StationKeeping-v2`` (3600 s; ``docs/agents.md``, "v2 references"): every
-curve was unimodal on that grid, its maximum at +1 (strong current) or inside (the calm
-and mild seeds, where the curve is flat within a few tenths of a reward unit). So:
+0-11 of ``tlp_env/StationKeeping-v2`` (3600 s; ``benchmarks/static_oracle_v2.py``,
+``docs/agents.md``, "v2 references"): every curve was unimodal on that grid (one maximum,
+or rising all the way to +1), the maxima at +1 (4 seeds, strong currents), inside at
++0.30 to +0.96 (7) and once a pay-out (-0.25, seed 11); the search below matched or beat
+the best of the 17 on all 12. The energy term charges a pull-in's work only, so the curve
+has a kink at 0, where several calm 600 s episodes have their maximum. So:
 
 1. **bracket**: the constants of ``grid`` (default -1, -0.5, 0, 0.5, 1);
 2. **refine**: bounded Brent (:func:`scipy.optimize.minimize_scalar`, ``method="bounded"``)
@@ -33,7 +36,8 @@ and mild seeds, where the curve is flat within a few tenths of a reward unit). S
 3. the best of every evaluated constant (a grid end, +1 or -1, is kept: Brent never
    evaluates the bounds).
 
-Budget: at most 5 + 7 = 12 episode simulations per episode (measured: 9-12). On a curve
+Budget: at most 5 + 7 = 12 episode simulations per episode (measured: 11-12; about 7-10 s
+of one core per 3600 s episode). On a curve
 with several maxima the search finds the best of the bracket only; it is then still a
 constant policy, scored by the real episode, so never above what a constant can do.
 

@@ -24,7 +24,9 @@ Procedure (:func:`tune`):
   the v2 controllers use its ``parameters`` by default), written with
   :func:`tlp_env.base.files.atomic_write`.
 
-The search spaces (:data:`SEARCH_SPACES`) say why each range. This module imports numpy,
+The search spaces (:data:`SEARCH_SPACES`) say why each range (the schedule's ``k_v`` was
+narrowed after a first search; a widened second LQG search lost on validation and was not
+kept: ``docs/agents.md``, "v2 references"). This module imports numpy,
 gymnasium, optuna (in :func:`tune`), :mod:`tlp_env` and the controllers.
 """
 
