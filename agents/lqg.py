@@ -85,10 +85,6 @@ class LQGController:
         [1/m^2] (defaults: v1 1, 0, 0.01; v2 ``q_y`` and ``r_u`` tuned).
     force_noise : float, optional
         Standard deviation of the force's random walk per step [N] (v1 2e4; v2 tuned).
-
-    On v2 the defaults of ``offset_margin``, ``q_y``, ``r_u`` and ``force_noise`` are the
-    committed tuned values (``agents/tuned/v2_lqg.json``, :mod:`agents.tuning_v2`); the
-    untuned start was v1's weights with v2's target (margin 0).
     layout : str or ObservationLayout
         The observation read (:mod:`agents.observations`; default ``"v1"``); with ``"v2"``
         the target's defaults are :data:`V2_TARGET`.
@@ -97,6 +93,12 @@ class LQGController:
         the energy weight ``w_e`` [-] of a pull-in (v1 0); default: the layout's.
     horizon : int, optional
         Steps the pull-in's energy is spread over (3600).
+
+    Notes
+    -----
+    On v2 the defaults of ``offset_margin``, ``q_y``, ``r_u`` and ``force_noise`` are the
+    committed tuned values (``agents/tuned/v2_lqg.json``, :mod:`agents.tuning_v2`); the
+    untuned start was v1's weights with v2's target (margin 0).
     """
 
     name = "lqg"
