@@ -75,7 +75,7 @@ def test_the_committed_parameters_are_what_the_v2_controllers_use(name):
          "why": d.why} for d in tuning.SEARCH_SPACES[name]]
     best = rec["trials"][rec["best_trial"]]
     _in_space(name, best["params"])
-    assert params == pytest.approx(tuning.parameters_of(name, best["params"]), rel=0, abs=0)
+    assert params == tuning.parameters_of(name, best["params"])  # the best trial's
     assert all(seed_set(s) == "training" for s in rec["training"]["seeds"])
     assert all(seed_set(s) == "validation" for s in rec["validation"]["seeds"])
     ctrl = V2_CONTROLLERS[name](1.0)
