@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import re
 import subprocess
 import sys
 import time
@@ -63,7 +64,8 @@ def test_evaluate_shows_progress_with_its_output_redirected(tmp_path):
     assert code == 0, err
     # v2 (the default): passive, baseline, damping, lqg and static, 2 episodes each
     assert "tlp evaluate: 10/10 episodes (100 %)" in err
-    assert "policy=lqg" in err
+    # the policy of the chunk that finished last (worker processes: any of them)
+    assert re.search(r"policy=(passive|baseline|damping|lqg|static)\n", err), err
 
 
 @pytest.mark.slow
