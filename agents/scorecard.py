@@ -119,12 +119,13 @@ def _interval(samples: np.ndarray) -> list[float]:
 
 def _mean_score(r: np.ndarray, p: np.ndarray, t: np.ndarray,
                 w: np.ndarray | None = None) -> np.ndarray:
-    """The mean ``z`` of every policy (rows of ``r``) over the episodes of the last axis,
-    weighted by ``w`` if given: the (weighted) mean gain over the mean top gain."""
-    whole = np.mean(t - p, axis=-1)
+    """The score of every policy (rows of ``r``) over the episodes of the last axis: its
+    mean gain over passive divided by the top reference's, both weighted by ``w`` if given
+    (the site's score: the importance-weighted gains, so that the top reference scores 1
+    at the site as well)."""
     if w is None:
-        return _ratio(np.mean(r - p, axis=-1), whole)
-    return _ratio(np.sum((r - p) * w, axis=-1) / np.sum(w, axis=-1), whole)
+        return _ratio(np.mean(r - p, axis=-1), np.mean(t - p, axis=-1))
+    return _ratio(np.sum((r - p) * w, axis=-1), np.sum((t - p) * w, axis=-1))
 
 
 def scorecard(returns: Mapping[str, Sequence[float]], *, regimes: Sequence[str],
@@ -146,7 +147,8 @@ def scorecard(returns: Mapping[str, Sequence[float]], *, regimes: Sequence[str],
     :param baseline: a policy the others are compared with, paired (``difference``: mean
         return minus the baseline's per episode, with its interval).
     :param weights: importance weights of the episodes back to the site climate: adds the
-        self-normalised weighted score ``site``.
+        score at the site, ``site`` = ``sum w (R - P) / sum w (T - P)`` (the top reference
+        scores 1 there too).
     :param costs: policy -> per-episode cost [s]; with ``cost_limit`` [s per episode].
     :param seed: seed of the bootstrap (the card is deterministic).
     :return: JSON-safe dict (an undefined number, where a reference gain is not positive,

@@ -70,14 +70,14 @@ def test_default_top_is_the_per_episode_best_of_all():
     assert card["top"].startswith("best known")
 
 
-def test_site_weighted_score_is_the_self_normalised_weighted_mean():
+def test_site_weighted_score_is_the_weighted_gain_over_the_weighted_top_gain():
     regimes = ["calm", "storm", "storm"]
     returns = {"passive": [0.0, 0.0, 0.0], "top": [1.0, 2.0, 4.0], "x": [1.0, 0.0, 2.0]}
     w = [3.0, 0.5, 0.5]
     card = scorecard(returns, regimes=regimes, top="top", weights=w, n_bootstrap=100)
-    z = np.array([1.0, 0.0, 2.0]) / (7.0 / 3.0)  # pooled gain: mean of 1, 2, 4
-    assert card["policies"]["x"]["site"]["mean"] == pytest.approx(
-        np.sum(z * w) / np.sum(w), rel=1e-12)
+    # (3 x 1 + 0.5 x 0 + 0.5 x 2) / (3 x 1 + 0.5 x 2 + 0.5 x 4) = 4 / 6
+    assert card["policies"]["x"]["site"]["mean"] == pytest.approx(4.0 / 6.0, rel=1e-12)
+    assert card["policies"]["top"]["site"]["mean"] == pytest.approx(1.0, rel=1e-12)
 
 
 def test_paired_interval_matches_scipy_bootstrap_in_one_stratum():
