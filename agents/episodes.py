@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 import gymnasium as gym
@@ -121,10 +122,18 @@ def compare_in_pool(policies: Mapping[str, Any], drawn: Sequence[tuple[Any, Any]
               samples is not None)
              for name, policy in policies.items() for lo in range(0, n, size)]
     found: dict[str, dict[int, tuple[EpisodeMetrics, Any]]] = {name: {} for name in policies}
-    for name, chunk in backend.map_unordered(_episodes_task, tasks):
-        for episode_seed, metrics, trace in chunk:
-            found[name][episode_seed - seed] = (metrics, trace)
-        bar.update(len(chunk), policy=name)
+    try:
+        for name, chunk in backend.map_unordered(_episodes_task, tasks):
+            for episode_seed, metrics, trace in chunk:
+                found[name][episode_seed - seed] = (metrics, trace)
+            bar.update(len(chunk), policy=name)
+    except RuntimeError as exc:  # the backend's words are a campaign's (runs kept, resume)
+        if not isinstance(exc.__cause__, BrokenProcessPool):
+            raise
+        raise RuntimeError("a worker process of the evaluation died; nothing was written. "
+                           "From a script, guard the call with `if __name__ == "
+                           "\"__main__\":` (worker processes are spawned and import the main "
+                           "module), or pass workers=1") from exc.__cause__
     if samples is not None:
         for name in policies:
             samples.setdefault(name, []).extend(t for k in range(n) for t in found[name][k][1])

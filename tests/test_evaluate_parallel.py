@@ -4,7 +4,11 @@ loaded model travels to a worker as its file (loaded again, digests checked)."""
 from __future__ import annotations
 
 import json
+import os
 import pickle
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -78,3 +82,21 @@ def test_tlp_evaluate_json_carries_the_scorecard_and_metadata(tmp_path, capsys):
     for name, entry in card["policies"].items():  # the card's returns are the metrics'
         assert entry["return"]["mean"] == pytest.approx(
             np.mean([e["reward"] for e in policies[name]["episodes"]]), rel=1e-12)
+
+
+def test_a_script_without_a_main_guard_gets_the_evaluations_reason(tmp_path):
+    """Spawned workers import the main module: a script read from stdin has none to import,
+    so the workers die; the error says what to do (not the campaigns' "runs are kept")."""
+    code = ("from agents.evaluate import compare\n"
+            "from agents.policy_sets import policy_set\n"
+            "p = policy_set('tlp_env/StationKeeping-v2')\n"
+            "compare({'passive': p['passive']}, episodes=2, seed=0, workers=2,\n"
+            "        env_kwargs={'episode_seconds': 60.0})\n")
+    proc = subprocess.run([sys.executable, "-"], input=code, capture_output=True, text=True,
+                          cwd=tmp_path, timeout=300,
+                          env={**os.environ,
+                               "PYTHONPATH": str(Path(__file__).resolve().parents[1])})
+    assert proc.returncode != 0
+    last = proc.stderr.strip().splitlines()[-1]
+    assert last.startswith("RuntimeError: a worker process of the evaluation died"), last
+    assert "__main__" in last and "workers=1" in last
