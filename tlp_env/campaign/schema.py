@@ -69,7 +69,9 @@ def _choices(names: tuple[str, ...]) -> Any:
     return Annotated[tuple[Literal[names], ...], AfterValidator(_distinct)]  # type: ignore[valid-type]
 
 
-def _tendon_loads(value: Any) -> Any:
+def tendon_loads_value(value: Any) -> Any:
+    """A load case of ``simulation.tendon_loads`` or of a grid of it: ``"all"``, ``"hull"``
+    or an integer node index ``k >= 0``; a ``ValueError`` otherwise."""
     if isinstance(value, str) and value in ("all", "hull"):
         return value
     if isinstance(value, int) and not isinstance(value, bool) and value >= 0:
@@ -118,7 +120,7 @@ class SimulationTable(_Table):
     duration: _real("s", gt=0.0) = Field(description="simulated time of a run [s], the "  # type: ignore[valid-type]
                                                      "wave ramp included")
     start: Literal["static", "rest"] = "static"
-    tendon_loads: Annotated[Any, AfterValidator(_tendon_loads)] = "all"
+    tendon_loads: Annotated[Any, AfterValidator(tendon_loads_value)] = "all"
     output_dt: _real("s", gt=0.0) | None = None  # type: ignore[valid-type]
 
 

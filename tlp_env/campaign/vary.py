@@ -18,7 +18,7 @@ from ..params import presets
 from ..sea import SeaState
 from . import sampling
 from .sampling import Distribution, GridAxis
-from .schema import parse_vary_item
+from .schema import parse_vary_item, tendon_loads_value
 from .tables import SpecError
 
 __all__ = ["SIM_VARIABLE", "check_tendon_loads", "parse_vary"]
@@ -28,11 +28,12 @@ SIM_VARIABLE = ("preset", "tendon_loads")
 
 
 def check_tendon_loads(value: Any, key: str, source: str | None) -> Any:
-    if isinstance(value, str) and value in ("all", "hull"):
-        return value
-    if isinstance(value, int) and not isinstance(value, bool) and value >= 0:
-        return int(value)
-    raise SpecError(key, f"must be 'all', 'hull' or an integer k >= 0, got {value!r}", source)
+    """:func:`~.schema.tendon_loads_value` of a grid value, its error a :class:`SpecError`
+    naming ``key``."""
+    try:
+        return tendon_loads_value(value)
+    except ValueError as exc:
+        raise SpecError(key, str(exc), source) from None
 
 
 
