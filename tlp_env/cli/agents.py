@@ -373,16 +373,9 @@ def run_evaluate(args: argparse.Namespace) -> int:
                                   not_deployable=hidden,
                                   static="static" if "static" in results else None)}
         with atomic_write(args.json, "w", encoding="utf-8") as f:
-            f.write(json.dumps(data, indent=1, allow_nan=False, default=_json_number) + "\n")
+            f.write(json.dumps(data, indent=1, allow_nan=False) + "\n")
         print(f"wrote {args.json}")
     return 0
-
-
-def _json_number(value: Any) -> Any:
-    """numpy scalars as Python numbers (json's ``default``)."""
-    if hasattr(value, "item"):
-        return value.item()
-    raise TypeError(f"not JSON: {type(value).__name__}")
 
 
 def _selected(policies: dict[str, Any], text: str | None) -> dict[str, Any]:
