@@ -55,9 +55,11 @@ __all__ = [
     "MAX_CONFIG_BYTES",
     "NOISE_KWARGS",
     "RESIDUAL_FILTER_MAX",
+    "RESIDUAL_HOLD_MAX",
     "TrainConfig",
     "algo_kwarg_keys",
     "check_algo_kwargs",
+    "hold_steps",
     "load_config",
     "read_config_file",
 ]
@@ -108,6 +110,25 @@ RESIDUAL_FILTER_MAX = 600.0
 """Largest time constant of the residual filter [s] (``residual_filter``,
 ``--residual-filter``): 600 s is five surge periods of 117 s and a sixth of a v1 episode;
 a longer low-pass leaves the residual a constant offset."""
+
+
+RESIDUAL_HOLD_MAX = 900.0
+"""Longest decision interval of a residual agent [s] (``residual_hold``, ``--residual-hold``):
+a quarter of an hour, four decisions per v2 episode."""
+
+
+def hold_steps(hold: float, control_dt: float) -> int:
+    """The decision interval ``hold`` [s] in control steps of ``control_dt`` [s] (1 for 0).
+
+    :raises ValueError: ``hold`` is not a whole number of control steps.
+    """
+    if hold == 0.0:
+        return 1
+    n = round(hold / control_dt)
+    if n < 1 or abs(n * control_dt - hold) > 1e-9 * max(hold, 1.0):
+        raise ValueError(f"TrainConfig.residual_hold must be a whole number of control steps "
+                         f"({control_dt:g} s), got {hold!r} s")
+    return int(n)
 
 
 def residual_filter_error(tau: Any) -> str | None:
@@ -341,6 +362,12 @@ class TrainConfig(BaseModel):
     residual_filter : float
         Time constant of the residual's first-order low-pass [s], in
         ``[0, RESIDUAL_FILTER_MAX]`` = [0, 600] (0: none; :class:`agents.residual.ResidualFilter`).
+    residual_hold : float
+        Decision interval of the residual agent [s], in ``[0, RESIDUAL_HOLD_MAX]`` = [0, 900]
+        and a whole number of control steps (0: every control step): the agent decides once
+        per interval, its action held while the controller acts at every step
+        (:class:`agents.residual.ResidualWrapper`); ``timesteps``, ``eval_freq`` and
+        ``checkpoint_freq`` then count decisions, not control steps.
     """
 
 
@@ -375,6 +402,7 @@ class TrainConfig(BaseModel):
     residual: checked(_check_residual, "a controller name or None") = None  # type: ignore[valid-type]
     residual_scale: real(gt=0.0, le=2.0) = 0.5  # type: ignore[valid-type]
     residual_filter: real(ge=0.0, le=RESIDUAL_FILTER_MAX, unit="s") = 0.0  # type: ignore[valid-type]
+    residual_hold: real(ge=0.0, le=RESIDUAL_HOLD_MAX, unit="s") = 0.0  # type: ignore[valid-type]
 
     def __init__(self, **fields: Any) -> None:
         try:

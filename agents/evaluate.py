@@ -249,6 +249,7 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
     config = _config_of(record)
     env_id = config.get("env_id") or _env_of_size(agent.model.observation_space.shape)
     if config.get("residual"):
+        from .config import hold_steps
         from .policy_sets import controller
         from .residual import ResidualPolicy
 
@@ -257,7 +258,9 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
         return ResidualPolicy(agent, controller(config["residual"], control_dt, env_id),
                               float(config.get("residual_scale", 0.5)), name=name,
                               filter_tau=float(config.get("residual_filter", 0.0)),
-                              control_dt=control_dt)
+                              control_dt=control_dt,
+                              hold=hold_steps(float(config.get("residual_hold", 0.0)),
+                                              control_dt))
     return agent
 
 

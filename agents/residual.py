@@ -3,8 +3,14 @@
 ``r`` is the agent's action ``a_agent``, or with a residual filter of time constant
 ``tau`` [s] (``residual_filter``) its first-order low-pass at the control step ``dt``:
 ``r_k = r_{k-1} + (1 - exp(-dt / tau)) (a_agent,k - r_{k-1})``, ``r_{-1} = 0`` at every
-reset. The filter keeps a learned correction that varies over the surge period (117 s)
-and removes the step-to-step chatter a deterministic policy network passes on from the
+reset. With a decision interval of ``n`` control steps (``residual_hold`` [s] = ``n dt``)
+the agent decides every ``n`` steps and its action is held in between, while the controller
+still acts at every step: the agent sees one transition per interval (the sum of the
+interval's rewards, and of its ``info["cost"]``), which makes a learning problem of a few
+dozen decisions per hour out of 3,600 steps (exploration noise held for ``n dt`` moves the
+hull; white noise at 1 s is filtered out by the tensioner and the 117 s surge mode).
+The filter keeps a learned correction that varies over the surge period (117 s) and
+removes the step-to-step chatter a deterministic policy network passes on from the
 wave-frequency motion in its observations (each change of stroke costs effort reward and
 tension excursion; docs/agents.md, v1).
 
@@ -101,13 +107,21 @@ class ResidualWrapper(gym.Wrapper):
     filter_tau : float
         Time constant of the residual's low-pass [s], >= 0 (0: none; :class:`ResidualFilter`
         at the env's control step).
+    hold : int
+        Decision interval in control steps, >= 1: one agent action is applied for ``hold``
+        env steps (fewer at the episode's end); the step returns the last observation, the
+        summed reward and the last ``info`` with ``cost`` summed over the interval and
+        ``decision_steps`` the number of env steps taken.
     """
 
     def __init__(self, env: gym.Env, controller: Any, scale: float = 0.5,
-                 filter_tau: float = 0.0) -> None:
+                 filter_tau: float = 0.0, hold: int = 1) -> None:
         super().__init__(env)
         if not (np.isfinite(scale) and scale > 0):
             raise ValueError(f"residual scale must be > 0, got {scale!r}")
+        if int(hold) != hold or hold < 1:
+            raise ValueError(f"residual decision interval must be >= 1 control step, got {hold!r}")
+        self.hold = int(hold)
         self.controller = controller
         self.scale = float(scale)
         self.filter = ResidualFilter(filter_tau, float(env.unwrapped.control_dt))
@@ -125,15 +139,28 @@ class ResidualWrapper(gym.Wrapper):
         return obs, info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        a_ctrl, self._state = self.controller.predict(
-            self._obs, state=self._state, episode_start=np.array([self._start]),
-            deterministic=True)
-        self._start = False
-        self.last_controller_action = np.asarray(a_ctrl, dtype=np.float32)
-        obs, reward, terminated, truncated, info = self.env.step(
-            combine(a_ctrl, self.filter(np.reshape(action, np.shape(a_ctrl))), self.scale))
-        self._obs = obs
-        return obs, reward, terminated, truncated, info
+        total, cost = 0.0, 0.0
+        k = 0
+        for k in range(self.hold):  # noqa: B007 - k counts the steps taken
+            a_ctrl, self._state = self.controller.predict(
+                self._obs, state=self._state, episode_start=np.array([self._start]),
+                deterministic=True)
+            self._start = False
+            self.last_controller_action = np.asarray(a_ctrl, dtype=np.float32)
+            obs, reward, terminated, truncated, info = self.env.step(
+                combine(a_ctrl, self.filter(np.reshape(action, np.shape(a_ctrl))), self.scale))
+            self._obs = obs
+            total += float(reward)
+            cost += float(info.get("cost", 0.0))
+            if terminated or truncated:
+                break
+        if self.hold == 1:
+            return obs, reward, terminated, truncated, info
+        info = dict(info)
+        if "cost" in info:
+            info["cost"] = cost
+        info["decision_steps"] = k + 1
+        return obs, total, terminated, truncated, info
 
 
 class ResidualPolicy:
@@ -153,19 +180,29 @@ class ResidualPolicy:
         ``residual_filter`` of the training [s] (0: none).
     control_dt : float
         The env's control step [s] (the filter's step).
+    hold : int
+        Decision interval of the training in control steps (``residual_hold / control_dt``):
+        the agent is asked every ``hold`` calls from the episode start, its action held in
+        between (as :class:`ResidualWrapper`).
     """
 
     deployable = True
 
     def __init__(self, agent: Any, controller: Any, scale: float, name: str = "agent", *,
-                 filter_tau: float = 0.0, control_dt: float = 1.0) -> None:
+                 filter_tau: float = 0.0, control_dt: float = 1.0, hold: int = 1) -> None:
         self.agent, self.controller, self.scale, self.name = agent, controller, float(scale), name
         self.filter = ResidualFilter(filter_tau, control_dt)
+        if int(hold) != hold or hold < 1:
+            raise ValueError(f"residual decision interval must be >= 1 control step, got {hold!r}")
+        self.hold = int(hold)
+        self._calls = 0
+        self._held: tuple[Any, Any] | None = None
 
     def reset(self, env: Any) -> None:
         """Restart the controller's (and the agent's, if it has one) per-episode state and
         the residual filter."""
         self.filter.reset()
+        self._calls, self._held = 0, None
         for p in (self.controller, self.agent):
             reset = getattr(p, "reset", None)
             if callable(reset):
@@ -182,9 +219,14 @@ class ResidualPolicy:
         a_ctrl, s_ctrl = self.controller.predict(observation, state=s_ctrl,
                                                  episode_start=episode_start,
                                                  deterministic=True)
-        a_agent, s_agent = self.agent.predict(observation, state=s_agent,
-                                              episode_start=episode_start,
-                                              deterministic=deterministic)
+        if episode_start is not None and np.asarray(episode_start, dtype=bool).all():
+            self._calls = 0
+        if self._held is None or self._calls % self.hold == 0:
+            self._held = self.agent.predict(observation, state=s_agent,
+                                            episode_start=episode_start,
+                                            deterministic=deterministic)
+        a_agent, s_agent = self._held
+        self._calls += 1
         if episode_start is not None:
             self.filter.restart(episode_start)
         return combine(a_ctrl, self.filter(np.reshape(a_agent, np.shape(a_ctrl))),

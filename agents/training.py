@@ -66,7 +66,7 @@ from tlp_env.base.files import atomic_path, atomic_write
 from tlp_env.base.progress import Progress
 
 from .algorithms import ON_POLICY, algorithm_class, policy_name
-from .config import NOISE_KWARGS, TrainConfig
+from .config import NOISE_KWARGS, TrainConfig, hold_steps
 from .env_ids import DEFAULT_ENV_ID, check_env_id, has_regimes
 from .learning_curve import CURVE_FILE, validation_references, write_learning_curve
 from .sea_states import VALIDATION_SEED_START, draw_sea_states
@@ -124,7 +124,8 @@ class SeaStateCycle(gym.Wrapper):
 
 
 def _make_env(env_id: str, env_kwargs: dict[str, Any], sea_states: Sequence[Any] | None,
-              subprocess: bool, residual: tuple[str, float, float] | None = None) -> gym.Env:
+              subprocess: bool, residual: tuple[str, float, float, int] | None = None
+              ) -> gym.Env:
     if subprocess:  # a worker: Ctrl-C is the parent's business, and one torch thread
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         try:
@@ -140,10 +141,10 @@ def _make_env(env_id: str, env_kwargs: dict[str, Any], sea_states: Sequence[Any]
         from .policy_sets import controller
         from .residual import ResidualWrapper
 
-        name, scale, tau = residual
+        name, scale, tau, hold = residual
         control_dt = float(env_kwargs.get("control_dt", 1.0))
         env = ResidualWrapper(env, controller(name, control_dt, env_id), scale,
-                              filter_tau=tau)
+                              filter_tau=tau, hold=hold)
     if sea_states is not None:
         env = SeaStateCycle(env, sea_states)
     return env
@@ -151,7 +152,7 @@ def _make_env(env_id: str, env_kwargs: dict[str, Any], sea_states: Sequence[Any]
 
 def make_env(env_id: str = DEFAULT_ENV_ID, env_kwargs: dict[str, Any] | None = None,
              sea_states: Sequence[Any] | None = None, subprocess: bool = False,
-             residual: tuple[str, float] | tuple[str, float, float] | None = None) -> Any:
+             residual: tuple[Any, ...] | None = None) -> Any:
     """A picklable factory of the environment (for ``make_vec_env``).
 
     :param env_id: Gymnasium id.
@@ -159,14 +160,16 @@ def make_env(env_id: str = DEFAULT_ENV_ID, env_kwargs: dict[str, Any] | None = N
     :param sea_states: if given, every reset pins the next of these (:class:`SeaStateCycle`).
     :param subprocess: the factory runs in a ``SubprocVecEnv`` worker (ignore SIGINT, one
         torch thread).
-    :param residual: ``(controller name, scale[, filter time constant [s]])``: the agent's
-        action is a residual on top of that controller (:class:`agents.residual.ResidualWrapper`).
+    :param residual: ``(controller name, scale[, filter time constant [s][, decision
+        interval in control steps]])``: the agent's action is a residual on top of that
+        controller (:class:`agents.residual.ResidualWrapper`).
     """
     return functools.partial(_make_env, env_id, dict(env_kwargs or {}),
                              None if sea_states is None else list(sea_states), subprocess,
                              None if residual is None else (
                                  str(residual[0]), float(residual[1]),
-                                 float(residual[2]) if len(residual) > 2 else 0.0))
+                                 float(residual[2]) if len(residual) > 2 else 0.0,
+                                 int(residual[3]) if len(residual) > 3 else 1))
 
 
 @dataclass(frozen=True)
@@ -327,7 +330,9 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
     residual = None
     if config.residual is not None:
         residual = (check_residual(config.residual, flag="TrainConfig.residual"),
-                    config.residual_scale, config.residual_filter)
+                    config.residual_scale, config.residual_filter,
+                    hold_steps(config.residual_hold,
+                               float(config.env_kwargs.get("control_dt", 1.0))))
     out.mkdir(parents=True, exist_ok=True)
     if force:
         for pattern in _OUTPUT_GLOBS:

@@ -19,6 +19,7 @@ from typing import Any
 from agents.config import (
     ALL_ALGORITHMS,
     RESIDUAL_FILTER_MAX,
+    RESIDUAL_HOLD_MAX,
     TrainConfig,
     read_config_file,
     residual_filter_error,
@@ -52,7 +53,8 @@ _TRAIN_FLAGS = {"algo": "--algo", "timesteps": "--timesteps", "seed": "--seed",
                 "eval_episodes": "--eval-episodes", "checkpoint_freq": "--checkpoint-freq",
                 "tensorboard": "--tensorboard", "progress_bar": "--progress",
                 "env_id": "--env", "residual": "--residual",
-                "residual_scale": "--residual-scale", "residual_filter": "--residual-filter"}
+                "residual_scale": "--residual-scale", "residual_filter": "--residual-filter",
+                "residual_hold": "--residual-hold"}
 _CONFIG_KEY = re.compile(r"TrainConfig\.([A-Za-z_]\w*)(?:\.([A-Za-z_]\w*))?")
 
 
@@ -105,7 +107,8 @@ def run_train(args: argparse.Namespace) -> int:
              "eval_episodes": args.eval_episodes, "checkpoint_freq": args.checkpoint_freq,
              "tensorboard": args.tensorboard, "progress_bar": args.progress,
              "env_id": args.env, "residual": args.residual,
-             "residual_scale": args.residual_scale, "residual_filter": args.residual_filter}
+             "residual_scale": args.residual_scale, "residual_filter": args.residual_filter,
+             "residual_hold": args.residual_hold}
     data.update({k: v for k, v in flags.items() if v is not None})
     if args.env is not None:
         check_env_id(args.env)
@@ -130,7 +133,9 @@ def run_train(args: argparse.Namespace) -> int:
     if cfg.algo in ("tqc", "recurrent_ppo"):
         import sb3_contrib  # noqa: F401  optional extra: rl
     residual = (f", residual on {cfg.residual} (scale {cfg.residual_scale:g}"
-                + (f", filter {cfg.residual_filter:g} s" if cfg.residual_filter else "") + ")"
+                + (f", filter {cfg.residual_filter:g} s" if cfg.residual_filter else "")
+                + (f", decision every {cfg.residual_hold:g} s" if cfg.residual_hold else "")
+                + ")"
                 if cfg.residual else "")
     print(f"tlp train: {cfg.algo}, {cfg.timesteps:,} steps, seed {cfg.seed}, {cfg.n_envs} "
           f"env(s) ({cfg.vec_env}) on {cfg.env_id}{residual} -> {out}", flush=True)
@@ -186,6 +191,11 @@ def build_train(sub: Any) -> None:
     p.add_argument("--residual-filter", type=float, default=None, metavar="TAU",
                    help="time constant [s] of a first-order low-pass of the agent's residual, "
                         f"in [0, {RESIDUAL_FILTER_MAX:g}] (default: 0, none)")
+    p.add_argument("--residual-hold", type=float, default=None, metavar="SECONDS",
+                   help="decision interval [s] of the residual agent, a whole number of "
+                        f"control steps in [0, {RESIDUAL_HOLD_MAX:g}]: its action is held "
+                        "while the controller acts every step; --timesteps then counts "
+                        "decisions (default: 0, every step)")
     p.add_argument("--timesteps", type=int, default=None,
                    help="environment steps, all sub-envs together (default: 100000)")
     p.add_argument("--seed", type=int, default=None,
