@@ -380,6 +380,7 @@ def test_campaign_with_failed_runs_exits_3_and_keeps_the_results(capsys, tmp_pat
      "casadi", "control"),
     (["evaluate", "none", "--record", "{tmp}/rec"], "mcap", "telemetry"),
     (["evaluate", "none", "--plots", "{tmp}/plots"], "matplotlib", "viz"),
+    (["evaluate", "none", "--figure", "{tmp}/card.png"], "matplotlib", "viz"),
     (["campaign", "{tmp}/spec.toml", "--out", "{tmp}/c"], "netCDF4", "campaign"),
     (["campaign", "{tmp}/spec.toml", "--out", "{tmp}/c"], "matplotlib", "campaign"),
     (["campaign", "{tmp}/spec.toml", "--out", "{tmp}/c", "--dask-local", "1"], "distributed",

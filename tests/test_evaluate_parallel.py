@@ -65,11 +65,12 @@ def test_workers_flag_is_checked(capsys):
 
 
 def test_tlp_evaluate_json_carries_the_scorecard_and_metadata(tmp_path, capsys):
-    out = tmp_path / "card.json"
+    out, figure = tmp_path / "card.json", tmp_path / "card.png"
     assert main(["evaluate", "none", "--episodes", "2", "--seed", "10000011", "--workers",
                  "2", "--no-progress", "--env-kwargs", json.dumps(SHORT),
-                 "--json", str(out)]) == 0
-    capsys.readouterr()
+                 "--json", str(out), "--figure", str(figure)]) == 0
+    assert f"wrote {figure}" in capsys.readouterr().out  # the scorecard as a figure
+    assert figure.read_bytes()[:4] == b"\x89PNG"
     data = json.loads(out.read_text())
     meta, card, policies = data["metadata"], data["scorecard"], data["policies"]
     assert meta["env_id"] == V2 and meta["seeds"] == [10_000_011, 10_000_012]

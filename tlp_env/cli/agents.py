@@ -35,7 +35,7 @@ from agents.validation import (
     parse_algo_kwargs,
     parse_env_kwargs,
 )
-from tlp_env.base.files import atomic_write
+from tlp_env.base.files import atomic_write, same_file
 
 from .common import HelpFormatter, check_input_file
 from .errors import UsageError, one_line_failures
@@ -261,6 +261,12 @@ def _check_outputs(args: argparse.Namespace) -> Path | None:
 
     if args.json:
         check_output_file(args.json, flag="--json", force=args.force)
+    if args.figure:
+        if Path(args.figure).suffix.lower() != ".png":
+            raise UsageError(f"--figure {args.figure!r} must name a .png file")
+        check_output_file(args.figure, flag="--figure", force=args.force)
+        if args.json and same_file(args.figure, args.json):
+            raise UsageError(f"--figure {args.figure!r} is the same file as --json")
     if args.record:
         check_output_dir(args.record, "--record")
         record = Path(args.record)
@@ -365,16 +371,21 @@ def run_evaluate(args: argparse.Namespace) -> int:
     if plots is not None:
         for path in _plots(samples or {}, plots, env_id, settings, args, hidden):
             print(f"wrote {path}")
-    if args.json:
+    if args.json or args.figure:
         from agents.evaluate import evaluation_card
 
         data = {"policies": results_to_json(results),
                 **evaluation_card(results, env_id=env_id, env_kwargs=env_kwargs,
                                   not_deployable=hidden,
                                   static="static" if "static" in results else None)}
+    if args.json:
         with atomic_write(args.json, "w", encoding="utf-8") as f:
             f.write(json.dumps(data, indent=1, allow_nan=False) + "\n")
         print(f"wrote {args.json}")
+    if args.figure:
+        from agents.plots import plot_scorecard
+
+        print(f"wrote {plot_scorecard(data, args.figure)}")
     return 0
 
 
@@ -464,6 +475,11 @@ def build_evaluate(sub: Any) -> None:
                         "per regime with paired stratified bootstrap 95 %% intervals, "
                         "site-weighted, cost against its limit) and the metadata (commit, "
                         "versions, env id, kwargs, seeds)")
+    p.add_argument("--figure", default=None, metavar="FILE.png",
+                   help="also write the scorecard as a figure (per regime the normalised "
+                        "scores with their 95 %% intervals, the paired difference from the "
+                        "best deployable controller, the cost against its limit; as python "
+                        "-m agents.plots scorecard does with --json's file)")
     p.add_argument("--plots", default=None, metavar="DIR",
                    help="write PNGs of the distributions of |offset| and of the top tension "
                         "per policy to DIR (v1 default: beside --json, when given)")
@@ -475,7 +491,7 @@ def build_evaluate(sub: Any) -> None:
                         "process; with --record: in this process). The metrics are the same "
                         "for any N")
     p.add_argument("--force", action="store_true",
-                   help="overwrite an existing --json file, --plots PNGs or --record "
-                        "recordings (refused without it)")
+                   help="overwrite an existing --json or --figure file, --plots PNGs or "
+                        "--record recordings (refused without it)")
     p.set_defaults(func=run_evaluate)
     p.set_defaults(_parser=p)

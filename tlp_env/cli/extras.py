@@ -147,6 +147,8 @@ def _evaluate(args: argparse.Namespace) -> list[Need]:
         out += _telemetry(rrd=False)
     if args.plots or (args.json and _is_v1(args.env)):
         out.append(("matplotlib", "viz", "the plots"))
+    elif getattr(args, "figure", None):
+        out.append(("matplotlib", "viz", "the scorecard's figure"))
     return out
 
 
