@@ -1,6 +1,6 @@
-"""Learning curves of ``tlp train`` runs: the references' validation returns, the single-run
-figure ``learning_curve.png`` and the groups of training seeds of
-:func:`agents.plots.plot_learning_curves`.
+"""Learning curves of ``tlp train`` runs: the references' validation returns and the groups
+of training seeds with their band (the data of :func:`agents.plots.plot_learning_curves`;
+the figures are :mod:`agents.plots`).
 
 A run directory of ``tlp train`` holds ``run.json`` (its ``config``: algorithm, seed, env id
 and kwargs, ``eval_episodes``; ``validation_seeds``; on v1/v2 ``validation_references``) and
@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,7 +35,7 @@ if TYPE_CHECKING:
 
 __all__ = ["BAND_CONFIDENCE", "CURVE_FILE", "CurveGroup", "RunCurve", "curve_groups",
            "read_references", "read_run", "reference_returns", "run_references",
-           "seed_band", "validation_references", "write_learning_curve"]
+           "seed_band", "validation_references"]
 
 CURVE_FILE = "learning_curve.png"
 BAND_CONFIDENCE = 0.95
@@ -69,30 +68,6 @@ def validation_references(config: TrainConfig, *, progress: bool = False) -> dic
     (``config.eval_episodes`` of them)."""
     return reference_returns(config.env_id, config.env_kwargs, config.eval_episodes,
                              progress=progress, label="tlp train: validation references")
-
-
-def write_learning_curve(config: TrainConfig, out: Path, references: dict[str, float]
-                         ) -> str | None:
-    """Write ``learning_curve.png`` (None if matplotlib is missing: a note on stderr)."""
-    try:
-        from .plots import plot_learning_curve
-    except ImportError:  # pragma: no cover - matplotlib comes with the rl extra's users
-        print("tlp train: no learning curve (pip install matplotlib)", file=sys.stderr)
-        return None
-    lines = {"passive": references["passive"]} if "passive" in references else {}
-    others = {k: v for k, v in references.items() if k != "passive"}
-    if others:
-        best = max(others, key=others.__getitem__)
-        lines[f"best classical ({best})"] = others[best]
-    what = f" + residual on {config.residual}" if config.residual else ""
-    try:
-        plot_learning_curve(out / EVALUATIONS, lines, out / CURVE_FILE,
-                            title=f"{config.algo}{what}, {config.env_id}: "
-                                  f"{config.eval_episodes} validation sea states")
-    except ImportError:  # pragma: no cover
-        print("tlp train: no learning curve (pip install matplotlib)", file=sys.stderr)
-        return None
-    return CURVE_FILE
 
 
 # ---------------------------------------------------------------------------- runs

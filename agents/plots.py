@@ -16,34 +16,40 @@
 
 ``python -m agents.plots curves RUN_DIR [RUN_DIR ...] --out F.png`` and
 ``python -m agents.plots scorecard CARD.json --out F.png`` make the last two
-(:mod:`agents.plots_cli`).
+(:func:`main`: every input and ``--out`` are checked before the work, which for
+``curves`` may include minutes of reference episodes; a mistake is one line
+``python -m agents.plots: error: ...`` and status 2; only ``--out`` is written, an existing
+one refused without ``--force``). :func:`write_learning_curve` is ``tlp train``'s
+single-run ``learning_curve.png``.
 """
 
 from __future__ import annotations
 
+import argparse
+import importlib.util
 import os
+import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import numpy as np
 
-from tlp_env.base.files import atomic_path
+from tlp_env.base.files import atomic_path, refuse_input_as_output
+from tlp_env.base.paths import check_output_file
 
-__all__ = ["OFFSET_PNG", "TENSION_PNG", "plot_distributions", "plot_learning_curve",
-           "plot_learning_curves", "plot_scorecard"]
+from .figure_io import pyplot, save_png
+from .scorecard_figure import plot_scorecard, read_card, scorecard_figure
+
+if TYPE_CHECKING:
+    from .config import TrainConfig
+
+__all__ = ["OFFSET_PNG", "TENSION_PNG", "curves_figure", "main", "plot_distributions",
+           "plot_learning_curve", "plot_learning_curves", "plot_scorecard", "read_card",
+           "scorecard_figure", "write_learning_curve"]
 
 OFFSET_PNG = "offset_distribution.png"
 TENSION_PNG = "tension_distribution.png"
-
-
-def _pyplot() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _violins(ax: Any, data: Sequence[np.ndarray], names: Sequence[str]) -> None:
@@ -72,7 +78,7 @@ def plot_distributions(samples: Mapping[str, Sequence[tuple[np.ndarray, np.ndarr
     :param title: a line above both figures (e.g. the env id and the seeds).
     :param labels: names shown instead of the policy names.
     """
-    plt = _pyplot()
+    plt = pyplot()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     labels = labels or {}
@@ -113,7 +119,7 @@ def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
     :param evaluations: the ``EvalCallback``'s ``evaluations.npz`` (None or missing: the
         references only).
     """
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax, ax_d) = plt.subplots(2, 1, figsize=(7.0, 5.6), sharex=True,
                                    gridspec_kw={"height_ratios": (3, 2)})
     best = max(references.items(), key=lambda kv: kv[1]) if references else None
@@ -144,18 +150,7 @@ def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
     if title:
         ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    return _save(plt, fig, path)
-
-
-def _save(plt: Any, fig: Any, path: str | os.PathLike[str]) -> Path:
-    """Write ``fig`` as a PNG at ``path`` through :func:`tlp_env.base.files.atomic_path`."""
-    out = Path(path)
-    try:
-        with atomic_path(out, suffix=".png") as tmp:
-            fig.savefig(tmp, dpi=110, format="png")
-    finally:
-        plt.close(fig)
-    return out
+    return save_png(plt, fig, path)
 
 
 # ---------------------------------------------------------------------------- seeds
@@ -192,8 +187,8 @@ def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str]],
     title = title or (f"{first.env_id}: {first.episodes} validation sea states (seeds "
                       f"{lo:_}-{hi:_})\nband: 95 % Student-t interval of the mean over "
                       "seeds; thin lines: each seed")
-    plt = _pyplot()
-    return _save(plt, curves_figure(plt, groups, refs, title), out)
+    plt = pyplot()
+    return save_png(plt, curves_figure(plt, groups, refs, title), out)
 
 
 def curves_figure(plt: Any, groups: Sequence[Any], references: Mapping[str, float],
@@ -239,161 +234,149 @@ def curves_figure(plt: Any, groups: Sequence[Any], references: Mapping[str, floa
     return fig
 
 
-# ---------------------------------------------------------------------------- scorecard
-def read_card(card: str | os.PathLike[str] | Mapping[str, Any]
-              ) -> tuple[dict[str, Any], dict[str, Any]]:
-    """The scorecard and the metadata of ``tlp evaluate --json``'s file (or of its dict).
-
-    :raises ValueError: one line naming the file: unreadable, not JSON, no ``scorecard``
-        with ``policies``, a policy without its ``all`` score.
-    """
-    import json
-
-    where = "the scorecard"
-    if isinstance(card, Mapping):
-        data: Any = card
-    else:
-        where = repr(str(card))
-        try:
-            data = json.loads(Path(card).read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise ValueError(f"{where} cannot be read: {exc}") from None
-    sc = data.get("scorecard") if isinstance(data, Mapping) else None
-    policies = sc.get("policies") if isinstance(sc, Mapping) else None
-    if not isinstance(policies, Mapping) or not policies:
-        raise ValueError(f"{where} has no scorecard with policies (the JSON of tlp evaluate "
-                         "--json on v1 or v2)")
-    for name, entry in policies.items():
-        if not isinstance(entry, Mapping) or not isinstance(entry.get("all"), Mapping) \
-                or "mean" not in entry["all"]:
-            raise ValueError(f"{where}: policy {name!r} has no score over all episodes")
-    meta = data.get("metadata")
-    return dict(sc), dict(meta) if isinstance(meta, Mapping) else {}
 
 
-def plot_scorecard(card: str | os.PathLike[str] | Mapping[str, Any],
-                   out: str | os.PathLike[str]) -> Path:
-    """Write the scorecard as a figure to ``out`` (a PNG).
+def write_learning_curve(config: TrainConfig, out: Path, references: dict[str, float]
+                         ) -> str | None:
+    """Write ``learning_curve.png`` (None if matplotlib is missing: a note on stderr)."""
+    from .learning_curve import CURVE_FILE, EVALUATIONS
 
-    Top: per regime (then all episodes, then the site-weighted score) the normalised score
-    of every policy (passive 0, the top reference 1, both drawn as lines) with its paired
-    stratified bootstrap 95 % interval as error bars, on a symlog axis (linear in [-1, 1],
-    logarithmic beyond: a controller that chatters scores -50 where the others lie in
-    [0, 1]). Below left: the paired difference of the mean return per episode from the
-    best deployable controller, with its interval; below right: the mean cost per episode
-    [s] with its interval, the limit as a line, and the episodes over it.
-
-    :param card: ``tlp evaluate --json``'s file (``{policies, scorecard, metadata}``) or
-        that dict.
-    :param out: the PNG to write (nothing else is written).
-    :raises ValueError: one line: the file cannot be read or holds no scorecard.
-    """
-    sc, meta = read_card(card)
-    plt = _pyplot()
-    return _save(plt, scorecard_figure(plt, sc, meta), out)
-
-
-def _errorbar(ax: Any, x: float, entry: Mapping[str, Any] | None, **kw: Any) -> bool:
-    """One point with its interval (nothing if the value is undefined); drawn or not."""
-    if not isinstance(entry, Mapping) or entry.get("mean") is None:
-        return False
-    mean, ci = float(entry["mean"]), entry.get("ci")
-    yerr = None
-    if isinstance(ci, (list, tuple)) and len(ci) == 2 and None not in ci:
-        yerr = [[max(mean - float(ci[0]), 0.0)], [max(float(ci[1]) - mean, 0.0)]]
-    ax.errorbar([x], [mean], yerr=yerr, capsize=2.5, lw=1.0, ms=4.5, **kw)
-    return True
+    lines = {"passive": references["passive"]} if "passive" in references else {}
+    others = {k: v for k, v in references.items() if k != "passive"}
+    if others:
+        best = max(others, key=others.__getitem__)
+        lines[f"best classical ({best})"] = others[best]
+    what = f" + residual on {config.residual}" if config.residual else ""
+    try:
+        plot_learning_curve(out / EVALUATIONS, lines, out / CURVE_FILE,
+                            title=f"{config.algo}{what}, {config.env_id}: "
+                                  f"{config.eval_episodes} validation sea states")
+    except ImportError:  # pragma: no cover
+        print("tlp train: no learning curve (pip install matplotlib)", file=sys.stderr)
+        return None
+    return CURVE_FILE
 
 
-def scorecard_figure(plt: Any, sc: Mapping[str, Any], meta: Mapping[str, Any]) -> Any:
-    """The figure of :func:`plot_scorecard` (returned open, for tests to read)."""
-    policies: Mapping[str, Any] = sc["policies"]
-    names = list(policies)
-    hidden = set(meta.get("not_deployable") or ())
-    label = {n: n + (" (not deployable)" if n in hidden else "") for n in names}
-    counts = dict(sc.get("regimes") or {})
-    columns = [*counts, "all"] + (["site"] if any("site" in e for e in policies.values())
-                                  else [])
-    n_all = next((e["all"].get("n") for e in policies.values() if e["all"].get("n")), None)
-    ticks = [f"{g}\n(n={counts[g]})" if g in counts else
-             (f"all\n(n={n_all})" if g == "all" and n_all else
-              "site-\nweighted" if g == "site" else g) for g in columns]
-    fig = plt.figure(figsize=(max(9.0, 1.3 * len(columns) + 2.5), 8.0))
-    grid = fig.add_gridspec(2, 2, height_ratios=(3, 2))
-    ax = fig.add_subplot(grid[0, :])
-    width = 0.8 / max(len(names), 1)
-    style = {n: {"color": f"C{j}", "fmt": "D" if n in hidden else "o",
-                 "mfc": "none" if n in hidden else f"C{j}"} for j, n in enumerate(names)}
-    for j, name in enumerate(names):
-        drawn = False
-        for i, g in enumerate(columns):
-            x = i + (j - (len(names) - 1) / 2) * width
-            drawn |= _errorbar(ax, x, policies[name].get(g),
-                               label=None if drawn else label[name], **style[name])
-    ax.axhline(0.0, color="0.35", lw=0.9, ls="--")
-    ax.axhline(1.0, color="0.1", lw=0.9, ls=":")
-    ax.set_yscale("symlog", linthresh=1.0)
-    from matplotlib.ticker import FuncFormatter
+# ---------------------------------------------------------------------------- command
+PROG = "python -m agents.plots"
 
-    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-    ends = [float(v) for e in policies.values() for g in columns
-            if isinstance(e.get(g), Mapping)
-            for v in (e[g].get("mean"), *(e[g].get("ci") or ())) if v is not None]
-    ax.set_ylim(1.3 * min(min(ends, default=0.0), -1.0) - 0.5,
-                10.0 * max(max(ends, default=1.0), 1.0))  # room above 1 for the legend
-    ax.set_xticks(range(len(columns)), ticks, fontsize=8)
-    for i in range(1, len(columns)):
-        ax.axvline(i - 0.5, color="0.85", lw=0.6)
-    ax.set_xlim(-0.5, len(columns) - 0.5)
-    ax.set_ylabel("normalised score (symlog: linear in [-1, 1])", fontsize=8)
-    ax.grid(axis="y", alpha=0.3)
-    ax.legend(fontsize=7, loc="upper center", ncol=len(names))
-    conf = float(sc.get("confidence") or 0.95)
-    top = sc.get("top") or "the top reference"
-    seeds = list(meta.get("seeds") or ())
-    where = (f"{meta.get('env_id', '')}: {len(seeds)} episodes, seeds {seeds[0]}..{seeds[-1]}"
-             if seeds else str(meta.get("env_id", "")))
-    ax.set_title(f"{where} (commit {meta.get('commit', 'unknown')})\nscore: passive 0 (dashed),"
-                 f" {top} 1 (dotted); {conf:.0%} paired stratified bootstrap intervals "
-                 f"({sc.get('n_bootstrap', '?')} replicates)", fontsize=8)
-    baseline = sc.get("baseline")
-    ax_d = fig.add_subplot(grid[1, 0])
-    ax_c = fig.add_subplot(grid[1, 1])
-    limit = None
-    for j, name in enumerate(names):
-        entry = policies[name]
-        diff = entry.get("difference")
-        if _errorbar(ax_d, j, diff, **style[name]):
-            ax_d.annotate(f"{diff['mean']:+.1f}", (j, diff["mean"]), textcoords="offset points",
-                          xytext=(5, 3), fontsize=7)
-        cost = entry.get("cost")
-        if _errorbar(ax_c, j, cost, **style[name]):
-            limit = cost.get("limit") if cost.get("limit") is not None else limit
-            over = cost.get("episodes_over_limit")
-            if over is not None and entry["all"].get("n"):
-                ax_c.annotate(f"{over}/{entry['all']['n']} over", (j, cost["mean"]),
-                              textcoords="offset points", xytext=(5, 3), fontsize=7)
-    ax_d.axhline(0.0, color="0.35", lw=0.9, ls="--")
-    ax_d.set_ylabel(f"return - {baseline or 'baseline'} [per episode]", fontsize=8)
-    ax_d.set_title(f"paired difference from the best deployable controller ({baseline})",
-                   fontsize=8)
-    if limit is not None:
-        ax_c.axhline(float(limit), color="C3", lw=1.0, ls="--",
-                     label=f"limit {float(limit):g} s per episode")
-        ax_c.legend(fontsize=7, loc="upper right")
-    ax_c.set_ylim(bottom=0.0)
-    ax_c.set_ylabel("cost [s per episode]", fontsize=8)
-    ax_c.set_title("cost (v2: time outside the watch circle) against its limit", fontsize=8)
-    for a in (ax_d, ax_c):
-        a.set_xticks(range(len(names)), [label[n].replace(" (", "\n(") for n in names],
-                     fontsize=7)
-        a.set_xlim(-0.6, len(names) - 0.4)
-        a.grid(axis="y", alpha=0.3)
-    fig.tight_layout()
-    return fig
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose mistakes are one line and status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        raise _UsageError(message)
+
+
+class _UsageError(Exception):
+    pass
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog=PROG, description="Figures of agents' trainings and evaluations.")
+    sub = p.add_subparsers(dest="figure", required=True, metavar="{curves,scorecard}")
+    c = sub.add_parser(
+        "curves", help="learning curves of several training runs (seeds)",
+        description="Mean validation return per episode against environment steps of "
+                    "tlp train runs, grouped by (algo, residual, lagrangian): per group the "
+                    "mean over seeds with its 95 %% Student-t interval over seeds (no band "
+                    "with one seed), each seed as a thin line; the references (passive and "
+                    "the tuned controllers on the same validation episodes) as lines. "
+                    "References: --references FILE, else those in the runs' run.json, "
+                    "else computed (minutes; progress on stderr).")
+    c.add_argument("runs", nargs="+", metavar="RUN_DIR", help="run directories of tlp train")
+    c.add_argument("--out", required=True, metavar="FILE.png", help="the figure to write")
+    how = c.add_mutually_exclusive_group()
+    how.add_argument("--references", metavar="FILE",
+                     help="JSON {name: mean return per validation episode} (or a run.json)")
+    how.add_argument("--compute-references", action="store_true",
+                     help="evaluate passive and the tuned controllers on the runs' "
+                          "validation episodes now (ignores those in run.json)")
+    how.add_argument("--no-references", action="store_true", help="draw no reference lines")
+    c.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="processes for --compute-references (default: all cores)")
+    c.add_argument("--title", default="", help="a line above the figure")
+    c.add_argument("--force", action="store_true", help="overwrite an existing --out")
+    s = sub.add_parser(
+        "scorecard", help="the scorecard of tlp evaluate --json as a figure",
+        description="Per regime, all episodes and site-weighted: the normalised score "
+                    "(passive 0, top reference 1) of each policy with its paired stratified "
+                    "bootstrap 95 %% interval; the paired difference from the best deployable "
+                    "controller; the cost against its limit.")
+    s.add_argument("card", metavar="CARD.json", help="the file of tlp evaluate --json")
+    s.add_argument("--out", required=True, metavar="FILE.png", help="the figure to write")
+    s.add_argument("--force", action="store_true", help="overwrite an existing --out")
+    return p
+
+
+def _check_out(out: str, force: bool, inputs: dict[str, str]) -> Path:
+    """--out: a .png that can be written, not an input, not existing without --force."""
+    if Path(out).suffix.lower() != ".png":
+        raise ValueError(f"--out {out!r} must name a .png file")
+    path = check_output_file(out, "--out", force=force)
+    refuse_input_as_output(path, inputs)
+    if importlib.util.find_spec("matplotlib") is None:
+        raise ValueError("the figures need matplotlib: pip install 'tlp-env[viz]'")
+    return path
+
+
+def _curves(args: argparse.Namespace) -> None:
+    from .learning_curve import curve_groups, read_references, read_run, reference_returns
+
+    runs = [read_run(d) for d in args.runs]  # every run read and checked before the work
+    groups = curve_groups(runs)
+    inputs = {f"{r.path / name}": str(r.path / name) for r in runs
+              for name in ("run.json", "eval/evaluations.npz")}
+    if args.references:
+        inputs["--references"] = args.references
+    out = _check_out(args.out, args.force, inputs)
+    references = None
+    if args.no_references:
+        references = {}
+    elif args.references:
+        references = read_references(args.references)
+    elif args.compute_references or any(r.references is None for r in runs):
+        from tlp_env.campaign.backends import check_worker_count, default_workers
+
+        check_worker_count("--workers", args.workers)
+        first = runs[0]
+        print(f"{PROG}: evaluating passive and the controllers on the {first.episodes} "
+              f"validation episodes of {first.env_id}", file=sys.stderr, flush=True)
+        references = reference_returns(first.env_id, first.env_kwargs, first.episodes,
+                                       progress=True, workers=args.workers or
+                                       default_workers(), label=f"{PROG} curves")
+    plot_learning_curves(args.runs, references, out, title=args.title)
+    for g in groups:
+        band = ("" if g.low is None else
+                f" (95 % t-interval {g.low[-1]:.1f} .. {g.high[-1]:.1f})")
+        print(f"  {g.name}: {len(g.runs)} seed(s) {[r.seed for r in g.runs]}, at "
+              f"{g.timesteps[-1]:,.0f} steps mean {g.mean[-1]:.1f}{band}")
+    print(f"wrote {out}")
+
+
+def _scorecard(args: argparse.Namespace) -> None:
+    card = read_card(args.card)  # checked before --out is touched
+    out = _check_out(args.out, args.force, {"CARD.json": args.card})
+    plot_scorecard({"scorecard": card[0], "metadata": card[1]}, out)
+    print(f"wrote {out}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``python -m agents.plots``; 0 on success, 2 for a mistake (one line on stderr),
+    4 if the figure could not be written."""
+    from tlp_env.base.files import WriteError
+
+    try:
+        args = _parser().parse_args(argv)
+        (_curves if args.figure == "curves" else _scorecard)(args)
+    except WriteError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 4
+    except (_UsageError, ValueError) as exc:
+        print(f"{PROG}: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
+        return 2
+    return 0
 
 
 if __name__ == "__main__":  # pragma: no cover - python -m agents.plots
-    from agents.plots_cli import main
-
     raise SystemExit(main())

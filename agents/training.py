@@ -68,7 +68,8 @@ from tlp_env.base.progress import Progress
 from .algorithms import ON_POLICY, algorithm_class, policy_name
 from .config import NOISE_KWARGS, TrainConfig
 from .env_ids import DEFAULT_ENV_ID, check_env_id, has_regimes
-from .learning_curve import CURVE_FILE, validation_references, write_learning_curve
+from .learning_curve import CURVE_FILE, validation_references
+from .plots import write_learning_curve
 from .sea_states import VALIDATION_SEED_START, draw_sea_states
 from .trust import DIGESTS_KEY, digest_table
 from .validation import check_env_kwargs, check_residual, check_train_out

@@ -35,7 +35,7 @@ from agents.plots import (
     plot_scorecard,
     scorecard_figure,
 )
-from agents.plots_cli import main as plots_main
+from agents.plots import main as plots_main
 from agents.scorecard import scorecard
 
 V2 = "tlp_env/StationKeeping-v2"
