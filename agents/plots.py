@@ -10,7 +10,8 @@
 * :func:`plot_learning_curves`: several training runs (seeds) of one or more algorithms:
   per group of seeds the mean validation return with its 95 % t-interval over seeds
   (:mod:`agents.learning_curve`), each seed as a thin line, the references as lines.
-* :func:`plot_scorecard`: the scorecard of ``tlp evaluate --json`` (:mod:`agents.scorecard`):
+* :func:`plot_scorecard` (:mod:`agents.scorecard_figure`): the scorecard of ``tlp evaluate
+  --json`` (:mod:`agents.scorecard`):
   per regime the normalised score of each policy with its 95 % interval, the paired
   difference from the best deployable controller and the cost against its limit.
 
