@@ -7,32 +7,50 @@
   (``eval/evaluations.npz``) against the timesteps, with horizontal lines for passive and
   the best classical controller on the same validation sea states:
   ``learning_curve.png``.
+* :func:`plot_learning_curves`: several training runs (seeds) of one or more algorithms:
+  per group of seeds the mean validation return with its 95 % t-interval over seeds
+  (:mod:`agents.learning_curve`), each seed as a thin line, the references as lines.
+* :func:`plot_scorecard` (:mod:`agents.scorecard_figure`): the scorecard of ``tlp evaluate
+  --json`` (:mod:`agents.scorecard`):
+  per regime the normalised score of each policy with its 95 % interval, the paired
+  difference from the best deployable controller and the cost against its limit.
+
+``python -m agents.plots curves RUN_DIR [RUN_DIR ...] --out F.png`` and
+``python -m agents.plots scorecard CARD.json --out F.png`` make the last two
+(:func:`main`: every input and ``--out`` are checked before the work, which for
+``curves`` may include minutes of reference episodes; a mistake is one line
+``python -m agents.plots: error: ...`` and status 2; only ``--out`` is written, an existing
+one refused without ``--force``). :func:`write_learning_curve` is ``tlp train``'s
+single-run ``learning_curve.png``.
 """
 
 from __future__ import annotations
 
+import argparse
+import importlib.util
 import os
+import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import numpy as np
 
-from tlp_env.base.files import atomic_path
+from tlp_env.base.files import atomic_path, refuse_input_as_output
+from tlp_env.base.paths import check_output_file
 
-__all__ = ["OFFSET_PNG", "TENSION_PNG", "plot_distributions", "plot_learning_curve"]
+from .figure_io import pyplot, save_png
+from .scorecard_figure import plot_scorecard, read_card, scorecard_figure
+
+if TYPE_CHECKING:
+    from .config import TrainConfig
+
+__all__ = ["OFFSET_PNG", "TENSION_PNG", "curves_figure", "main", "plot_distributions",
+           "plot_learning_curve", "plot_learning_curves", "plot_scorecard", "read_card",
+           "scorecard_figure", "write_learning_curve"]
 
 OFFSET_PNG = "offset_distribution.png"
 TENSION_PNG = "tension_distribution.png"
-
-
-def _pyplot() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _violins(ax: Any, data: Sequence[np.ndarray], names: Sequence[str]) -> None:
@@ -61,7 +79,7 @@ def plot_distributions(samples: Mapping[str, Sequence[tuple[np.ndarray, np.ndarr
     :param title: a line above both figures (e.g. the env id and the seeds).
     :param labels: names shown instead of the policy names.
     """
-    plt = _pyplot()
+    plt = pyplot()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     labels = labels or {}
@@ -102,7 +120,7 @@ def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
     :param evaluations: the ``EvalCallback``'s ``evaluations.npz`` (None or missing: the
         references only).
     """
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax, ax_d) = plt.subplots(2, 1, figsize=(7.0, 5.6), sharex=True,
                                    gridspec_kw={"height_ratios": (3, 2)})
     best = max(references.items(), key=lambda kv: kv[1]) if references else None
@@ -133,8 +151,233 @@ def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
     if title:
         ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    out = Path(path)
-    with atomic_path(out, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
-    return out
+    return save_png(plt, fig, path)
+
+
+# ---------------------------------------------------------------------------- seeds
+def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str]],
+                         references: Mapping[str, float] | None,
+                         out: str | os.PathLike[str], *, title: str = "") -> Path:
+    """Write the learning curves of several training runs (seeds) to ``out`` (a PNG).
+
+    Runs are grouped by ``(algo, residual, lagrangian)``
+    (:func:`agents.learning_curve.curve_groups`); per group: the mean over seeds of the
+    mean validation return per episode against the environment steps, its 95 % Student-t
+    interval over seeds as a band (none with one seed: the legend says so) and every seed
+    as a thin line. The references are horizontal lines; below, each group's mean (and
+    band) minus the best reference other than passive (the differences that matter are a
+    few per episode, invisible on the scale of the spread between sea states).
+
+    :param run_dirs: run directories of ``tlp train`` (``run.json``,
+        ``eval/evaluations.npz``), all validated on the same episodes.
+    :param references: name -> mean return per validation episode (e.g. passive,
+        baseline, damping, lqg on the same sea states); None: the runs'
+        ``validation_references`` if they all have them, else no lines.
+    :param out: the PNG to write (nothing else is written).
+    :param title: a line above the figure (default: the env id and validation seeds).
+    :raises ValueError: one line: a run that cannot be read, runs on different validation
+        episodes, a seed twice in a group (:func:`agents.learning_curve.curve_groups`).
+    """
+    from .learning_curve import curve_groups, read_run, run_references
+
+    runs = [read_run(d) for d in run_dirs]
+    groups = curve_groups(runs)
+    refs = dict(references) if references is not None else run_references(runs) or {}
+    first = runs[0]
+    lo, hi = first.validation_seeds
+    title = title or (f"{first.env_id}: {first.episodes} validation sea states (seeds "
+                      f"{lo:_}-{hi:_})\nband: 95 % Student-t interval of the mean over "
+                      "seeds; thin lines: each seed")
+    plt = pyplot()
+    return save_png(plt, curves_figure(plt, groups, refs, title), out)
+
+
+def curves_figure(plt: Any, groups: Sequence[Any], references: Mapping[str, float],
+                  title: str) -> Any:
+    """The figure of :func:`plot_learning_curves` (returned open, for tests to read)."""
+    others = {k: v for k, v in references.items() if k != "passive"}
+    best = max(others.items(), key=lambda kv: kv[1]) if others else None
+    rows = 2 if best is not None else 1
+    fig, axes = plt.subplots(rows, 1, figsize=(7.5, 3.4 + 2.4 * rows), sharex=True,
+                             squeeze=False, gridspec_kw={"height_ratios": (3, 2)[:rows]})
+    ax = axes[0, 0]
+    for k, group in enumerate(groups):
+        color = f"C{k}"
+        for run in group.runs:
+            ax.plot(run.timesteps, run.mean, color=color, lw=0.6, alpha=0.45)
+        ax.plot(group.timesteps, group.mean, color=color, lw=2.0, marker="o", ms=3,
+                label=group.label)
+        if group.low is not None:
+            ax.fill_between(group.timesteps, group.low, group.high, color=color, alpha=0.2,
+                            lw=0)
+    for j, (name, value) in enumerate(references.items()):
+        ax.axhline(value, color=f"C{len(groups) + j}", ls="--", lw=1.1,
+                   label=f"{name}: {value:.1f}")
+    ax.set_ylabel("mean return per validation episode")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title(title, fontsize=8)
+    if best is not None:
+        ax_d = axes[1, 0]
+        k_best = len(groups) + list(references).index(best[0])
+        ax_d.axhline(0.0, color=f"C{k_best}", ls="--", lw=1.1, label=best[0])
+        for k, group in enumerate(groups):
+            ax_d.plot(group.timesteps, group.mean - best[1], color=f"C{k}", lw=2.0,
+                      marker="o", ms=3, label=f"{group.name} - {best[0]}")
+            if group.low is not None:
+                ax_d.fill_between(group.timesteps, group.low - best[1], group.high - best[1],
+                                  color=f"C{k}", alpha=0.2, lw=0)
+        ax_d.set_ylabel(f"return - {best[0]}")
+        ax_d.grid(alpha=0.3)
+        ax_d.legend(fontsize=7, loc="lower right")
+    axes[-1, 0].set_xlabel("environment steps")
+    fig.tight_layout()
+    return fig
+
+
+
+
+def write_learning_curve(config: TrainConfig, out: Path, references: dict[str, float]
+                         ) -> str | None:
+    """Write ``learning_curve.png`` (None if matplotlib is missing: a note on stderr)."""
+    from .learning_curve import CURVE_FILE, EVALUATIONS
+
+    lines = {"passive": references["passive"]} if "passive" in references else {}
+    others = {k: v for k, v in references.items() if k != "passive"}
+    if others:
+        best = max(others, key=others.__getitem__)
+        lines[f"best classical ({best})"] = others[best]
+    what = f" + residual on {config.residual}" if config.residual else ""
+    try:
+        plot_learning_curve(out / EVALUATIONS, lines, out / CURVE_FILE,
+                            title=f"{config.algo}{what}, {config.env_id}: "
+                                  f"{config.eval_episodes} validation sea states")
+    except ImportError:  # pragma: no cover
+        print("tlp train: no learning curve (pip install matplotlib)", file=sys.stderr)
+        return None
+    return CURVE_FILE
+
+
+# ---------------------------------------------------------------------------- command
+PROG = "python -m agents.plots"
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose mistakes are one line and status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        raise _UsageError(message)
+
+
+class _UsageError(Exception):
+    pass
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog=PROG, description="Figures of agents' trainings and evaluations.")
+    sub = p.add_subparsers(dest="figure", required=True, metavar="{curves,scorecard}")
+    c = sub.add_parser(
+        "curves", help="learning curves of several training runs (seeds)",
+        description="Mean validation return per episode against environment steps of "
+                    "tlp train runs, grouped by (algo, residual, lagrangian): per group the "
+                    "mean over seeds with its 95 %% Student-t interval over seeds (no band "
+                    "with one seed), each seed as a thin line; the references (passive and "
+                    "the tuned controllers on the same validation episodes) as lines. "
+                    "References: --references FILE, else those in the runs' run.json, "
+                    "else computed (minutes; progress on stderr).")
+    c.add_argument("runs", nargs="+", metavar="RUN_DIR", help="run directories of tlp train")
+    c.add_argument("--out", required=True, metavar="FILE.png", help="the figure to write")
+    how = c.add_mutually_exclusive_group()
+    how.add_argument("--references", metavar="FILE",
+                     help="JSON {name: mean return per validation episode} (or a run.json)")
+    how.add_argument("--compute-references", action="store_true",
+                     help="evaluate passive and the tuned controllers on the runs' "
+                          "validation episodes now (ignores those in run.json)")
+    how.add_argument("--no-references", action="store_true", help="draw no reference lines")
+    c.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="processes for --compute-references (default: all cores)")
+    c.add_argument("--title", default="", help="a line above the figure")
+    c.add_argument("--force", action="store_true", help="overwrite an existing --out")
+    s = sub.add_parser(
+        "scorecard", help="the scorecard of tlp evaluate --json as a figure",
+        description="Per regime, all episodes and site-weighted: the normalised score "
+                    "(passive 0, top reference 1) of each policy with its paired stratified "
+                    "bootstrap 95 %% interval; the paired difference from the best deployable "
+                    "controller; the cost against its limit.")
+    s.add_argument("card", metavar="CARD.json", help="the file of tlp evaluate --json")
+    s.add_argument("--out", required=True, metavar="FILE.png", help="the figure to write")
+    s.add_argument("--force", action="store_true", help="overwrite an existing --out")
+    return p
+
+
+def _check_out(out: str, force: bool, inputs: dict[str, str]) -> Path:
+    """--out: a .png that can be written, not an input, not existing without --force."""
+    if Path(out).suffix.lower() != ".png":
+        raise ValueError(f"--out {out!r} must name a .png file")
+    path = check_output_file(out, "--out", force=force)
+    refuse_input_as_output(path, inputs)
+    if importlib.util.find_spec("matplotlib") is None:
+        raise ValueError("the figures need matplotlib: pip install 'tlp-env[viz]'")
+    return path
+
+
+def _curves(args: argparse.Namespace) -> None:
+    from .learning_curve import curve_groups, read_references, read_run, reference_returns
+
+    runs = [read_run(d) for d in args.runs]  # every run read and checked before the work
+    groups = curve_groups(runs)
+    inputs = {f"{r.path / name}": str(r.path / name) for r in runs
+              for name in ("run.json", "eval/evaluations.npz")}
+    if args.references:
+        inputs["--references"] = args.references
+    out = _check_out(args.out, args.force, inputs)
+    references = None
+    if args.no_references:
+        references = {}
+    elif args.references:
+        references = read_references(args.references)
+    elif args.compute_references or any(r.references is None for r in runs):
+        from tlp_env.campaign.backends import check_worker_count, default_workers
+
+        check_worker_count("--workers", args.workers)
+        first = runs[0]
+        print(f"{PROG}: evaluating passive and the controllers on the {first.episodes} "
+              f"validation episodes of {first.env_id}", file=sys.stderr, flush=True)
+        references = reference_returns(first.env_id, first.env_kwargs, first.episodes,
+                                       progress=True, workers=args.workers or
+                                       default_workers(), label=f"{PROG} curves")
+    plot_learning_curves(args.runs, references, out, title=args.title)
+    for g in groups:
+        band = ("" if g.low is None else
+                f" (95 % t-interval {g.low[-1]:.1f} .. {g.high[-1]:.1f})")
+        print(f"  {g.name}: {len(g.runs)} seed(s) {[r.seed for r in g.runs]}, at "
+              f"{g.timesteps[-1]:,.0f} steps mean {g.mean[-1]:.1f}{band}")
+    print(f"wrote {out}")
+
+
+def _scorecard(args: argparse.Namespace) -> None:
+    card = read_card(args.card)  # checked before --out is touched
+    out = _check_out(args.out, args.force, {"CARD.json": args.card})
+    plot_scorecard({"scorecard": card[0], "metadata": card[1]}, out)
+    print(f"wrote {out}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``python -m agents.plots``; 0 on success, 2 for a mistake (one line on stderr),
+    4 if the figure could not be written."""
+    from tlp_env.base.files import WriteError
+
+    try:
+        args = _parser().parse_args(argv)
+        (_curves if args.figure == "curves" else _scorecard)(args)
+    except WriteError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 4
+    except (_UsageError, ValueError) as exc:
+        print(f"{PROG}: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover - python -m agents.plots
+    raise SystemExit(main())
