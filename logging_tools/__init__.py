@@ -13,20 +13,9 @@ salvaged after a crash, replayed in rerun, re-simulated bit for bit.
     rec = read_recording(env.paths[0])
     rec.telemetry["surge"], rec.metadata["sea_state"]
 
-Modules, from the top down: :mod:`~logging_tools.recorder` (the ``gymnasium.Wrapper`` and
-its episode lifecycle) over :mod:`~logging_tools.signals` (SIGTERM, critical sections,
-``atexit``), :mod:`~logging_tools.episode_file` (the open file on ``mcap``'s writer, its
-channels and per-step messages, the flush clock), :mod:`~logging_tools.scene` (Foxglove
-scene geometry) and :mod:`~logging_tools.fields` (``step_fields``);
-:mod:`~logging_tools.reader` (on ``mcap``'s reader), :mod:`~logging_tools.salvage`
-(``tlp recover``) over :mod:`~logging_tools.scan` (its forward scan),
-:mod:`~logging_tools.resimulation`, :mod:`~logging_tools.replay` (the only one importing
-rerun); at the bottom :mod:`~logging_tools.mcap_format` (magic, limits, ``check_file``,
-the ``RecordingError`` classes), :mod:`~logging_tools.topics` (topic names, schema
-versions, frames), :mod:`~logging_tools.schemas` (protobuf messages) and
-:mod:`~logging_tools.geometry` (frames of the viewers, the numpy wave ramp). Recordings are
-data: nothing read from one is imported or called (``docs/telemetry.md``, "Trust"). Needs
-the ``telemetry`` extra: ``pip install 'tlp-env[telemetry]'``.
+The modules and their layers: ``docs/telemetry.md``, "Modules". Recordings are data:
+nothing read from one is imported or called ("Trust"). Needs the ``telemetry`` extra:
+``pip install 'tlp-env[telemetry]'``.
 """
 
 from __future__ import annotations

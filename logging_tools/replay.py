@@ -1,19 +1,11 @@
 """Replaying a recording in rerun (``tlp replay rec.mcap [--save out.rrd]``): the only
 module that imports rerun, and only when called.
 
-:func:`to_rerun` reads the recording (:func:`~logging_tools.read_recording`) and sends
-whole columns (``rr.send_columns``) on two timelines, ``sim_time`` (simulated seconds) and
-``step``. Entities:
-
-* ``world`` (3D, metres, ``Z`` up from the anchor, ``X`` along the waves):
-  ``world/tendon`` (line strip), ``world/hull`` (transform of the keel pin) with
-  ``world/hull/column`` (cylinder), ``world/water`` (surface line), ``world/seabed``;
-* ``side`` (2D side view, lateral displacements magnified ``lateral_scale`` times, depth
-  down): ``side/tendon``, ``side/hull``, ``side/water``;
-* ``plots/motion/*``, ``plots/tension/*``, ``plots/waves/*``, ``plots/control/*``,
-  ``plots/reward/*`` (time series, units in the series names).
-
-The layout (:func:`blueprint`) is declared apart from the data.
+:func:`to_rerun` reads the recording and sends whole columns (``rr.send_columns``) on the
+timelines ``sim_time`` [s] and ``step``: ``world/*`` in 3D (metres, ``Z`` up from the anchor,
+``X`` along the waves), ``side/*`` (2D side view, lateral displacements magnified, depth
+down) and ``plots/*`` time series; the entities are listed in ``docs/telemetry.md``
+("rerun"). The layout (:func:`blueprint`) is declared apart from the data.
 """
 
 from __future__ import annotations

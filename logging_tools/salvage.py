@@ -1,29 +1,13 @@
 """Salvaging recordings that were not finished or are damaged (``tlp recover in.mcap -o
 out.mcap``).
 
-A recorder killed with SIGKILL leaves an MCAP file without its summary and footer, possibly
-cut inside a record; a disk or a copy may also damage bytes anywhere. :func:`recover` reads
-the data section front to back, one record at a time with ``mcap``'s record parsers
-(:mod:`~logging_tools.scan`), and writes a complete, indexed file with ``mcap``'s writer
-and a ``tlp_env.recovery`` metadata record saying what was kept and what was damaged:
-
-* every chunk whose CRC holds is kept, with the schema, channel, message, metadata and
-  attachment records in it or between chunks;
-* on a record it cannot use (unknown opcode, a length beyond the end of the file, a chunk
-  whose CRC fails, a record that does not parse to its length) the scan *resynchronises*:
-  it looks forward for the next record it can verify (a chunk whose CRC holds, or a
-  schema, channel or metadata record that parses exactly to its length), so one damaged
-  record costs only its own bytes; the look-ahead reads the file in blocks (bounded
-  memory, also for a sparse file of many GiB);
-* a schema of this project's topics that does not parse or does not describe a subset of
-  this project's message, or that was lost with a damaged chunk, is reported and rebuilt
-  from the project's own definition (:mod:`~logging_tools.schemas`), as is a channel of a
-  recording of this project's recorder (which registers its topics in a fixed order);
-* a metadata entry of this project (``tlp_env.*``) whose value is not UTF-8 JSON is
-  reported and left out (metadata records have no CRC: a change that stays valid JSON
-  cannot be detected).
-
-The source is only read; nothing in it is imported or executed.
+:func:`recover` reads the data section front to back with ``mcap``'s record parsers
+(:mod:`~logging_tools.scan`, which resynchronises after a damaged record) and writes a
+complete, indexed file with ``mcap``'s writer and a ``tlp_env.recovery`` metadata record
+saying what was kept and what was damaged; schemas and channels of this project's topics
+that were damaged or lost are rebuilt from :mod:`~logging_tools.schemas`. What is kept and
+why: ``docs/telemetry.md``, "Crash behaviour". The source is only read; nothing in it is
+imported or executed.
 """
 
 from __future__ import annotations

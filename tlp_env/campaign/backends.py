@@ -1,32 +1,14 @@
-"""Where the runs execute: in-process, on a local process pool, or on a Dask cluster.
+"""Where the runs execute: :class:`SerialBackend` (in-process, ``workers=1``),
+:class:`ProcessBackend` (a reused ``"spawn"`` or ``"forkserver"`` pool) or
+:class:`DaskBackend` (a scheduler address, or a ``LocalCluster`` it starts and stops).
 
 Every backend maps :func:`~.worker.execute` over the pending :class:`~.spec.RunTask` s and
-yields the results as they finish (in any order); the caller writes each one to disk at
-once. Results depend only on the task, so all backends give bit-identical numbers.
-
-* :class:`SerialBackend` — in this process (``workers=1``).
-* :class:`ProcessBackend` — a pool of worker processes started once and reused (numba
-  loads its on-disk cache once per process, < 2 s), with the ``"spawn"`` start method by
-  default (``"forkserver"`` also works; plain ``fork`` of a process that has loaded numba's
-  compiled code is avoided).
-* :class:`DaskBackend` — ``distributed.Client`` to a scheduler address, or a
-  ``LocalCluster`` of ``n`` single-threaded worker processes it starts (and stops).
-  Workers need ``tlp-env`` installed; results travel back to this process.
-
-The pools start lazily, at the first non-empty :meth:`map_unordered`, and one backend may
-serve several campaigns (``with ProcessBackend(2) as b: run(s1, d1, backend=b); ...``).
-
-Local worker processes never outlive the process that started them: a SIGKILL of
-``tlp campaign`` would otherwise leave them (and multiprocessing's resource tracker, which
-waits for them) blocked on a pipe for ever. Each worker runs :func:`watch_parent` when it
-starts: on Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` (armed only when the pool was started
-by the main thread, since the signal follows the thread that started the worker), and
-everywhere a daemon thread that ends the worker with ``os._exit`` within
-:data:`PARENT_POLL` seconds of its parent's death.
-
-A Dask scheduler address is connected to with a timeout (:data:`CONNECT_TIMEOUT`, 10 s);
-:func:`connect_scheduler` raises :class:`SchedulerError` (a ``ValueError``, one line
-naming ``--scheduler``) when nothing answers.
+yields the results as they finish, in any order; results depend only on the task, so all
+backends give bit-identical numbers. Pools start at the first non-empty
+:meth:`map_unordered`; one backend may serve several campaigns. Local workers never outlive
+their parent (:func:`watch_parent`); a scheduler is connected to within
+:data:`CONNECT_TIMEOUT` or :class:`SchedulerError` names ``--scheduler``.
+``docs/campaigns.md`` ("Where runs execute") has the details.
 """
 
 from __future__ import annotations

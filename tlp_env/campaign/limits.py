@@ -1,31 +1,10 @@
 """Size limits of a campaign, checked when the spec is read (before any run starts).
 
-A spec that would exhaust the memory of a worker, run for days per simulation or build a
-design too large to hold is refused with a :class:`~.tables.SpecError` that names the key,
-states what the campaign would need and the limit. The limits and their reasons:
-
-========================== ============ =====================================================
-limit                      value        why
-========================== ============ =====================================================
-:data:`MAX_RUN_BYTES`      2 GiB        output arrays of one run (simulator output, worker
-                                        series): one worker per core must fit in the RAM of
-                                        an ordinary machine (8 cores x 2 GiB = 16 GiB)
-:data:`MAX_STEPS`          1e8          time steps of one run (a lower bound: duration over
-                                        the smaller of output_dt and numerics.dt): at about
-                                        10 us per step (50 nodes, measured) that is about
-                                        17 min per run; a longer single simulation is not a
-                                        campaign (use ``tlp simulate``)
-:data:`MAX_RUNS`           100 000      runs of one campaign: the design and the tasks are
-                                        built in memory up front (1e6 runs took 30 s before
-                                        the first run), each run is one file in one
-                                        directory, and the result is assembled from all of
-                                        them in memory
-:data:`MAX_RESULT_BYTES`   4 GiB        the combined result (``campaign.nc``); assembling it
-                                        holds about twice that in memory
-:data:`MIN_STEADY_SAMPLES` 32           samples after the wave ramp: two of the shortest
-                                        Welch segment (16 samples, 3 averages with 50 %
-                                        overlap) so that every statistic and PSD is defined
-========================== ============ =====================================================
+A spec beyond them is refused with a :class:`~.tables.SpecError` that names the key, states
+what the campaign would need and the limit: :data:`MAX_RUN_BYTES` (2 GiB of one run's
+output arrays), :data:`MAX_STEPS` (1e8 time steps of one run), :data:`MAX_RUNS` (100 000),
+:data:`MAX_RESULT_BYTES` (4 GiB of ``campaign.nc``) and :data:`MIN_STEADY_SAMPLES` (32
+samples after the wave ramp). Their reasons: ``docs/campaigns.md``, "Limits".
 """
 
 from __future__ import annotations

@@ -1,26 +1,12 @@
 """One campaign at a time per directory: an exclusive lock on ``DIR/.campaign.lock``.
 
-Two campaigns writing the same ``DIR`` would mix their runs (or, started together, one would
-find ``runs/`` without ``campaign.json`` and refuse with a misleading message).
-:func:`campaign_lock` takes an exclusive ``fcntl.flock`` on ``DIR/.campaign.lock`` for the
-whole campaign and writes the holder into it (pid, host, start time); a second campaign on
-the same ``DIR`` fails at once with :class:`CampaignLockedError` naming the holder.
-
-The kernel releases a ``flock`` when its holder dies, so a lock file left by a killed
-campaign (its pid dead) is stale and simply taken over. The lock file is opened
-close-on-exec, so worker processes never inherit it. It works on local file systems (and
-on NFS where ``flock`` is supported); without ``fcntl`` (Windows) there is no lock.
-
-The lock file is opened ``O_NOFOLLOW`` and must be a regular file with one link: a link
-(symbolic or hard) or anything else planted at ``DIR/.campaign.lock`` is refused with one
-line (:class:`LockFileError`) and never truncated or written through.
-
-Why not the ``filelock`` package (STYLE.md prefers well-kept libraries)? Its 3.x releases,
-still what many environments resolve, open the lock with ``O_RDWR | O_CREAT | O_TRUNC``
-and follow a planted link, truncating its target (the very bug this module had); only 4.x
-adds ``O_NOFOLLOW``. And the lock file here carries its holder (pid, host, start time) so
-that a refused campaign can name it, which ``filelock`` does not record. The flock itself is
-a dozen lines.
+:func:`campaign_lock` holds an exclusive ``fcntl.flock`` for the whole campaign and writes
+the holder (pid, host, start time) into the file; a second campaign on ``DIR`` fails at once
+with :class:`CampaignLockedError` naming the holder. The kernel drops the lock when its
+holder dies, so a killed campaign's lock file is taken over. The file is opened
+close-on-exec and ``O_NOFOLLOW`` and must be a regular file with one link (else
+:class:`LockFileError`, never truncated or written through); without ``fcntl`` (Windows)
+there is no lock. Why not the ``filelock`` package: ``docs/campaigns.md``, "Resuming".
 """
 
 from __future__ import annotations

@@ -1,19 +1,10 @@
-"""Campaign figures (PNG) in the styles of the paper's Figs. 9-13.
+"""Campaign figures (PNG) in the styles of the paper's Figs. 9-13 (``docs/campaigns.md``,
+"Figures and report").
 
 The only module of the package that imports matplotlib (through ``matplotlib.figure.Figure``,
-no pyplot state, no GUI backend). Every function takes the campaign dataset of
-:func:`tlp_env.campaign.store.assemble` and writes one PNG, returning its path.
-
-============ ===============================================================================
-function     figure
-============ ===============================================================================
-overlay      the runs' time series overlaid, one panel per output (Figs. 9 and 11)
-band         mean and mean +/- one standard deviation across runs over time (Fig. 12)
-spread       max - min across runs over time (Fig. 13)
-profiles     tendon shape at the snapshot times (Fig. 10)
-psd          power spectral densities of the outputs (runs overlaid, or their mean and range)
-scatter      each statistic of each output against one varied parameter
-============ ===============================================================================
+no pyplot state, no GUI backend). Every function (``overlay``, ``band``, ``spread``,
+``profiles``, ``psd``, ``scatter``) takes the campaign dataset of
+:func:`tlp_env.campaign.store.assemble`, writes one PNG and returns its path.
 """
 
 from __future__ import annotations

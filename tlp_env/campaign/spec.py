@@ -1,43 +1,10 @@
 """Campaign specifications: TOML parsing, validation and the runs they define.
 
-A spec is a TOML file (or the equivalent dict); ``docs/campaigns.md`` documents every key.
-Example::
-
-    [campaign]
-    name = "cd_monte_carlo"
-    seed = 15
-    wave_seeds = "common"          # "per_run" (default), "per_sample" or "common"
-
-    [simulation]
-    preset = "tall_tlp"
-    duration = 1200.0              # [s], includes the wave ramp
-    start = "static"               # or "rest"
-    tendon_loads = "all"           # "all", "hull" or an int k
-
-    [sea]                          # SeaState fields (SI)
-    hs = 15.0
-    current_tidal = -1.0
-
-    [fixed]                        # dotted TLPConfig paths
-    "hydro.cm" = 2.0
-
-    [[vary]]                       # a sampled parameter
-    path = "hydro.cd"
-    distribution = "uniform"
-    low = 0.6
-    high = 2.0
-
-    [sampling]
-    method = "random"              # or "lhs"
-    count = 20
-
-    [outputs]
-    series = ["pitch", "surge", "setdown", "tension_top"]
-    tendon_heights = [825.0]       # tendon surge at these heights above the anchor [m]
-
-Every key is checked: an unknown or invalid key raises :class:`SpecError` naming it (e.g.
-``vary[0].high``). The values of varied parameters are *samples*: a value the model rejects
-(``hydro.cd = -1``) makes that run fail with ``"invalid sample: ..."``, not the spec.
+A spec is a TOML file (or the equivalent dict); ``docs/campaigns.md`` ("The spec") documents
+every key with an example. Every key is checked: an unknown or invalid key raises
+:class:`SpecError` naming it (e.g. ``vary[0].high``). The values of varied parameters are
+*samples*: a value the model rejects (``hydro.cd = -1``) makes that run fail with
+``"invalid sample: ..."``, not the spec.
 """
 
 from __future__ import annotations

@@ -1,22 +1,10 @@
 """Statistics of response time series and of campaigns (numpy and scipy only).
 
-Per output and run (after the wave ramp):
-
-============== ========================================================================
-statistic      definition
-============== ========================================================================
-mean, std      sample mean and (population) standard deviation
-min, max       extremes
-highest_third  mean of the highest third of the zero-up-crossing double amplitudes
-               (trough-to-crest heights of the cycles about the mean): the response's
-               "significant" double amplitude, the analogue of ``H_1/3`` (about ``4 std``
-               for a narrow-band Gaussian process); ``nan`` without a full cycle
-peak_frequency angular frequency [rad/s] of the largest value of the Welch PSD (zero
-               frequency excluded)
-============== ========================================================================
-
-Power spectral densities are one-sided, in ``unit^2 s / rad`` against angular frequency
-[rad/s], so that their integral over ``omega`` is the variance.
+Per output and run, after the wave ramp: ``mean``, ``std`` (population), ``min``, ``max``,
+``highest_third`` (:func:`highest_third`) and ``peak_frequency`` [rad/s] of the Welch PSD
+(zero frequency excluded); definitions in ``docs/campaigns.md``, "Results". Power spectral
+densities are one-sided, in ``unit^2 s / rad`` against angular frequency [rad/s], so that
+their integral over ``omega`` is the variance.
 """
 
 from __future__ import annotations

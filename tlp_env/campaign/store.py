@@ -1,24 +1,13 @@
 """The on-disk campaign directory: finished runs, resumption, the combined result file.
 
-Layout of ``DIR``::
-
-    DIR/campaign.json        the normalised spec and its hash (written first)
-    DIR/spec.toml            the spec as given (when read from a file)
-    DIR/runs/run_00012.npz   one file per finished run (written atomically as it finishes)
-    DIR/campaign.nc          all runs in one NetCDF file (xarray), with spec and versions
-    DIR/figures/*.png, DIR/report.md
-
-A run file holds the run's JSON metadata and its arrays (statistics, PSDs, tendon profiles,
-time series). Every file here is written by :mod:`tlp_env.base.files` (an exclusive temporary
-file moved into place with ``os.replace``, the mode the umask gives, a link at the name
-replaced and never followed), so a killed campaign, a full disk or a file-size limit leaves
-only complete run files; running the same spec again skips them. A run file counts as done
-only when it reads back whole and matches the spec (:func:`verify_run`: every array read,
-so the zip's CRC is checked, with the shapes the spec implies); anything else (truncated,
-empty, a flipped bit, another shape) is run again. A directory whose spec hash differs
-refuses to resume (``restart=True`` discards its runs).
-
-Run files need only numpy; assembling :func:`assemble` needs xarray, writing it netCDF4.
+``DIR`` holds ``campaign.json`` (the normalised spec and its hash, written first),
+``spec.toml``, ``runs/run_00012.npz`` (one file per finished run: its JSON metadata and
+arrays, written by :mod:`tlp_env.base.files` as it finishes), ``campaign.nc`` (all runs,
+xarray/NetCDF), ``figures/*.png`` and ``report.md``. A run file counts as done only when it
+reads back whole and matches the spec (:func:`verify_run`); anything else is run again. A
+directory whose spec hash differs refuses to resume (``restart=True`` discards its runs).
+Details: ``docs/campaigns.md``, "Resuming, failures and tendon slack". Run files need only
+numpy; :func:`assemble` needs xarray, writing it netCDF4.
 """
 
 from __future__ import annotations

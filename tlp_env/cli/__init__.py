@@ -1,24 +1,14 @@
-"""The ``tlp`` command line: the top layer of tlp-env.
+"""The ``tlp`` command line: the top layer of tlp-env (it imports downward, nothing imports
+it).
 
-It imports downward (the core of :mod:`tlp_env`, :mod:`logging_tools`, :mod:`agents`,
-:mod:`tlp_env.campaign`) and nothing imports it. One module per group of commands:
-
-* :mod:`.simulate` — ``tlp simulate``;
-* :mod:`.run` — ``tlp run``, one recorded episode (the main job);
-* :mod:`.replay` — ``tlp replay``, ``tlp recover``;
-* :mod:`.campaign` — ``tlp campaign``;
-* :mod:`.agents` — ``tlp train``, ``tlp evaluate``;
-* :mod:`.common`, :mod:`.summary`, :mod:`.errors` — shared flags, the summary table, and
-  the one error type (:class:`~.errors.UsageError`).
-
-``tlp --help`` (and ``tlp`` with no or an unknown command) builds a parser of the command
-names and their one-line help from :data:`COMMANDS` and imports none of the command
-modules, so it loads neither numpy's dependants (scipy, numba) nor gymnasium; ``tlp
-COMMAND ...`` builds that command's parser only. Building any parser imports nothing
-heavy: gymnasium, mcap, rerun, stable-baselines3, torch, xarray and dask load when a
-command runs. Every user mistake ends in one line
-``tlp: error: ...`` on stderr and exit status 2, before any long work and without leaving
-a partial output file; a missing optional extra says what to install.
+One module per group of commands: :mod:`.simulate`, :mod:`.run` (``tlp run``), :mod:`.replay`
+(``replay``, ``recover``), :mod:`.campaign`, :mod:`.agents` (``train``, ``evaluate``);
+:mod:`.common`, :mod:`.summary` and :mod:`.errors` hold the shared flags, the summary table
+and :class:`~.errors.UsageError`. ``tlp --help`` builds a parser from :data:`COMMANDS` and
+imports no command module; heavy libraries load only when a command runs. Every user
+mistake ends in one line ``tlp: error: ...`` on stderr and exit status 2, before any long
+work and without leaving a partial output file; a missing optional extra says what to
+install.
 """
 
 from __future__ import annotations
