@@ -271,9 +271,7 @@ class Recording:
                 f"{path}: cannot read the MCAP summary or metadata ({type(exc).__name__}: "
                 f"{exc}); {recover_hint(path)}") from exc
         self.message_counts: dict[str, int] = {}
-        self._channels: dict[int, Any] = {}
         if summary is not None:
-            self._channels = dict(summary.channels)
             counts = summary.statistics.channel_message_counts if summary.statistics else {}
             for cid, channel in summary.channels.items():
                 self.message_counts[channel.topic] = int(counts.get(cid, 0))

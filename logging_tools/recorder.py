@@ -122,9 +122,6 @@ class McapRecorder(gym.Wrapper):
         Replace an existing file of the same name (its name is unlinked first: a link there
         is removed, never written through). Without it an existing file, or another
         recorder writing that name, is a :class:`~tlp_env.base.files.WriteError`.
-    fast_path : bool
-        Ignored (there is one way to write a step since the compiled writer was removed;
-        kept so that old calls still work).
 
     Raises
     ------
@@ -140,8 +137,7 @@ class McapRecorder(gym.Wrapper):
                  water_points: int = 41,
                  water_half_width: float = 200.0, fsync: bool = False,
                  name: str | None = None, sub_env: int | None = None,
-                 handle_sigterm: bool = True, overwrite: bool = False,
-                 fast_path: bool = True) -> None:
+                 handle_sigterm: bool = True, overwrite: bool = False) -> None:
         super().__init__(env)
         if compression not in _COMPRESSION:
             raise ValueError(f"compression must be one of {_COMPRESSION}, got {compression!r}")

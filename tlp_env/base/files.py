@@ -44,11 +44,6 @@ __all__ = ["WriteError", "atomic_path", "atomic_write", "library_write_error", "
 
 PathLike = str | os.PathLike[str]
 
-#: errno values of a write that failed for lack of room or permission (not a program error)
-STORAGE_ERRNOS = frozenset(e for e in (errno.ENOSPC, errno.EFBIG, errno.EROFS,
-                                       getattr(errno, "EDQUOT", None), errno.EACCES,
-                                       errno.EPERM, errno.EIO) if e is not None)
-
 _REASONS = {errno.ENOSPC: "no space left on the device",
             errno.EFBIG: "the file is larger than the file-size limit allows",
             errno.EROFS: "the file system is read-only",
