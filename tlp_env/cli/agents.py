@@ -42,8 +42,6 @@ from .errors import UsageError, one_line_failures
 
 __all__ = ["build_evaluate", "build_train", "run_evaluate", "run_train"]
 
-_TRUST = TRUST_NOTE
-
 
 # ---------------------------------------------------------------------------- train
 #: TrainConfig field -> the flag of ``tlp train`` that sets it.
@@ -100,12 +98,7 @@ def run_train(args: argparse.Namespace) -> int:
         data = read_config_file(args.config) if args.config else {}
     except ValueError as exc:  # names the file
         raise UsageError(str(exc)) from None
-    flags = {"algo": args.algo, "timesteps": args.timesteps, "seed": args.seed,
-             "n_envs": args.n_envs, "vec_env": args.vec_env, "eval_freq": args.eval_freq,
-             "eval_episodes": args.eval_episodes, "checkpoint_freq": args.checkpoint_freq,
-             "tensorboard": args.tensorboard, "progress_bar": args.progress,
-             "env_id": args.env, "residual": args.residual,
-             "residual_scale": args.residual_scale, "residual_filter": args.residual_filter}
+    flags = {k: getattr(args, f[2:].replace("-", "_")) for k, f in _TRAIN_FLAGS.items()}
     data.update({k: v for k, v in flags.items() if v is not None})
     if args.env is not None:
         check_env_id(args.env)
@@ -213,8 +206,7 @@ def build_train(sub: Any) -> None:
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="progress on stderr: set-up, references, timesteps (default: on)")
     p.add_argument("--command-line", default=None, help=argparse.SUPPRESS)
-    p.set_defaults(func=run_train)
-    p.set_defaults(_parser=p)
+    p.set_defaults(func=run_train, _parser=p)
 
 
 # ---------------------------------------------------------------------------- evaluate
@@ -344,8 +336,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
                                  args.model)
     policies = _selected(policies, args.policies)
     sets = {seed_set(args.seed), seed_set(args.seed + args.episodes - 1)}
-    on = f" of {env_id}"
-    print(f"tlp evaluate: {', '.join(policies)} on {args.episodes} sea states{on}, seeds "
+    print(f"tlp evaluate: {', '.join(policies)} on {args.episodes} sea states of {env_id}, seeds "
           f"{args.seed}..{args.seed + args.episodes - 1} ({'/'.join(sorted(sets))} set)")
     if sets != {"test"}:
         print("  note: not the held-out test set (seeds from 10,000,000; agents/sea_states.py)")
@@ -431,7 +422,7 @@ def build_evaluate(sub: Any) -> None:
                     "a table of the hard episodes (storm or eddy) and plots of the "
                     "distributions; on v1 also the preview oracle (not deployable: it reads "
                     "the future wind and current). "
-                    f"{_TRUST} Needs the rl extra.",
+                    f"{TRUST_NOTE} Needs the rl extra.",
     )
     p.add_argument("model", metavar="MODEL",
                    help="a model .zip or run directory of tlp train (trusted files only: "
@@ -477,5 +468,4 @@ def build_evaluate(sub: Any) -> None:
     p.add_argument("--force", action="store_true",
                    help="overwrite an existing --json file, --plots PNGs or --record "
                         "recordings (refused without it)")
-    p.set_defaults(func=run_evaluate)
-    p.set_defaults(_parser=p)
+    p.set_defaults(func=run_evaluate, _parser=p)

@@ -188,5 +188,4 @@ def build(sub: Any) -> None:
                         "elsewhere")
     p.add_argument("--start-method", choices=("spawn", "forkserver"), default="spawn",
                    help="start method of local worker processes")
-    p.set_defaults(func=run_campaign)
-    p.set_defaults(_parser=p)
+    p.set_defaults(func=run_campaign, _parser=p)

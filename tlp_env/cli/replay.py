@@ -110,8 +110,7 @@ def build_replay(sub: Any) -> None:
     p.add_argument("--lateral-scale", type=float, default=10.0,
                    help="magnification of lateral displacements in the side view [-]")
     p.add_argument("--force", action="store_true", help="overwrite an existing --save file")
-    p.set_defaults(func=run_replay)
-    p.set_defaults(_parser=p)
+    p.set_defaults(func=run_replay, _parser=p)
 
 
 @one_line_failures()
@@ -149,5 +148,4 @@ def build_recover(sub: Any) -> None:
     p.add_argument("--out", "-o", "--output", dest="out", required=True, metavar="OUT.mcap",
                    help="the salvaged .mcap file to write (not the input)")
     p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
-    p.set_defaults(func=run_recover)
-    p.set_defaults(_parser=p)
+    p.set_defaults(func=run_recover, _parser=p)

@@ -377,5 +377,4 @@ def build(sub: Any) -> None:
                    help="simulated seconds between flushes to disk [s]: a killed run loses "
                         "at most this much (default: the recorder's, 5 s)")
     p.add_argument("--no-rrd", action="store_true", help="do not write the rerun .rrd file")
-    p.set_defaults(func=run_run)
-    p.set_defaults(_parser=p)
+    p.set_defaults(func=run_run, _parser=p)

@@ -122,5 +122,4 @@ def build(sub: Any) -> None:
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="simulated time done on stderr (default: on for runs of an hour or more)")
-    p.set_defaults(func=run_simulate)
-    p.set_defaults(_parser=p)
+    p.set_defaults(func=run_simulate, _parser=p)
