@@ -110,13 +110,9 @@ class Columns:
                 self.repeated.append(fd.name)
             else:
                 self.scalars.append(fd.name)
-        self.data: dict[str, list[Any]] = {}
+        self.data: dict[str, list[Any]] = {name: [] for name in self.scalars + self.repeated}
+        self.data.update({f"{name}.{sub}": [] for name, subs in self.nested for sub in subs})
         self.map_data: dict[str, list[dict[str, float]]] = {name: [] for name in self.maps}
-        for name in self.scalars + self.repeated:
-            self.data[name] = []
-        for name, subs in self.nested:
-            for sub in subs:
-                self.data[f"{name}.{sub}"] = []
         self.n = 0
 
     def add(self, msg: Any) -> None:
@@ -134,12 +130,8 @@ class Columns:
         self.n += 1
 
     def arrays(self) -> dict[str, np.ndarray]:
-        out: dict[str, np.ndarray] = {}
-        for key, values in self.data.items():
-            if key in self.repeated:
-                out[key] = _stack(values)
-            else:
-                out[key] = _array(values)
+        out = {key: _stack(values) if key in self.repeated else _array(values)
+               for key, values in self.data.items()}
         for name, rows in self.map_data.items():
             keys = sorted({k for row in rows for k in row})
             for key in keys:
@@ -178,9 +170,6 @@ def _fill_info(arrays: dict[str, np.ndarray]) -> None:
             arrays[col][gaps] = arrays[key][gaps]
 
 
-_KNOWN_TOPICS = (TOPIC_TELEMETRY, TOPIC_TENDON, TOPIC_TRANSFORM, TOPIC_SCENE)
-
-
 def _schema_fields(schema: Any) -> set[str] | None:
     """The field names of an MCAP protobuf schema's message (None if it cannot be read)."""
     from google.protobuf import descriptor_pb2
@@ -203,8 +192,8 @@ def _class_for(schema: Any, cache: dict[int, Any]) -> Any:
     if schema.id in cache:
         return cache[schema.id]
     cls = None
-    for topic in _KNOWN_TOPICS:
-        if TOPICS[topic].schema == schema.name:
+    for topic, spec in TOPICS.items():
+        if spec.schema == schema.name:
             cls = schemas.message_class(topic)
     fields = _schema_fields(schema) if cls is not None else None
     if fields is not None and fields != {f.name for f in cls.DESCRIPTOR.fields}:

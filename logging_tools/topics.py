@@ -1,19 +1,10 @@
 """Topic names, schema names and versions, frames and metadata record names of a tlp-env
-MCAP recording: the one place where they are defined.
+MCAP recording: the one place where they are defined (:data:`TOPICS`; the table of
+``docs/telemetry.md``, "Topics and schemas").
 
-A recording holds one episode of one (sub-)environment. Its channels:
-
-=========================  ==================================  ==========================
-topic                      schema (protobuf)                   what, when
-=========================  ==================================  ==========================
-``/tlp/telemetry``         ``tlp_env.telemetry.Step``          every scalar, every step
-``/tlp/tendon``            ``tlp_env.telemetry.TendonState``   tendon shape, every step
-``/tlp/hull/transform``    ``foxglove.FrameTransform``         hull pose, every step
-``/tlp/scene``             ``foxglove.SceneUpdate``            tendon, hull, water geometry
-=========================  ==================================  ==========================
-
-Message log and publish times are the **simulated** time in nanoseconds (an episode starts
-at 0), so two recordings of the same episode are identical but for their ``created_utc``.
+A recording holds one episode of one (sub-)environment. Message log and publish times are
+the **simulated** time in nanoseconds (an episode starts at 0), so two recordings of the
+same episode are identical but for their ``created_utc``.
 """
 
 from __future__ import annotations
