@@ -20,7 +20,6 @@ import itertools
 import os
 import re
 import time
-import unicodedata
 import weakref
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -29,6 +28,7 @@ from typing import Any
 import gymnasium as gym
 
 from tlp_env.base.paths import check_file_name
+from tlp_env.base.validation import check_name
 
 from . import signals
 from .episode_file import EpisodeFile
@@ -49,15 +49,11 @@ _instance_counter = itertools.count()
 
 
 def check_recording_name(name: Any, flag: str = "name") -> str:
-    """``name`` if it is a plain file name without control characters (a newline, a NUL, an
-    escape sequence would garble a terminal or a listing), else a ValueError naming
+    """``name`` if it is a plain file name (:func:`~tlp_env.base.paths.check_file_name`)
+    without control characters (a newline, a NUL, an escape sequence would garble a terminal
+    or a listing; :func:`~tlp_env.base.validation.check_name`), else a ValueError naming
     ``flag``."""
-    check_file_name(name, flag)
-    bad = next((c for c in name if unicodedata.category(c) in ("Cc", "Cf", "Zl", "Zp")), None)
-    if bad is not None:
-        raise ValueError(f"{flag} must not contain control characters, got {name!r} "
-                         f"(character U+{ord(bad):04X})")
-    return name
+    return check_name(flag, check_file_name(name, flag))
 
 
 # ============================================================================ the wrapper

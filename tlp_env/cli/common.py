@@ -32,7 +32,7 @@ from ..base.validation import check_real, parse_value
 from ..params import presets
 from ..params.config import TLPConfig
 from ..sea import SeaState
-from .errors import UsageError, named_value_error
+from .errors import SEA_FLAGS, UsageError, named_value_error
 
 __all__ = [
     "HelpFormatter",
@@ -164,23 +164,13 @@ def add_sea_state_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def sea_state_from_args(args: argparse.Namespace) -> SeaState:
-    """The :class:`~tlp_env.sea.SeaState` of the sea-state flags (validated)."""
+    """The :class:`~tlp_env.sea.SeaState` of the sea-state flags (validated; the table of
+    field and flag: :data:`~.errors.SEA_FLAGS`)."""
     try:
-        return SeaState(
-            hs=args.hs, tp=args.tp, spectrum=args.spectrum, gamma=args.gamma,
-            n_components=args.components, cutoff=args.cutoff, current_tidal=args.current,
-            current_wind=args.current_wind, current_profile=args.profile,
-            wind_speed=args.wind, wind_spectrum=args.wind_spectrum,
-            current_std=args.current_std, current_timescale=args.current_timescale,
-            current_ramp_to=args.eddy_to, current_ramp_start=args.eddy_start,
-            current_ramp_duration=args.eddy_duration, seed=args.seed,
-        )
+        return SeaState(**{field: getattr(args, flag[2:].replace("-", "_"))
+                           for field, flag in SEA_FLAGS.items()})
     except ValueError as exc:
         raise UsageError(named_value_error(exc, args)) from None
-
-
-# ============================================================================ paths
-# check_file_name, check_input_file, check_output_file, check_output_dir: tlp_env.base.paths
 
 
 def format_size(n_bytes: float) -> str:

@@ -110,7 +110,8 @@ def one_line_failures(kept: Callable[[argparse.Namespace], str] | None = None
 _NOTHING_KEPT = "nothing was left under a result's name"
 
 
-#: SeaState field -> the flag that sets it (tlp_env.cli.common.add_sea_state_arguments).
+#: SeaState field -> the flag that sets it (tlp_env.cli.common.add_sea_state_arguments; read
+#: by sea_state_from_args).
 SEA_FLAGS = {"hs": "--hs", "tp": "--tp", "spectrum": "--spectrum", "gamma": "--gamma",
              "n_components": "--components", "cutoff": "--cutoff",
              "current_tidal": "--current", "current_wind": "--current-wind",
