@@ -60,16 +60,11 @@ def check_recording_name(name: Any, flag: str = "name") -> str:
 class McapRecorder(gym.Wrapper):
     """Record every step of an environment to MCAP, one file per episode.
 
-    Each file holds the state after ``reset()`` (step 0) and after every ``step()``: the
-    scalars of ``env.unwrapped.telemetry()`` with the action, observation, reward, reward
-    terms, cost and termination (topic ``/tlp/telemetry``), the tendon shape
-    (``/tlp/tendon``), the hull pose as a ``foxglove.FrameTransform``
-    (``/tlp/hull/transform``), and every ``scene_interval`` simulated seconds a
-    ``foxglove.SceneUpdate`` of tendon, hull and water surface (``/tlp/scene``); and
-    metadata enough to re-simulate the episode (``TLPConfig.to_dict()``, sea state, seed,
-    env id and kwargs, package versions). The values come from the environment's public
-    telemetry (``telemetry_scalars()`` and ``tendon_arrays()`` where it has them, as
-    ``TLPEnv`` does, else ``telemetry()``).
+    Each file holds the state after ``reset()`` (step 0) and after every ``step()`` on the
+    topics of :data:`~logging_tools.topics.TOPICS`, from the environment's public telemetry
+    (``telemetry_scalars()`` and ``tendon_arrays()`` where it has them, as ``TLPEnv`` does,
+    else ``telemetry()``), and metadata enough to re-simulate the episode
+    (``docs/telemetry.md``, "Metadata").
 
     Wrap the environment directly (inside any wrapper that changes actions), so that the
     recorded actions are the ones the environment receives.
@@ -84,22 +79,18 @@ class McapRecorder(gym.Wrapper):
         ``{name}-ep{episode:05d}.mcap``) or a ``.mcap`` file (the first episode; later
         episodes go to ``{stem}-ep{episode:05d}.mcap`` beside it).
     flush_interval : float
-        Simulated time [s] between flushes (each ends an MCAP chunk and hands the bytes
-        to the operating system; default :data:`DEFAULT_FLUSH_INTERVAL`, 5 s): a SIGKILL
-        loses at most this much; ``0`` flushes every
-        step.
+        Simulated time [s] between flushes (each ends an MCAP chunk; default
+        :data:`DEFAULT_FLUSH_INTERVAL`): a SIGKILL loses at most this much; ``0`` flushes
+        every step.
     compression : {"none", "lz4", "zstd"}
-        Chunk compression. ``none`` (default; the doubles of a step barely compress:
-        ``lz4`` makes files about 12 % smaller, ``zstd`` about 15 %, at a few
-        microseconds per flush).
+        Chunk compression (default ``none``: the doubles of a step barely compress; sizes
+        in ``docs/telemetry.md``, "Cost and size").
     chunk_size : int
         Largest uncompressed chunk [bytes] between flushes.
     scene_interval : float
-        Simulated time [s] between ``SceneUpdate`` messages (geometry for Foxglove's 3D
-        panel; the transform and the tendon topics have every step): one after reset,
-        then every ``scene_interval`` seconds and one of the last step when the file is
-        finished (default 10 s). ``0`` writes one every step (a SceneUpdate is about as
-        big as the other three messages together).
+        Simulated time [s] between ``SceneUpdate`` messages (Foxglove's 3D geometry): one
+        after reset, then every ``scene_interval`` and one of the last step; ``0``: every
+        step (a SceneUpdate is about as big as the other three messages together).
     water_points : int
         Points of the water-surface line in the scene (``0``: no water line).
     water_half_width : float
@@ -442,13 +433,10 @@ def make_recording_vec_env(env_id: str, num_envs: int, path: str | os.PathLike[s
                            recorder_kwargs: dict[str, Any] | None = None,
                            vector_kwargs: dict[str, Any] | None = None,
                            **env_kwargs: Any) -> gym.vector.VectorEnv:
-    """A Gymnasium vector environment whose every sub-environment records its episodes.
-
-    Each sub-environment is wrapped in a :class:`McapRecorder` writing to the directory
-    ``path`` with ``sub_env`` set to its index: one file per sub-environment and episode,
-    ``{env_id}-{time}-p{pid}-env{i}-ep{k:05d}.mcap``. (With stable-baselines3, the same is
-    ``make_vec_env(env_id, n_envs, wrapper_class=McapRecorder,
-    wrapper_kwargs={"path": path})``.)
+    """A Gymnasium vector environment whose every sub-environment records its episodes:
+    each is wrapped in a :class:`McapRecorder` writing to the directory ``path`` with
+    ``sub_env`` set to its index (with stable-baselines3: ``make_vec_env(env_id, n_envs,
+    wrapper_class=McapRecorder, wrapper_kwargs={"path": path})``).
 
     Parameters
     ----------

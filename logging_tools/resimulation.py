@@ -173,14 +173,10 @@ def make_env_from_metadata(metadata: Mapping[str, Any]) -> gym.Env:
     """The recorded environment, rebuilt from the episode metadata, in its recorded time limit.
 
     Recordings are data: no metadata field is ever imported or called. Only the
-    environments of tlp_env are built: ``env_entry_point`` must be one of
-    :data:`TRUSTED_ENTRY_POINTS` (then ``TLPEnv.from_episode_metadata(metadata)``, which
-    restores the configuration), or, without an entry point, ``env_id`` a Gymnasium id
-    registered by tlp_env (``"tlp_env/..."``, its entry point inside the package; then
-    ``gymnasium.make(env_id, **env_kwargs).unwrapped``). The environment is wrapped in a
-    ``TimeLimit`` of the recorded ``max_episode_steps`` (in a recording without that entry
-    made by ``gymnasium.make``: the environment's own limit, ``round(episode_seconds /
-    control_dt)``), so that the last step is truncated as it was.
+    environments of tlp_env are built: ``env_entry_point`` one of
+    :data:`TRUSTED_ENTRY_POINTS` (``TLPEnv`` with the recorded configuration), or, without
+    one, a Gymnasium ``env_id`` registered by tlp_env (:func:`_trusted_id`). The time limit
+    is :func:`_time_limit`'s, so that the last step is truncated as it was.
 
     Parameters
     ----------
