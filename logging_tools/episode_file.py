@@ -37,8 +37,6 @@ from .topics import (
 
 __all__ = ["EpisodeFile", "salvage_hint"]
 
-#: Further keyword arguments of ``mcap.writer.Writer`` (its defaults: every index).
-WRITER_OPTIONS: dict[str, Any] = {}
 #: ``TendonState`` field -> telemetry key.
 _TENDON_FIELDS = (("x", "tendon_x"), ("y", "tendon_y"), ("velocity", "tendon_velocity"),
                   ("tension", "tendon_tension"))
@@ -113,8 +111,7 @@ class EpisodeFile:
         self._fh = open_stream(path, force=overwrite)  # buffered: one write() per flush
         with self.writing():
             self.writer = Writer(self._fh, chunk_size=chunk_size,
-                                 compression=CompressionType[compression.upper()],
-                                 **WRITER_OPTIONS)
+                                 compression=CompressionType[compression.upper()])
             self.writer.start(profile=PROFILE, library=f"tlp-env/{tlp_version}")
             self.channels: dict[str, int] = {}
             for topic, spec in TOPICS.items():

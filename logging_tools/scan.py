@@ -1,17 +1,12 @@
 """The forward scan of :func:`logging_tools.recover`: the records of an MCAP file one at a
 time, parsed with ``mcap``'s record parsers (``mcap.records``, and
 ``mcap.stream_reader.breakup_chunk`` with the chunk CRC checked), and the look-ahead that
-*resynchronises* after a damaged record.
+*resynchronises* after a damaged record (which ``mcap.stream_reader.StreamReader`` cannot).
 
 :class:`Scanner` reads a record's body only after its length was checked against the end
 of the file and :data:`~logging_tools.mcap_format.MAX_RECORD_BYTES`, and looks ahead in
-blocks of 1 MiB (skipping the holes of a sparse file and blocks of zeros), so memory stays
-bounded whatever the file. After damage only records that can be verified are taken until
-the next chunk or metadata record: a chunk whose CRC holds, a schema, channel or metadata
-record that parses exactly to its length, the data end or the footer; a chunk whose frame
-is intact but whose CRC fails is skipped whole, so that its records are never read
-unverified. (``mcap.stream_reader.StreamReader`` itself cannot resume after a damaged
-record and skips unknown opcodes one by one, 9 bytes at a time.)
+blocks of 1 MiB, so memory stays bounded whatever the file. What is taken after damage:
+``docs/telemetry.md``, "Crash behaviour" ("Damaged bytes").
 """
 
 from __future__ import annotations
