@@ -1,16 +1,10 @@
 """Parameter designs of a campaign: grids, random and Latin-hypercube samples, seeds.
 
-Everything random flows from one :class:`numpy.random.SeedSequence` built from the spec's
-``seed``:
-
-* ``SeedSequence(seed, spawn_key=(0,))`` draws the sampled parameters, once, up front (so they
-  never depend on the order in which runs execute);
-* ``SeedSequence(seed, spawn_key=(1, i))`` is the child of run (or sample) ``i``; its first
-  32-bit word is the wave-phase seed. These are exactly the children that
-  ``SeedSequence(seed).spawn(2)[1].spawn(n)`` would produce, so adding runs never changes the
-  seeds of the existing ones.
-
-This module imports only numpy and scipy.
+Everything random flows from one :class:`numpy.random.SeedSequence` of the spec's ``seed``:
+``spawn_key=(0,)`` draws the sampled parameters once, up front; ``spawn_key=(1, i)`` is the
+child of run (or sample) ``i``, whose first 32-bit word is its wave-phase seed, so adding
+runs never changes the seeds of the existing ones (``docs/campaigns.md``, "Seeds and
+determinism"). This module imports only numpy and scipy.
 """
 
 from __future__ import annotations

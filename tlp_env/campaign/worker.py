@@ -24,7 +24,7 @@ from ..params import presets
 from ..sea import SeaState
 from . import stats as _stats
 from .limits import n_samples
-from .spec import SERIES, STATISTICS, RunTask
+from .spec import SERIES, STATISTICS, RunTask, tendon_output_name
 
 try:
     import fcntl
@@ -109,7 +109,7 @@ def execute(task: RunTask) -> dict[str, Any]:
         ``snapshot_time`` [s] and, if kept, ``series`` (outputs x time).
     """
     t0 = time.perf_counter()
-    outputs = task.series + tuple(f"tendon_surge_{h:g}m" for h in task.tendon_heights)
+    outputs = task.series + tuple(tendon_output_name(h) for h in task.tendon_heights)
     meta: dict[str, Any] = {
         "index": task.index, "cell": task.cell, "sample": task.sample,
         "params": task.params, "wave_seed": task.wave_seed, "spec_hash": task.spec_hash,
