@@ -23,23 +23,6 @@ from __future__ import annotations
 from importlib import import_module
 from typing import Any
 
-__all__ = [
-    "CorruptRecordingError",
-    "McapRecorder",
-    "NotMcapError",
-    "Recording",
-    "RecordingError",
-    "RecoveryReport",
-    "ResimulationReport",
-    "TruncatedRecordingError",
-    "make_recording_vec_env",
-    "read_recording",
-    "record_episode",
-    "recover",
-    "resimulate",
-    "to_rerun",
-]
-
 _WHERE = {
     "McapRecorder": "recorder",
     "make_recording_vec_env": "recorder",
@@ -56,6 +39,7 @@ _WHERE = {
     "resimulate": "resimulation",
     "to_rerun": "replay",
 }
+__all__ = sorted(_WHERE)
 
 
 def __getattr__(name: str) -> Any:

@@ -28,25 +28,6 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-__all__ = [
-    "CampaignLockedError",
-    "CampaignResult",
-    "CampaignSpec",
-    "DaskBackend",
-    "OutputDirError",
-    "ProcessBackend",
-    "ResumeError",
-    "SchedulerError",
-    "SerialBackend",
-    "SpecError",
-    "SpecFileNotFoundError",
-    "check_output_dir",
-    "connect_scheduler",
-    "load_spec",
-    "open_result",
-    "run",
-]
-
 _WHERE = {
     "CampaignResult": "runner", "run": "runner",
     "CampaignSpec": "spec", "SpecError": "spec", "SpecFileNotFoundError": "spec",
@@ -57,6 +38,7 @@ _WHERE = {
     "open_result": "store",
     "CampaignLockedError": "lock",
 }
+__all__ = sorted(_WHERE)
 
 
 def __getattr__(name: str) -> Any:
