@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from tlp_env.base.validation import check_nesting
+
 from . import schemas
 from .mcap_format import (
     CorruptRecordingError,
@@ -57,30 +59,16 @@ __all__ = [
 MAX_METADATA_DEPTH = 64
 
 
-def _depth(value: Any) -> int:
-    """Nesting depth of a JSON value (iterative: no recursion limit)."""
-    deepest, todo = 0, [(value, 1)]
-    while todo:
-        item, level = todo.pop()
-        if isinstance(item, dict):
-            item = list(item.values())
-        if isinstance(item, list):
-            deepest = max(deepest, level)
-            todo.extend((v, level + 1) for v in item if isinstance(v, (dict, list)))
-    return deepest
-
-
 def _json_values(data: Mapping[str, str]) -> dict[str, Any]:
     """JSON values of a metadata record; a value that is not JSON, or is nested deeper than
-    :data:`MAX_METADATA_DEPTH`, stays its text (readers of a field then say it is not what
-    they expect)."""
+    :data:`MAX_METADATA_DEPTH` (:func:`~tlp_env.base.validation.check_nesting`), stays its
+    text (readers of a field then say it is not what they expect)."""
     out: dict[str, Any] = {}
     for key, text in data.items():
         try:
-            value = json.loads(text)
-        except (TypeError, ValueError, RecursionError):  # (nested too deep: data, kept as text)
-            value = text
-        out[key] = text if _depth(value) > MAX_METADATA_DEPTH else value
+            out[key] = check_nesting(key, json.loads(text), MAX_METADATA_DEPTH)
+        except (TypeError, ValueError, RecursionError):  # (not JSON, or nested too deep)
+            out[key] = text
     return out
 
 
