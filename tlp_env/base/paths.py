@@ -23,6 +23,7 @@ import os
 import stat
 from pathlib import Path
 
+from .validation import MAX_NAME_BYTES as NAME_MAX  # one path component [bytes]
 from .validation import ValidationError
 
 __all__ = ["NAME_MAX", "check_file_name", "check_input_file", "check_output_dir",
@@ -36,10 +37,6 @@ def _given(path: PathLike, flag: str) -> Path:
     if isinstance(path, str) and not path.strip():
         raise ValidationError(flag, f"{flag} must name a path, got {path!r}")
     return Path(path)
-
-
-#: Longest name of one path component [bytes] (POSIX NAME_MAX of the usual file systems).
-NAME_MAX = 255
 
 
 def _check_name_lengths(p: Path, flag: str) -> None:
