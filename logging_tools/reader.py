@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import io
 import json
-import math
 import os
 from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
@@ -22,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from tlp_env.base.validation import check_nesting
+from tlp_env.base.validation import check_nesting, check_real
 
 from . import schemas
 from .mcap_format import (
@@ -432,12 +431,7 @@ def _nanoseconds(name: str, seconds: float | None) -> int | None:
     """A time window's bound [s] as MCAP nanoseconds (clipped at 0), checked."""
     if seconds is None:
         return None
-    if isinstance(seconds, bool) or not isinstance(seconds, (int, float, np.integer,
-                                                             np.floating)):
-        raise ValueError(f"read: {name} must be a time in seconds, got {seconds!r}")
-    if not math.isfinite(seconds):
-        raise ValueError(f"read: {name} must be a finite time in seconds, got {seconds!r}")
-    return max(0, round(float(seconds) * 1e9))
+    return max(0, round(check_real(f"read: {name}", seconds, unit="s") * 1e9))
 
 
 def read_recording(path: str | os.PathLike[str], *, recover: bool = False) -> Recording:
