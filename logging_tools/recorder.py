@@ -28,7 +28,7 @@ from typing import Any
 import gymnasium as gym
 
 from tlp_env.base.paths import check_file_name
-from tlp_env.base.validation import check_name
+from tlp_env.base.validation import check_choice, check_name, check_real
 
 from . import signals
 from .episode_file import EpisodeFile
@@ -126,17 +126,13 @@ class McapRecorder(gym.Wrapper):
                  name: str | None = None, sub_env: int | None = None,
                  handle_sigterm: bool = True, overwrite: bool = False) -> None:
         super().__init__(env)
-        if compression not in _COMPRESSION:
-            raise ValueError(f"compression must be one of {_COMPRESSION}, got {compression!r}")
-        if not (isinstance(flush_interval, (int, float)) and flush_interval >= 0.0):
-            raise ValueError(f"flush_interval must be >= 0 s, got {flush_interval!r}")
         if not (isinstance(chunk_size, int) and chunk_size > 0):
             raise ValueError(f"chunk_size must be a positive number of bytes, got {chunk_size!r}")
-        if not (isinstance(scene_interval, (int, float)) and scene_interval >= 0.0):
-            raise ValueError(f"scene_interval must be >= 0 s, got {scene_interval!r}")
         self._options = {
-            "flush_interval": float(flush_interval), "compression": compression,
-            "chunk_size": chunk_size, "scene_interval": float(scene_interval),
+            "flush_interval": check_real("flush_interval", flush_interval, ge=0.0, unit="s"),
+            "compression": check_choice("compression", compression, _COMPRESSION),
+            "chunk_size": chunk_size,
+            "scene_interval": check_real("scene_interval", scene_interval, ge=0.0, unit="s"),
             "water_points": int(water_points), "water_half_width": float(water_half_width),
             "fsync": bool(fsync),
         }
