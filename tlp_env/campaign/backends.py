@@ -27,6 +27,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from ..base.validation import check_real
 from .worker import warm_up
 
 __all__ = [
@@ -126,9 +127,7 @@ def connect_scheduler(address: str, *, timeout: float = CONNECT_TIMEOUT) -> Any:
     ImportError
         Without ``distributed`` installed.
     """
-    if not (isinstance(timeout, (int, float)) and not isinstance(timeout, bool)
-            and 0 < timeout < float("inf")):
-        raise ValueError(f"timeout must be > 0 s, got {timeout!r}")
+    check_real("timeout", timeout, gt=0.0, unit="s")
     Client = _distributed().Client
     try:
         return Client(address, timeout=timeout)
