@@ -100,7 +100,7 @@ class McapRecorder(gym.Wrapper):
     name : str, optional
         File-name prefix in a directory (default: env id, UTC time, process and recorder
         number): a file name, not a path (a separator, ``..``, an absolute path, a control
-        character or an empty name is a ValueError).
+        character, an empty name or one over 255 bytes is a ValueError).
     sub_env : int, optional
         Index of this environment in a vector environment (metadata and file names).
     handle_sigterm : bool
