@@ -411,9 +411,8 @@ class Recording:
         if TOPIC_TENDON in self.message_counts:
             td = self.tendon
             if td["time"].shape == tel["time"].shape:
-                for key, unit in (("x", "m"), ("y", "m"), ("velocity", "m/s"),
-                                  ("tension", "N")):
-                    if key in td and td[key].size:
+                for key, unit in schemas.units(TOPIC_TENDON).items():  # (the schema's)
+                    if key not in ("time", "step") and key in td and td[key].size:
                         data[f"tendon_{key}"] = (("time", "node"), td[key], {"units": unit})
         attrs = {k: json.dumps(v) for k, v in self.metadata.items()}
         return xr.Dataset(data, coords={"time": ("time", tel["time"], {"units": "s"})},
