@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import io
 import json
-import math
 import os
 from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from tlp_env.base.validation import check_nesting, check_real
 
 from . import schemas
 from .mcap_format import (
@@ -57,30 +58,16 @@ __all__ = [
 MAX_METADATA_DEPTH = 64
 
 
-def _depth(value: Any) -> int:
-    """Nesting depth of a JSON value (iterative: no recursion limit)."""
-    deepest, todo = 0, [(value, 1)]
-    while todo:
-        item, level = todo.pop()
-        if isinstance(item, dict):
-            item = list(item.values())
-        if isinstance(item, list):
-            deepest = max(deepest, level)
-            todo.extend((v, level + 1) for v in item if isinstance(v, (dict, list)))
-    return deepest
-
-
 def _json_values(data: Mapping[str, str]) -> dict[str, Any]:
     """JSON values of a metadata record; a value that is not JSON, or is nested deeper than
-    :data:`MAX_METADATA_DEPTH`, stays its text (readers of a field then say it is not what
-    they expect)."""
+    :data:`MAX_METADATA_DEPTH` (:func:`~tlp_env.base.validation.check_nesting`), stays its
+    text (readers of a field then say it is not what they expect)."""
     out: dict[str, Any] = {}
     for key, text in data.items():
         try:
-            value = json.loads(text)
-        except (TypeError, ValueError, RecursionError):  # (nested too deep: data, kept as text)
-            value = text
-        out[key] = text if _depth(value) > MAX_METADATA_DEPTH else value
+            out[key] = check_nesting(key, json.loads(text), MAX_METADATA_DEPTH)
+        except (TypeError, ValueError, RecursionError):  # (not JSON, or nested too deep)
+            out[key] = text
     return out
 
 
@@ -110,13 +97,9 @@ class Columns:
                 self.repeated.append(fd.name)
             else:
                 self.scalars.append(fd.name)
-        self.data: dict[str, list[Any]] = {}
+        self.data: dict[str, list[Any]] = {name: [] for name in self.scalars + self.repeated}
+        self.data.update({f"{name}.{sub}": [] for name, subs in self.nested for sub in subs})
         self.map_data: dict[str, list[dict[str, float]]] = {name: [] for name in self.maps}
-        for name in self.scalars + self.repeated:
-            self.data[name] = []
-        for name, subs in self.nested:
-            for sub in subs:
-                self.data[f"{name}.{sub}"] = []
         self.n = 0
 
     def add(self, msg: Any) -> None:
@@ -134,12 +117,8 @@ class Columns:
         self.n += 1
 
     def arrays(self) -> dict[str, np.ndarray]:
-        out: dict[str, np.ndarray] = {}
-        for key, values in self.data.items():
-            if key in self.repeated:
-                out[key] = _stack(values)
-            else:
-                out[key] = _array(values)
+        out = {key: _stack(values) if key in self.repeated else _array(values)
+               for key, values in self.data.items()}
         for name, rows in self.map_data.items():
             keys = sorted({k for row in rows for k in row})
             for key in keys:
@@ -178,9 +157,6 @@ def _fill_info(arrays: dict[str, np.ndarray]) -> None:
             arrays[col][gaps] = arrays[key][gaps]
 
 
-_KNOWN_TOPICS = (TOPIC_TELEMETRY, TOPIC_TENDON, TOPIC_TRANSFORM, TOPIC_SCENE)
-
-
 def _schema_fields(schema: Any) -> set[str] | None:
     """The field names of an MCAP protobuf schema's message (None if it cannot be read)."""
     from google.protobuf import descriptor_pb2
@@ -203,8 +179,8 @@ def _class_for(schema: Any, cache: dict[int, Any]) -> Any:
     if schema.id in cache:
         return cache[schema.id]
     cls = None
-    for topic in _KNOWN_TOPICS:
-        if TOPICS[topic].schema == schema.name:
+    for topic, spec in TOPICS.items():
+        if spec.schema == schema.name:
             cls = schemas.message_class(topic)
     fields = _schema_fields(schema) if cls is not None else None
     if fields is not None and fields != {f.name for f in cls.DESCRIPTOR.fields}:
@@ -271,9 +247,7 @@ class Recording:
                 f"{path}: cannot read the MCAP summary or metadata ({type(exc).__name__}: "
                 f"{exc}); {recover_hint(path)}") from exc
         self.message_counts: dict[str, int] = {}
-        self._channels: dict[int, Any] = {}
         if summary is not None:
-            self._channels = dict(summary.channels)
             counts = summary.statistics.channel_message_counts if summary.statistics else {}
             for cid, channel in summary.channels.items():
                 self.message_counts[channel.topic] = int(counts.get(cid, 0))
@@ -437,9 +411,8 @@ class Recording:
         if TOPIC_TENDON in self.message_counts:
             td = self.tendon
             if td["time"].shape == tel["time"].shape:
-                for key, unit in (("x", "m"), ("y", "m"), ("velocity", "m/s"),
-                                  ("tension", "N")):
-                    if key in td and td[key].size:
+                for key, unit in schemas.units(TOPIC_TENDON).items():  # (the schema's)
+                    if key not in ("time", "step") and key in td and td[key].size:
                         data[f"tendon_{key}"] = (("time", "node"), td[key], {"units": unit})
         attrs = {k: json.dumps(v) for k, v in self.metadata.items()}
         return xr.Dataset(data, coords={"time": ("time", tel["time"], {"units": "s"})},
@@ -457,12 +430,7 @@ def _nanoseconds(name: str, seconds: float | None) -> int | None:
     """A time window's bound [s] as MCAP nanoseconds (clipped at 0), checked."""
     if seconds is None:
         return None
-    if isinstance(seconds, bool) or not isinstance(seconds, (int, float, np.integer,
-                                                             np.floating)):
-        raise ValueError(f"read: {name} must be a time in seconds, got {seconds!r}")
-    if not math.isfinite(seconds):
-        raise ValueError(f"read: {name} must be a finite time in seconds, got {seconds!r}")
-    return max(0, round(float(seconds) * 1e9))
+    return max(0, round(check_real(f"read: {name}", seconds, unit="s") * 1e9))
 
 
 def read_recording(path: str | os.PathLike[str], *, recover: bool = False) -> Recording:

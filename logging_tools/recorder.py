@@ -20,7 +20,6 @@ import itertools
 import os
 import re
 import time
-import unicodedata
 import weakref
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -29,6 +28,7 @@ from typing import Any
 import gymnasium as gym
 
 from tlp_env.base.paths import check_file_name
+from tlp_env.base.validation import check_choice, check_name, check_real
 
 from . import signals
 from .episode_file import EpisodeFile
@@ -49,31 +49,22 @@ _instance_counter = itertools.count()
 
 
 def check_recording_name(name: Any, flag: str = "name") -> str:
-    """``name`` if it is a plain file name without control characters (a newline, a NUL, an
-    escape sequence would garble a terminal or a listing), else a ValueError naming
+    """``name`` if it is a plain file name (:func:`~tlp_env.base.paths.check_file_name`)
+    without control characters (a newline, a NUL, an escape sequence would garble a terminal
+    or a listing; :func:`~tlp_env.base.validation.check_name`), else a ValueError naming
     ``flag``."""
-    check_file_name(name, flag)
-    bad = next((c for c in name if unicodedata.category(c) in ("Cc", "Cf", "Zl", "Zp")), None)
-    if bad is not None:
-        raise ValueError(f"{flag} must not contain control characters, got {name!r} "
-                         f"(character U+{ord(bad):04X})")
-    return name
+    return check_name(flag, check_file_name(name, flag))
 
 
 # ============================================================================ the wrapper
 class McapRecorder(gym.Wrapper):
     """Record every step of an environment to MCAP, one file per episode.
 
-    Each file holds the state after ``reset()`` (step 0) and after every ``step()``: the
-    scalars of ``env.unwrapped.telemetry()`` with the action, observation, reward, reward
-    terms, cost and termination (topic ``/tlp/telemetry``), the tendon shape
-    (``/tlp/tendon``), the hull pose as a ``foxglove.FrameTransform``
-    (``/tlp/hull/transform``), and every ``scene_interval`` simulated seconds a
-    ``foxglove.SceneUpdate`` of tendon, hull and water surface (``/tlp/scene``); and
-    metadata enough to re-simulate the episode (``TLPConfig.to_dict()``, sea state, seed,
-    env id and kwargs, package versions). The values come from the environment's public
-    telemetry (``telemetry_scalars()`` and ``tendon_arrays()`` where it has them, as
-    ``TLPEnv`` does, else ``telemetry()``).
+    Each file holds the state after ``reset()`` (step 0) and after every ``step()`` on the
+    topics of :data:`~logging_tools.topics.TOPICS`, from the environment's public telemetry
+    (``telemetry_scalars()`` and ``tendon_arrays()`` where it has them, as ``TLPEnv`` does,
+    else ``telemetry()``), and metadata enough to re-simulate the episode
+    (``docs/telemetry.md``, "Metadata").
 
     Wrap the environment directly (inside any wrapper that changes actions), so that the
     recorded actions are the ones the environment receives.
@@ -88,22 +79,18 @@ class McapRecorder(gym.Wrapper):
         ``{name}-ep{episode:05d}.mcap``) or a ``.mcap`` file (the first episode; later
         episodes go to ``{stem}-ep{episode:05d}.mcap`` beside it).
     flush_interval : float
-        Simulated time [s] between flushes (each ends an MCAP chunk and hands the bytes
-        to the operating system; default :data:`DEFAULT_FLUSH_INTERVAL`, 5 s): a SIGKILL
-        loses at most this much; ``0`` flushes every
-        step.
+        Simulated time [s] between flushes (each ends an MCAP chunk; default
+        :data:`DEFAULT_FLUSH_INTERVAL`): a SIGKILL loses at most this much; ``0`` flushes
+        every step.
     compression : {"none", "lz4", "zstd"}
-        Chunk compression. ``none`` (default; the doubles of a step barely compress:
-        ``lz4`` makes files about 12 % smaller, ``zstd`` about 15 %, at a few
-        microseconds per flush).
+        Chunk compression (default ``none``: the doubles of a step barely compress; sizes
+        in ``docs/telemetry.md``, "Cost and size").
     chunk_size : int
         Largest uncompressed chunk [bytes] between flushes.
     scene_interval : float
-        Simulated time [s] between ``SceneUpdate`` messages (geometry for Foxglove's 3D
-        panel; the transform and the tendon topics have every step): one after reset,
-        then every ``scene_interval`` seconds and one of the last step when the file is
-        finished (default 10 s). ``0`` writes one every step (a SceneUpdate is about as
-        big as the other three messages together).
+        Simulated time [s] between ``SceneUpdate`` messages (Foxglove's 3D geometry): one
+        after reset, then every ``scene_interval`` and one of the last step; ``0``: every
+        step (a SceneUpdate is about as big as the other three messages together).
     water_points : int
         Points of the water-surface line in the scene (``0``: no water line).
     water_half_width : float
@@ -113,7 +100,7 @@ class McapRecorder(gym.Wrapper):
     name : str, optional
         File-name prefix in a directory (default: env id, UTC time, process and recorder
         number): a file name, not a path (a separator, ``..``, an absolute path, a control
-        character or an empty name is a ValueError).
+        character, an empty name or one over 255 bytes is a ValueError).
     sub_env : int, optional
         Index of this environment in a vector environment (metadata and file names).
     handle_sigterm : bool
@@ -122,9 +109,6 @@ class McapRecorder(gym.Wrapper):
         Replace an existing file of the same name (its name is unlinked first: a link there
         is removed, never written through). Without it an existing file, or another
         recorder writing that name, is a :class:`~tlp_env.base.files.WriteError`.
-    fast_path : bool
-        Ignored (there is one way to write a step since the compiled writer was removed;
-        kept so that old calls still work).
 
     Raises
     ------
@@ -140,20 +124,15 @@ class McapRecorder(gym.Wrapper):
                  water_points: int = 41,
                  water_half_width: float = 200.0, fsync: bool = False,
                  name: str | None = None, sub_env: int | None = None,
-                 handle_sigterm: bool = True, overwrite: bool = False,
-                 fast_path: bool = True) -> None:
+                 handle_sigterm: bool = True, overwrite: bool = False) -> None:
         super().__init__(env)
-        if compression not in _COMPRESSION:
-            raise ValueError(f"compression must be one of {_COMPRESSION}, got {compression!r}")
-        if not (isinstance(flush_interval, (int, float)) and flush_interval >= 0.0):
-            raise ValueError(f"flush_interval must be >= 0 s, got {flush_interval!r}")
         if not (isinstance(chunk_size, int) and chunk_size > 0):
             raise ValueError(f"chunk_size must be a positive number of bytes, got {chunk_size!r}")
-        if not (isinstance(scene_interval, (int, float)) and scene_interval >= 0.0):
-            raise ValueError(f"scene_interval must be >= 0 s, got {scene_interval!r}")
         self._options = {
-            "flush_interval": float(flush_interval), "compression": compression,
-            "chunk_size": chunk_size, "scene_interval": float(scene_interval),
+            "flush_interval": check_real("flush_interval", flush_interval, ge=0.0, unit="s"),
+            "compression": check_choice("compression", compression, _COMPRESSION),
+            "chunk_size": chunk_size,
+            "scene_interval": check_real("scene_interval", scene_interval, ge=0.0, unit="s"),
             "water_points": int(water_points), "water_half_width": float(water_half_width),
             "fsync": bool(fsync),
         }
@@ -450,13 +429,10 @@ def make_recording_vec_env(env_id: str, num_envs: int, path: str | os.PathLike[s
                            recorder_kwargs: dict[str, Any] | None = None,
                            vector_kwargs: dict[str, Any] | None = None,
                            **env_kwargs: Any) -> gym.vector.VectorEnv:
-    """A Gymnasium vector environment whose every sub-environment records its episodes.
-
-    Each sub-environment is wrapped in a :class:`McapRecorder` writing to the directory
-    ``path`` with ``sub_env`` set to its index: one file per sub-environment and episode,
-    ``{env_id}-{time}-p{pid}-env{i}-ep{k:05d}.mcap``. (With stable-baselines3, the same is
-    ``make_vec_env(env_id, n_envs, wrapper_class=McapRecorder,
-    wrapper_kwargs={"path": path})``.)
+    """A Gymnasium vector environment whose every sub-environment records its episodes:
+    each is wrapped in a :class:`McapRecorder` writing to the directory ``path`` with
+    ``sub_env`` set to its index (with stable-baselines3: ``make_vec_env(env_id, n_envs,
+    wrapper_class=McapRecorder, wrapper_kwargs={"path": path})``).
 
     Parameters
     ----------
