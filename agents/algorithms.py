@@ -14,8 +14,11 @@ RecurrentPPO). Their packages are imported when a class is asked for.
 
 from __future__ import annotations
 
+import math
 from importlib import import_module
 from typing import Any
+
+import numpy as np
 
 ALGORITHMS = ("sac", "td3", "ppo")
 """Supported stable-baselines3 algorithms."""
@@ -25,7 +28,7 @@ ALL_ALGORITHMS = ALGORITHMS + CONTRIB_ALGORITHMS
 """Every ``--algo`` choice."""
 
 __all__ = ["ALGORITHMS", "ALL_ALGORITHMS", "CONTRIB_ALGORITHMS", "ON_POLICY",
-           "algo_of_policy_module", "algorithm_class", "policy_name"]
+           "action_noise", "algo_of_policy_module", "algorithm_class", "policy_name"]
 
 _CLASSES = {"sac": ("stable_baselines3", "SAC"), "td3": ("stable_baselines3", "TD3"),
             "ppo": ("stable_baselines3", "PPO"), "tqc": ("sb3_contrib", "TQC"),
@@ -65,3 +68,22 @@ def algo_of_policy_module(module: str) -> str | None:
     if module.endswith("common.policies"):
         return "ppo"
     return None
+
+
+def action_noise(kind: str, sigma: float, steps: float, n_act: int) -> Any:
+    """Exploration noise of TD3: white (``"normal"``) or Ornstein-Uhlenbeck (``"ou"``) of
+    standard deviation ``sigma`` and correlation time ``steps`` control steps."""
+    from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+
+    if sigma <= 0.0:
+        return None
+    mean, ones = np.zeros(n_act), np.ones(n_act)
+    if kind == "normal":
+        return NormalActionNoise(mean, sigma * ones)
+    if kind == "ou":
+        if steps < 1.0:
+            raise ValueError(f"action_noise_steps must be >= 1, got {steps}")
+        theta = 1.0 / steps  # x' = x - theta x + s e: stationary std s / sqrt(1 - (1-theta)^2)
+        return OrnsteinUhlenbeckActionNoise(mean, sigma * math.sqrt(1.0 - (1.0 - theta) ** 2)
+                                            * ones, theta=theta, dt=1.0)
+    raise ValueError(f"action_noise must be 'normal' or 'ou', got {kind!r}")

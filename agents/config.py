@@ -44,7 +44,7 @@ from .algorithms import ALGORITHMS, ALL_ALGORITHMS, CONTRIB_ALGORITHMS
 from .budget import check_training_memory
 from .config_file import MAX_CONFIG_BYTES, read_config_file
 from .config_schema import BOOL, FROZEN, checked, choice, integer, kwargs_model, one_line, real
-from .env_ids import DEFAULT_ENV_ID, check_env_id
+from .env_ids import DEFAULT_ENV_ID, check_env_id, version_of
 from .sea_states import MAX_EPISODES
 
 __all__ = [
@@ -341,6 +341,19 @@ class TrainConfig(BaseModel):
     residual_filter : float
         Time constant of the residual's first-order low-pass [s], in
         ``[0, RESIDUAL_FILTER_MAX]`` = [0, 600] (0: none; :class:`agents.residual.ResidualFilter`).
+    lagrangian : bool
+        Train on ``r - lambda c`` with ``lambda`` [1/s] >= 0 learned by dual ascent on the
+        episodes' cost against ``cost_limit`` (:mod:`agents.lagrangian`); v2 only, and not
+        with a fixed ``env_kwargs["cost_weight"]`` > 0.
+    cost_limit : float or None
+        The limit of the mean episode cost [s], >= 0 (None: the env's own ``cost_limit``, 1 %
+        of the episode, 36 s an hour).
+    lagrange_lr : float
+        Dual step [1/s^2] > 0: ``lambda`` changes by this per second of excess mean episode
+        cost, once per rollout.
+    lagrange_init, lagrange_max : float
+        ``lambda`` at the start [1/s], in ``[0, lagrange_max]``, and its upper bound [1/s]
+        > 0 (``tlp_env.env.v2.COST_WEIGHT`` = 1/s is v2's stated fixed weight).
     """
 
 
@@ -375,6 +388,11 @@ class TrainConfig(BaseModel):
     residual: checked(_check_residual, "a controller name or None") = None  # type: ignore[valid-type]
     residual_scale: real(gt=0.0, le=2.0) = 0.5  # type: ignore[valid-type]
     residual_filter: real(ge=0.0, le=RESIDUAL_FILTER_MAX, unit="s") = 0.0  # type: ignore[valid-type]
+    lagrangian: _FLAG = False
+    cost_limit: real(ge=0.0, unit="s", none=True) = None  # type: ignore[valid-type]
+    lagrange_lr: real(gt=0.0, unit="1/s^2") = 1e-3  # type: ignore[valid-type]
+    lagrange_init: real(ge=0.0, unit="1/s") = 0.0  # type: ignore[valid-type]
+    lagrange_max: real(gt=0.0, unit="1/s") = 10.0  # type: ignore[valid-type]
 
     def __init__(self, **fields: Any) -> None:
         try:
@@ -403,9 +421,25 @@ class TrainConfig(BaseModel):
                            unknown=lambda keys: f"{name} has key(s) {keys}; known: "
                                                 f"{sorted(_POLICY_KWARGS.model_fields)}"
                            ) from None
+        if self.lagrangian:
+            self._check_lagrangian()
         check_training_memory(self.algo, self.algorithm_kwargs(), self.net_arch, self.n_envs,
                               self.policy_kwargs, self.env_id)
         return self
+
+    def _check_lagrangian(self) -> None:
+        name = "TrainConfig.lagrangian"
+        if version_of(self.env_id) != "v2":
+            raise ValidationError(name, f"{name} needs a cost limit: tlp_env/StationKeeping-"
+                                  f"v2 (its info['cost'] and cost_limit), got {self.env_id}")
+        if self.env_kwargs.get("cost_weight", 0.0) != 0.0:
+            raise ValidationError(name, f"{name} learns the cost's weight: leave "
+                                  "env_kwargs.cost_weight at 0, got "
+                                  f"{self.env_kwargs['cost_weight']!r}")
+        if self.lagrange_init > self.lagrange_max:
+            raise ValidationError("TrainConfig.lagrange_init", "TrainConfig.lagrange_init "
+                                  f"must be in [0, lagrange_max = {self.lagrange_max:g}] 1/s, "
+                                  f"got {self.lagrange_init!r}")
 
     # ------------------------------------------------------------------ helpers
     def algorithm_kwargs(self) -> dict[str, Any]:

@@ -11,7 +11,8 @@
 ``eval/evaluations.npz``       the ``EvalCallback`` history (timesteps, returns, lengths)
 ``log/progress.csv``           SB3's training log (episode returns, losses, per update)
 ``run.json``                   config, command, wall time, timesteps, versions, interrupted,
-                               ``digests``: SHA-256 of every model and normalisation file
+                               ``digests``: SHA-256 of every model and normalisation file,
+                               ``lagrangian`` (``--lagrangian``: the final lambda [1/s])
 ``tb/``                        TensorBoard logs (``--tensorboard``)
 ``learning_curve.png``         (v1, v2) validation return against timesteps, with passive and the
                                best classical controller on the same validation sea states
@@ -48,7 +49,6 @@ from __future__ import annotations
 import functools
 import inspect
 import json
-import math
 import os
 import platform
 import signal
@@ -65,7 +65,7 @@ import numpy as np
 from tlp_env.base.files import atomic_path, atomic_write
 from tlp_env.base.progress import Progress
 
-from .algorithms import ON_POLICY, algorithm_class, policy_name
+from .algorithms import ON_POLICY, action_noise, algorithm_class, policy_name
 from .config import NOISE_KWARGS, TrainConfig
 from .env_ids import DEFAULT_ENV_ID, check_env_id, has_regimes
 from .learning_curve import CURVE_FILE, validation_references, write_learning_curve
@@ -212,33 +212,10 @@ def _versions() -> dict[str, str]:
     return out
 
 
-def _action_noise(kind: str, sigma: float, steps: float, n_act: int) -> Any:
-    """Exploration noise of TD3: white (``"normal"``) or Ornstein-Uhlenbeck (``"ou"``) of
-    standard deviation ``sigma`` and correlation time ``steps`` control steps."""
-    from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
-
-    if sigma <= 0.0:
-        return None
-    mean, ones = np.zeros(n_act), np.ones(n_act)
-    if kind == "normal":
-        return NormalActionNoise(mean, sigma * ones)
-    if kind == "ou":
-        if steps < 1.0:
-            raise ValueError(f"action_noise_steps must be >= 1, got {steps}")
-        theta = 1.0 / steps  # x' = x - theta x + s e: stationary std s / sqrt(1 - (1-theta)^2)
-        return OrnsteinUhlenbeckActionNoise(mean, sigma * math.sqrt(1.0 - (1.0 - theta) ** 2)
-                                            * ones, theta=theta, dt=1.0)
-    raise ValueError(f"action_noise must be 'normal' or 'ou', got {kind!r}")
-
-
-def _algorithm_class(algo: str) -> Any:
-    return algorithm_class(algo)
-
-
 def _check_constructor(config: TrainConfig) -> None:
     """Every ``algo_kwargs`` key (the TD3 noise keys excepted) is a parameter of the SB3
     constructor: checked before anything is created."""
-    params = inspect.signature(_algorithm_class(config.algo)).parameters
+    params = inspect.signature(algorithm_class(config.algo)).parameters
     bad = sorted(k for k in config.algorithm_kwargs() if k not in params
                  and not (config.algo == "td3" and k in NOISE_KWARGS))
     if bad:
@@ -266,13 +243,13 @@ def _build_model(config: TrainConfig, venv: Any, tensorboard_log: str | None) ->
     kwargs = config.algorithm_kwargs()
     policy_kwargs: dict[str, Any] = {**config.policy_kwargs, "net_arch": list(config.net_arch)}
     if config.algo == "td3":
-        kwargs["action_noise"] = _action_noise(kwargs.pop("action_noise", "normal"),
+        kwargs["action_noise"] = action_noise(kwargs.pop("action_noise", "normal"),
                                                float(kwargs.pop("action_noise_sigma", 0.2)),
                                                float(kwargs.pop("action_noise_steps", 1.0)),
                                                venv.action_space.shape[0])
     if config.algo in ON_POLICY:
         policy_kwargs["net_arch"] = {"pi": list(config.net_arch), "vf": list(config.net_arch)}
-    cls = _algorithm_class(config.algo)
+    cls = algorithm_class(config.algo)
     return cls(policy_name(config.algo), venv, seed=config.seed, device=config.device,
                tensorboard_log=tensorboard_log, policy_kwargs=policy_kwargs,
                verbose=config.verbose, **kwargs)
@@ -344,6 +321,12 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
                                  residual=residual),
                         n_envs=config.n_envs, seed=config.seed,
                         vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv)
+    dual = None
+    if config.lagrangian:  # r - lambda c below VecNormalize (agents.lagrangian)
+        from .lagrangian import lagrangian_callback
+
+        dual = lagrangian_callback(venv, config)
+        venv = dual.shaping
     if config.normalize_obs or config.normalize_reward:
         venv = VecNormalize(venv, norm_obs=config.normalize_obs,
                             norm_reward=config.normalize_reward, clip_obs=config.clip_obs,
@@ -436,7 +419,7 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
             save_vecnormalize=True))
     if config.progress_bar:
         cbs.append(_Progress(config.timesteps))
-    cbs.extend(callbacks)
+    cbs.extend([*([dual] if dual is not None else []), *callbacks])
 
     interrupted = False
     try:
@@ -481,6 +464,8 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
             "versions": _versions(),
             DIGESTS_KEY: digest_table(out, saved),
         }
+        if dual is not None:
+            record["lagrangian"] = dual.summary()
         if references is not None:
             record["validation_references"] = references
             record["learning_curve"] = write_learning_curve(config, out, references)

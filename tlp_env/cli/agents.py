@@ -52,7 +52,10 @@ _TRAIN_FLAGS = {"algo": "--algo", "timesteps": "--timesteps", "seed": "--seed",
                 "eval_episodes": "--eval-episodes", "checkpoint_freq": "--checkpoint-freq",
                 "tensorboard": "--tensorboard", "progress_bar": "--progress",
                 "env_id": "--env", "residual": "--residual",
-                "residual_scale": "--residual-scale", "residual_filter": "--residual-filter"}
+                "residual_scale": "--residual-scale", "residual_filter": "--residual-filter",
+                "lagrangian": "--lagrangian", "cost_limit": "--cost-limit",
+                "lagrange_lr": "--lagrange-lr", "lagrange_init": "--lagrange-init",
+                "lagrange_max": "--lagrange-max"}
 _CONFIG_KEY = re.compile(r"TrainConfig\.([A-Za-z_]\w*)(?:\.([A-Za-z_]\w*))?")
 
 
@@ -100,12 +103,8 @@ def run_train(args: argparse.Namespace) -> int:
         data = read_config_file(args.config) if args.config else {}
     except ValueError as exc:  # names the file
         raise UsageError(str(exc)) from None
-    flags = {"algo": args.algo, "timesteps": args.timesteps, "seed": args.seed,
-             "n_envs": args.n_envs, "vec_env": args.vec_env, "eval_freq": args.eval_freq,
-             "eval_episodes": args.eval_episodes, "checkpoint_freq": args.checkpoint_freq,
-             "tensorboard": args.tensorboard, "progress_bar": args.progress,
-             "env_id": args.env, "residual": args.residual,
-             "residual_scale": args.residual_scale, "residual_filter": args.residual_filter}
+    flags = {field: getattr(args, flag[2:].replace("-", "_"))
+             for field, flag in _TRAIN_FLAGS.items()}
     data.update({k: v for k, v in flags.items() if v is not None})
     if args.env is not None:
         check_env_id(args.env)
@@ -131,7 +130,7 @@ def run_train(args: argparse.Namespace) -> int:
         import sb3_contrib  # noqa: F401  optional extra: rl
     residual = (f", residual on {cfg.residual} (scale {cfg.residual_scale:g}"
                 + (f", filter {cfg.residual_filter:g} s" if cfg.residual_filter else "") + ")"
-                if cfg.residual else "")
+                if cfg.residual else "") + (", Lagrangian" if cfg.lagrangian else "")
     print(f"tlp train: {cfg.algo}, {cfg.timesteps:,} steps, seed {cfg.seed}, {cfg.n_envs} "
           f"env(s) ({cfg.vec_env}) on {cfg.env_id}{residual} -> {out}", flush=True)
     try:
@@ -186,6 +185,18 @@ def build_train(sub: Any) -> None:
     p.add_argument("--residual-filter", type=float, default=None, metavar="TAU",
                    help="time constant [s] of a first-order low-pass of the agent's residual, "
                         f"in [0, {RESIDUAL_FILTER_MAX:g}] (default: 0, none)")
+    p.add_argument("--lagrangian", action=argparse.BooleanOptionalAction, default=None,
+                   help="v2: train on r - lambda cost, lambda [1/s] >= 0 by dual ascent on "
+                        "the episodes' cost against --cost-limit, once per rollout (the "
+                        "policy evaluates as any; docs/agents.md, Constrained training)")
+    p.add_argument("--cost-limit", type=float, default=None, metavar="S",
+                   help="mean episode cost limit [s] (default: the env's, 1 %% of the episode)")
+    p.add_argument("--lagrange-lr", type=float, default=None, metavar="LR",
+                   help="dual step [1/s^2]: lambda change per s of excess (default: 1e-3)")
+    p.add_argument("--lagrange-init", type=float, default=None, metavar="L",
+                   help="initial lambda [1/s] (default: 0)")
+    p.add_argument("--lagrange-max", type=float, default=None, metavar="L",
+                   help="upper bound of lambda [1/s] (default: 10)")
     p.add_argument("--timesteps", type=int, default=None,
                    help="environment steps, all sub-envs together (default: 100000)")
     p.add_argument("--seed", type=int, default=None,
