@@ -1,5 +1,6 @@
 """The learning algorithms by name: stable-baselines3 (SAC, TD3, PPO) and sb3-contrib (TQC,
-RecurrentPPO). Their packages are imported when a class is asked for.
+RecurrentPPO), and TD3's exploration noise (:func:`action_noise`). Their packages are
+imported when a class or a noise is asked for.
 
 =================  ==================================  ==================
 ``algo``           class                               policy
