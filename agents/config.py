@@ -44,7 +44,13 @@ from .algorithms import ALGORITHMS, ALL_ALGORITHMS, CONTRIB_ALGORITHMS
 from .budget import check_training_memory
 from .config_file import MAX_CONFIG_BYTES, read_config_file
 from .config_schema import BOOL, FROZEN, checked, choice, integer, kwargs_model, one_line, real
-from .env_ids import DEFAULT_ENV_ID, check_env_id
+from .env_ids import DEFAULT_ENV_ID, check_env_id, version_of
+from .residual_limits import (
+    RESIDUAL_FILTER_MAX,
+    RESIDUAL_HOLD_MAX,
+    hold_steps,
+    residual_filter_error,
+)
 from .sea_states import MAX_EPISODES
 
 __all__ = [
@@ -62,10 +68,8 @@ __all__ = [
     "hold_steps",
     "load_config",
     "read_config_file",
+    "residual_filter_error",
 ]
-
-
-
 
 ALGO_DEFAULTS: Mapping[str, Mapping[str, Any]] = {
     # Off-policy: the action's effect on the offset builds up over the 117 s surge period
@@ -106,42 +110,6 @@ ALGO_DEFAULTS: Mapping[str, Mapping[str, Any]] = {
 
 _VEC_ENVS = ("dummy", "subproc")
 
-RESIDUAL_FILTER_MAX = 600.0
-"""Largest time constant of the residual filter [s] (``residual_filter``,
-``--residual-filter``): 600 s is five surge periods of 117 s and a sixth of a v1 episode;
-a longer low-pass leaves the residual a constant offset."""
-
-
-RESIDUAL_HOLD_MAX = 900.0
-"""Longest decision interval of a residual agent [s] (``residual_hold``, ``--residual-hold``):
-a quarter of an hour, four decisions per v2 episode."""
-
-
-def hold_steps(hold: float, control_dt: float) -> int:
-    """The decision interval ``hold`` [s] in control steps of ``control_dt`` [s] (1 for 0).
-
-    :raises ValueError: ``hold`` is not a whole number of control steps.
-    """
-    if hold == 0.0:
-        return 1
-    n = round(hold / control_dt)
-    if n < 1 or abs(n * control_dt - hold) > 1e-9 * max(hold, 1.0):
-        raise ValueError(f"TrainConfig.residual_hold must be a whole number of control steps "
-                         f"({control_dt:g} s), got {hold!r} s")
-    return int(n)
-
-
-def residual_filter_error(tau: Any) -> str | None:
-    """Why ``tau`` is not a residual filter time constant (None: it is one): a real number
-    of seconds in ``[0, RESIDUAL_FILTER_MAX]``."""
-    try:
-        _FILTER.model_validate({"tau": tau})
-    except PydanticError:
-        return f"must be in [0, {RESIDUAL_FILTER_MAX:g}] s, got {tau!r}"
-    return None
-
-
-
 NOISE_KWARGS = frozenset({"action_noise", "action_noise_sigma", "action_noise_steps"})
 """Keys of TD3's ``algo_kwargs`` that are not SB3 keywords (the exploration noise)."""
 
@@ -168,7 +136,6 @@ def _is_float(text: str) -> bool:
     return True
 
 
-_FILTER = kwargs_model("ResidualFilter", {"tau": real(ge=0.0, le=RESIDUAL_FILTER_MAX)})
 _ENT_COEF = kwargs_model("EntCoef", {"v": real(ge=0.0)})
 _ANY_REAL = kwargs_model("Real", {"v": real()})
 
@@ -368,6 +335,19 @@ class TrainConfig(BaseModel):
         per interval, its action held while the controller acts at every step
         (:class:`agents.residual.ResidualWrapper`); ``timesteps``, ``eval_freq`` and
         ``checkpoint_freq`` then count decisions, not control steps.
+    lagrangian : bool
+        Train on ``r - lambda c`` with ``lambda`` [1/s] >= 0 learned by dual ascent on the
+        episodes' cost against ``cost_limit`` (:mod:`agents.lagrangian`); v2 only, and not
+        with a fixed ``env_kwargs["cost_weight"]`` > 0.
+    cost_limit : float or None
+        The limit of the mean episode cost [s], >= 0 (None: the env's own ``cost_limit``, 1 %
+        of the episode, 36 s an hour).
+    lagrange_lr : float
+        Dual step [1/s^2] > 0: ``lambda`` changes by this per second of excess mean episode
+        cost, once per rollout.
+    lagrange_init, lagrange_max : float
+        ``lambda`` at the start [1/s], in ``[0, lagrange_max]``, and its upper bound [1/s]
+        > 0 (``tlp_env.env.v2.COST_WEIGHT`` = 1/s is v2's stated fixed weight).
     """
 
 
@@ -403,6 +383,11 @@ class TrainConfig(BaseModel):
     residual_scale: real(gt=0.0, le=2.0) = 0.5  # type: ignore[valid-type]
     residual_filter: real(ge=0.0, le=RESIDUAL_FILTER_MAX, unit="s") = 0.0  # type: ignore[valid-type]
     residual_hold: real(ge=0.0, le=RESIDUAL_HOLD_MAX, unit="s") = 0.0  # type: ignore[valid-type]
+    lagrangian: _FLAG = False
+    cost_limit: real(ge=0.0, unit="s", none=True) = None  # type: ignore[valid-type]
+    lagrange_lr: real(gt=0.0, unit="1/s^2") = 1e-3  # type: ignore[valid-type]
+    lagrange_init: real(ge=0.0, unit="1/s") = 0.0  # type: ignore[valid-type]
+    lagrange_max: real(gt=0.0, unit="1/s") = 10.0  # type: ignore[valid-type]
 
     def __init__(self, **fields: Any) -> None:
         try:
@@ -431,9 +416,25 @@ class TrainConfig(BaseModel):
                            unknown=lambda keys: f"{name} has key(s) {keys}; known: "
                                                 f"{sorted(_POLICY_KWARGS.model_fields)}"
                            ) from None
+        if self.lagrangian:
+            self._check_lagrangian()
         check_training_memory(self.algo, self.algorithm_kwargs(), self.net_arch, self.n_envs,
                               self.policy_kwargs, self.env_id)
         return self
+
+    def _check_lagrangian(self) -> None:
+        name = "TrainConfig.lagrangian"
+        if version_of(self.env_id) != "v2":
+            raise ValidationError(name, f"{name} needs a cost limit: tlp_env/StationKeeping-"
+                                  f"v2 (its info['cost'] and cost_limit), got {self.env_id}")
+        if self.env_kwargs.get("cost_weight", 0.0) != 0.0:
+            raise ValidationError(name, f"{name} learns the cost's weight: leave "
+                                  "env_kwargs.cost_weight at 0, got "
+                                  f"{self.env_kwargs['cost_weight']!r}")
+        if self.lagrange_init > self.lagrange_max:
+            raise ValidationError("TrainConfig.lagrange_init", "TrainConfig.lagrange_init "
+                                  f"must be in [0, lagrange_max = {self.lagrange_max:g}] 1/s, "
+                                  f"got {self.lagrange_init!r}")
 
     # ------------------------------------------------------------------ helpers
     def algorithm_kwargs(self) -> dict[str, Any]:

@@ -34,7 +34,7 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
                "view a recording in rerun (or save an .rrd; or re-simulate it)"),
     "recover": ("replay", "build_recover", "salvage an unfinished or damaged recording"),
     "campaign": ("campaign", "build", "run a Monte Carlo / grid campaign from a TOML spec"),
-    "train": ("agents", "build_train", "train a station-keeping agent (stable-baselines3)"),
+    "train": ("train", "build_train", "train a station-keeping agent (stable-baselines3)"),
     "evaluate": ("agents", "build_evaluate",
                  "compare passive, the classical controllers and an agent on held-out sea "
                  "states"),
