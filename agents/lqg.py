@@ -18,41 +18,49 @@ part (7-12 s, not in the model: 0.5 m, 0.3 m/s, 0.01 m standard deviation) is tr
 measurement noise, plus the instruments' own noise of the layout (v2: GNSS 0.1 m, Doppler
 0.02 m/s, encoder 1 mm; v1: none by default). The gain is the steady-state Kalman gain
 (:func:`control.dlqe`) of the model linearised about the neutral point; the prediction
-integrates the bilinear model itself.
+integrates the bilinear model itself, with the tensioner's lag and rate limit, from the
+command actually sent (clipped to the stroke range: no wind-up).
 
-Target (the reward's steady trade-off): for the estimated force ``F`` the steady offset at
-stroke ``s`` is ``y_ss(s) = F L / (T0 + k s)``; the target stroke ``s*`` minimises, on a
-grid of the stroke range, ``(max(0, |y_ss| / R - e_0) / 0.5)^2 + (k s / T0)^2``: the
-offset term of the v1 reward with a margin (``e_0`` < 0.5, for the motion about the mean)
-and its tension-excursion term (``tlp_env.env.reward.reward_terms_v1``). On v2
-(``layout="v2"``) the target is v2's trade-off instead: its offset term ``(y_ss / R)^2``
-(``e_0`` = 0, band 1) and no tension term (v2 charges no mean tension), plus the
-tensioner's energy of a pull-in, ``w_e T0 s / (T0 r_max dt)`` in reward units (the v2
-energy term, ``w_e`` = 0.1), spread over the ``N`` = 3600 steps of the episode:
-``+ w_e max(s, 0) / (r_max dt N)`` (the pay-back rule of :mod:`agents.controllers`, v2).
+Target, v1: for the estimated force ``F`` the steady offset at stroke ``s`` is ``y_ss(s) =
+F L / (T0 + k s)``; the target stroke ``s*`` minimises, on a grid of the stroke range,
+``(max(0, |y_ss| / R - e_0) / 0.5)^2 + (k s / T0)^2 + [|y_ss| > R]``: the offset term of
+the v1 reward with a margin (``e_0`` < 0.5, for the motion about the mean) and its
+tension-excursion term (``tlp_env.env.reward.reward_terms_v1``).
+
+Target, v2 (``layout="v2"``, :mod:`agents.lqg_target`): from a *slow* force estimate (the
+Kalman force through a first-order low-pass of time constant ``target_time``, because the
+target is a decision for the rest of the episode, not for the next gust), the stroke that
+minimises v2's offset term over the horizon plus the tensioner energy and the rainflow
+fatigue of moving there from the present target; the target stays unless a move pays.
+The first v2 design (the v1 target with v2's terms, every step from the fast estimate)
+limit-cycled on eddy episodes (``docs/agents.md``, "Why the v2 LQG chattered").
 
 Regulation: the LQR (:func:`control.dlqr`) of the model linearised about ``(y_ss(s*), s*)``
 (input gain ``-k y_ss / (m L)``: the authority grows with the offset, so the gain is
-rescheduled each step, cached per 0.5 m of offset, 0.1 m of stroke and 0.25 m/s of
-current) on the deviations
-``(y - y_ss, v, s - s*)`` with ``Q = diag(q_y / (R / 2)^2, q_v, (k / T0)^2)`` and
-``R_u = r_u``; ``s_c = clip(s* - K dx, -s_max, s_max)``.
+rescheduled, cached per 0.5 m of offset, 0.1 m of stroke and 0.25 m/s of current, for
+every controller of the same model and weights) on the deviations ``(y - y_ss, v, s -
+s*)`` with ``Q = diag(q_y / (R / 2)^2, q_v, (k / T0)^2)`` and ``R_u = r_u``; ``s_c =
+clip(s* - K dx, -s_max, s_max)``.
 
-This module imports numpy, scipy and python-control.
+The step is scalar Python (a 4x3 gain, a 5-substep prediction) and one numpy evaluation of
+the target's 61 candidates: about 0.1 ms (``benchmarks/bench_lqg.py``). This module imports
+numpy, scipy and python-control.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
+from .lqg_target import STEPS_PER_METRE, MovePrices, move_prices
 from .observations import ObservationLayout, batch
 from .observations import layout as _layout
 from .surge_model import SurgeModel, identify_surge_model
 from .tuned_params import tuned_parameters
 
-__all__ = ["V2_TARGET", "WAVE_NOISE", "LQGController"]
+__all__ = ["STATE_SIZE", "V2_TARGET", "WAVE_NOISE", "LQGController"]
 
 WAVE_NOISE = (0.5, 0.3, 0.01)
 """Standard deviations of the wave-frequency part of the measured ``(y [m], v [m/s],
@@ -65,6 +73,14 @@ _V1_TARGET = {"offset_margin": 0.45, "offset_band": 0.5, "tension_weight": 1.0,
               "energy_weight": 0.0, "horizon": 3600}
 _V1_WEIGHTS = {"q_y": 1.0, "r_u": 0.01, "force_noise": 2e4}
 """The LQR weights and the Kalman force noise of v1 (and the untuned start of v2's)."""
+V2_TARGET_TIME = 600.0
+"""Untuned time constant [s] of the v2 target's slow force estimate: 10 minutes, between
+the 117 s surge mode and gusts (minutes) and the eddy ramps (10-40 min)."""
+STATE_SIZE = 8
+"""Columns of the filter state: predicted ``(y, v, s, F)``, the last command [m], the slow
+force [N], the target's and its last reversal's grid indices (v2)."""
+_GAINS: dict[tuple[Any, ...], tuple[float, float, float]] = {}
+"""LQR gains by model, weights and operating point (shared by every controller)."""
 
 
 class LQGController:
@@ -85,20 +101,25 @@ class LQGController:
         [1/m^2] (defaults: v1 1, 0, 0.01; v2 ``q_y`` and ``r_u`` tuned).
     force_noise : float, optional
         Standard deviation of the force's random walk per step [N] (v1 2e4; v2 tuned).
+    target_time : float, optional
+        v2: time constant [s] of the target's slow force estimate (default tuned; 0: the
+        Kalman force itself). v1 uses the Kalman force (0).
     layout : str or ObservationLayout
         The observation read (:mod:`agents.observations`; default ``"v1"``); with ``"v2"``
-        the target's defaults are :data:`V2_TARGET`.
+        the target is v2's (module docstring) with the defaults :data:`V2_TARGET`.
     offset_band, tension_weight, energy_weight : float, optional
-        The target's offset divisor [-] (v1 0.5), weight of ``(k s / T0)^2`` [-] (v1 1) and
-        the energy weight ``w_e`` [-] of a pull-in (v1 0); default: the layout's.
+        The target's offset divisor [-] (v1 0.5), weight of ``(k s / T0)^2`` [-] (v1 1;
+        v2 none) and the energy weight ``w_e`` [-] of a pull-in (v1 0; v2 the env's).
     horizon : int, optional
-        Steps the pull-in's energy is spread over (3600).
+        Steps over which the target weighs the offset (3600).
 
     Notes
     -----
-    On v2 the defaults of ``offset_margin``, ``q_y``, ``r_u`` and ``force_noise`` are the
-    committed tuned values (``agents/tuned/v2_lqg.json``, :mod:`agents.tuning_v2`); the
-    untuned start was v1's weights with v2's target (margin 0).
+    On v2 the defaults of ``offset_margin``, ``q_y``, ``r_u``, ``force_noise`` and
+    ``target_time`` are the committed tuned values (``agents/tuned/v2_lqg.json``,
+    :mod:`agents.tuning_v2`); the untuned start is v1's weights, margin 0 and
+    :data:`V2_TARGET_TIME`. v2's fatigue and energy prices are read from the env given
+    to :meth:`reset` (a default v2 env if none).
     """
 
     name = "lqg"
@@ -107,19 +128,21 @@ class LQGController:
     def __init__(self, model: SurgeModel | None = None, *, control_dt: float = 1.0,
                  offset_margin: float | None = None, q_y: float | None = None,
                  q_v: float = 0.0, r_u: float | None = None, force_noise: float | None = None,
+                 target_time: float | None = None,
                  layout: str | ObservationLayout = "v1", offset_band: float | None = None,
                  tension_weight: float | None = None, energy_weight: float | None = None,
                  horizon: int | None = None) -> None:
         self.layout = layout if isinstance(layout, ObservationLayout) else _layout(layout)
-        target = V2_TARGET if self.layout.version == "v2" else _V1_TARGET
-        weights = _V1_WEIGHTS
-        if self.layout.version == "v2":  # the committed tuned values (agents.tuning_v2)
+        v2 = self.layout.version == "v2"
+        target = V2_TARGET if v2 else _V1_TARGET
+        weights = {**_V1_WEIGHTS, "target_time": V2_TARGET_TIME if v2 else 0.0}
+        if v2:  # the committed tuned values (agents.tuning_v2)
             tuned = tuned_parameters("lqg")
             target = {**target, "offset_margin": tuned["offset_margin"]}
-            weights = {k: tuned[k] for k in _V1_WEIGHTS}
-        given_w = {"q_y": q_y, "r_u": r_u, "force_noise": force_noise}
+            weights = {k: tuned.get(k, weights[k]) for k in weights}
+        given_w = {"q_y": q_y, "r_u": r_u, "force_noise": force_noise,
+                   "target_time": target_time}
         weights = {k: (weights[k] if v is None else v) for k, v in given_w.items()}
-        q_y, r_u, force_noise = weights["q_y"], weights["r_u"], weights["force_noise"]
         given = {"offset_margin": offset_margin, "offset_band": offset_band,
                  "tension_weight": tension_weight, "energy_weight": energy_weight,
                  "horizon": horizon}
@@ -130,10 +153,13 @@ class LQGController:
         self.tension_weight = float(target["tension_weight"])
         self.energy_weight = float(target["energy_weight"])
         self.horizon = int(target["horizon"])
-        self.q_y, self.q_v, self.r_u = float(q_y), float(q_v), float(r_u)
-        self.force_noise = float(force_noise)
+        self.q_y, self.q_v, self.r_u = float(weights["q_y"]), float(q_v), float(weights["r_u"])
+        self.force_noise = float(weights["force_noise"])
+        self.target_time = float(weights["target_time"])
+        if not (math.isfinite(self.target_time) and self.target_time >= 0.0):
+            raise ValueError(f"target_time must be a finite time >= 0 s, got {target_time!r}")
         self.model: SurgeModel | None = None
-        self._gains: dict[tuple[int, int, int], np.ndarray] = {}
+        self.prices: MovePrices | None = None
         if model is not None:
             self._set_model(model)
 
@@ -142,7 +168,6 @@ class LQGController:
         import control
 
         self.model = model
-        self._gains = {}
         dt = self.control_dt
         c_nom = model.damping(5.0, 1.0)
         a, _ = model.discrete(0.0, 0.0, c_nom, dt)
@@ -156,34 +181,64 @@ class LQGController:
         _, p, _ = control.dlqe(a, g, c, qn, rn)
         # filtered-estimate gain (measurement update) from the predicted covariance
         self._m = p @ c.T @ np.linalg.inv(c @ p @ c.T + rn)
-        self._c = c
+        self._m_rows = tuple(tuple(float(v) for v in row) for row in self._m)
         self._grid = np.linspace(-model.stroke_max, model.stroke_max, 61)
+        self._slow = (1.0 - math.exp(-dt / self.target_time)) if self.target_time else 1.0
+        lay = self.layout
+        self._read = tuple((lay.index[k], lay.unit[k])
+                           for k in ("surge", "surge_velocity", "stroke", "current"))
+
+    def _set_prices(self, env: Any) -> None:
+        """v2's energy and fatigue prices (:func:`agents.lqg_target.move_prices`) of
+        ``env`` (unwrapped v2 env; None: a default v2 env)."""
+        made = None
+        if env is None or not hasattr(env, "design_damage_step"):
+            import gymnasium as gym
+
+            import tlp_env  # noqa: F401 - registers the ids
+
+            made = gym.make("tlp_env/StationKeeping-v2")
+            env = made.unwrapped
+        m = self.model
+        self.prices = move_prices(env, m.stroke_max, m.tension, m.stroke_gain, m.rate,
+                                  self.control_dt)
+        if made is not None:
+            made.close()
+        s = self.prices.grid
+        self._offset_factor = m.length / (self.layout.watch_circle * (m.tension
+                                                                      + m.stroke_gain * s))
 
     def reset(self, env: Any = None) -> None:
-        """Identify the model of ``env``'s platform (once per platform)."""
+        """Identify the model of ``env``'s platform (once per platform) and, on v2, read
+        its fatigue and energy prices (once)."""
         if self.model is None:
             self._set_model(identify_surge_model(
                 env, env_id=f"tlp_env/StationKeeping-{self.layout.version}"))
+        if self.layout.version == "v2" and self.prices is None:
+            self._set_prices(None if env is None else getattr(env, "unwrapped", env))
 
-    def _gain(self, y0: float, s0: float, current: float) -> np.ndarray:
-        import control
-
+    def _gain(self, y0: float, s0: float, current: float) -> tuple[float, float, float]:
         key = (round(y0 / 0.5), round(s0 / 0.1), round(abs(current) / 0.25))
-        k = self._gains.get(key)
+        full = (self.model, self.control_dt, self.q_y, self.q_v, self.r_u,
+                self.layout.watch_circle, key)
+        k = _GAINS.get(full)
         if k is None:
+            import control
+
             m = self.model
             c = m.damping(key[0] * 0.5, key[2] * 0.25)
             a, b = m.discrete(key[0] * 0.5, key[1] * 0.1, c, self.control_dt)
             a, b = a[:3, :3], b[:3]
             half = 0.5 * self.layout.watch_circle
             q = np.diag([self.q_y / half ** 2, self.q_v, (m.stroke_gain / m.tension) ** 2])
-            k, _, _ = control.dlqr(a, b, q, np.array([[self.r_u]]))
-            k = np.asarray(k)
-            self._gains[key] = k
+            gain, _, _ = control.dlqr(a, b, q, np.array([[self.r_u]]))
+            k = tuple(float(v) for v in np.asarray(gain).ravel())
+            _GAINS[full] = k
         return k
 
     def target(self, force: float) -> tuple[float, float]:
-        """``(y_ss, s*)`` [m, m] for an estimated force ``force`` [N]."""
+        """v1's ``(y_ss, s*)`` [m, m] for an estimated force ``force`` [N] (module
+        docstring; v2's target depends on the present one: :meth:`target_v2`)."""
         m = self.model
         s = self._grid
         y = force * m.length / (m.tension + m.stroke_gain * s)
@@ -196,54 +251,81 @@ class LQGController:
         i = int(np.argmin(j))
         return float(y[i]), float(s[i])
 
-    def _advance(self, x: np.ndarray, cmd: float, c: float) -> np.ndarray:
-        """The bilinear model over one control step (semi-implicit Euler, 5 substeps)."""
-        m = self.model
-        y, v, s, f = x
-        h = self.control_dt / 5.0
-        for _ in range(5):
-            ds = (cmd - s) / m.lag
-            s += max(-m.rate, min(m.rate, ds)) * h
-            v += (f - c * v - (m.tension + m.stroke_gain * s) * y / m.length) / m.mass * h
-            y += v * h
-        return np.array([y, v, s, f])
+    def target_v2(self, force: float, i_old: int, i_rev: int) -> tuple[int, int]:
+        """v2's target and reversal grid indices (:attr:`prices`' grid) for the slow force
+        ``force`` [N] from the present ones (:meth:`MovePrices.choose`)."""
+        e = np.abs(force * self._offset_factor)
+        offset = self.horizon * (np.maximum(0.0, e - self.offset_margin)
+                                 / self.offset_band) ** 2
+        return self.prices.choose(offset, i_old, i_rev)
 
     # ------------------------------------------------------------------ policy
+    def _fresh(self, y: float, v: float, s: float) -> list[float]:
+        """The filter state at an episode's start: static balance at the measured offset,
+        the target at the measured stroke."""
+        m = self.model
+        f = m.stiffness * y
+        i = float(round(s * STEPS_PER_METRE) + (self.prices.zero if self.prices else 0))
+        if self.prices is not None:
+            i = float(min(max(i, 0), len(self.prices.grid) - 1))
+        return [y, v, s, f, s, f, i, i]
+
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, np.ndarray]:
-        """The action(s); ``state`` ``(n, 5)``: the predicted ``(y, v, s, F)`` and the
-        previous command [m] (None: start)."""
-        if self.model is None:
+        """The action(s); ``state`` ``(n, STATE_SIZE)`` (:data:`STATE_SIZE`; None: start)."""
+        if self.model is None or (self.layout.version == "v2" and self.prices is None):
             self.reset(None)
-        lay = self.layout
-        arr, single = batch(observation, lay)
+        arr, single = batch(observation, self.layout)
         n = arr.shape[0]
-        z = np.stack([lay.si(arr, "surge"), lay.si(arr, "surge_velocity"),
-                      lay.si(arr, "stroke")], 1)
-        current = lay.si(arr, "current")
-        m = self.model
-        fresh = np.zeros((n, 5))
-        fresh[:, :3] = z
-        fresh[:, 3] = m.stiffness * z[:, 0]  # static balance at the measured offset
-        fresh[:, 4] = z[:, 2]
         if state is None:
-            st = fresh
+            starts = [True] * n
+            prev = [[0.0] * STATE_SIZE] * n
         else:
-            st = np.array(state, dtype=np.float64).reshape(n, 5)
-            if episode_start is not None:
-                start = np.asarray(episode_start, dtype=bool).reshape(-1)
-                st = np.where(start[:, None], fresh, st)
-        out = np.empty((n, 5))
+            prev = np.asarray(state, dtype=np.float64).reshape(n, STATE_SIZE).tolist()
+            starts = ([False] * n if episode_start is None else
+                      np.asarray(episode_start, dtype=bool).reshape(-1).tolist())
+        (iy, uy), (iv, uv), (i_s, us), (ic, uc) = self._read
+        out = np.empty((n, STATE_SIZE))
         action = np.empty((n, 1), dtype=np.float32)
-        for i in range(n):
-            x = st[i, :4] + self._m @ (z[i] - self._c @ st[i, :4])
-            y_ss, s_t = self.target(x[3])
-            u = float(current[i])
-            c = m.damping(y_ss, u)
-            k = self._gain(y_ss, s_t, u)
-            dx = np.array([x[0] - y_ss, x[1], x[2] - s_t])
-            cmd = float(np.clip(s_t - (k @ dx)[0], -m.stroke_max, m.stroke_max))
-            out[i, :4] = self._advance(x, cmd, c)
-            out[i, 4] = cmd
-            action[i, 0] = cmd / m.stroke_max
+        for i, row in enumerate(arr.tolist()):
+            zy, zv, zs, u = row[iy] * uy, row[iv] * uv, row[i_s] * us, row[ic] * uc
+            st = self._fresh(zy, zv, zs) if starts[i] else prev[i]
+            out[i], action[i, 0] = self._step(st, zy, zv, zs, u)
         return (action[0] if single else action), out
+
+    def _step(self, st: list[float], zy: float, zv: float, zs: float, u: float
+              ) -> tuple[list[float], float]:
+        """One filter update, target, command and prediction (scalar arithmetic)."""
+        m = self.model
+        e0, e1, e2 = zy - st[0], zv - st[1], zs - st[2]
+        x = [st[k] + r[0] * e0 + r[1] * e1 + r[2] * e2 for k, r in enumerate(self._m_rows)]
+        slow = st[5] + self._slow * (x[3] - st[5])
+        i_t, i_r = int(st[6]), int(st[7])
+        if self.prices is None:
+            y_ss, s_t = self.target(x[3])
+        else:
+            i_t, i_r = self.target_v2(slow, i_t, i_r)
+            s_t = float(self.prices.grid[i_t])
+            y_ss = slow * m.length / (m.tension + m.stroke_gain * s_t)
+        c = m.damping(y_ss, u)
+        k = self._gain(y_ss, s_t, u)
+        smax = m.stroke_max
+        cmd = s_t - (k[0] * (x[0] - y_ss) + k[1] * x[1] + k[2] * (x[2] - s_t))
+        cmd = -smax if cmd < -smax else (smax if cmd > smax else cmd)
+        y, v, s = self._advance(x[0], x[1], x[2], x[3], cmd, c)
+        return [y, v, s, x[3], cmd, slow, float(i_t), float(i_r)], cmd / smax
+
+    def _advance(self, y: float, v: float, s: float, f: float, cmd: float, c: float
+                 ) -> tuple[float, float, float]:
+        """The bilinear model over one control step (semi-implicit Euler, 5 substeps), with
+        the tensioner's lag and rate limit."""
+        m = self.model
+        h = self.control_dt / 5.0
+        rate, lag, t0, k, length, mass = (m.rate, m.lag, m.tension, m.stroke_gain, m.length,
+                                          m.mass)
+        for _ in range(5):
+            ds = (cmd - s) / lag
+            s += (-rate if ds < -rate else (rate if ds > rate else ds)) * h
+            v += (f - c * v - (t0 + k * s) * y / length) / mass * h
+            y += v * h
+        return y, v, s
