@@ -48,7 +48,7 @@ from .sea_states import TEST_SEED_START, TRAIN_SEED_END, VALIDATION_SEED_START
 from .tuned_params import TUNED_NAMES, tuned_path
 
 __all__ = ["SEARCH_SPACES", "UNTUNED", "VALIDATION_SEED", "Dimension", "main",
-           "make_controller", "parameters_of", "score", "tune"]
+           "make_controller", "parameters_of", "regime_seeds", "score", "tune"]
 
 ENV_ID = "tlp_env/StationKeeping-v2"
 VALIDATION_SEED = VALIDATION_SEED_START + 100_000
@@ -108,6 +108,10 @@ SEARCH_SPACES: dict[str, tuple[Dimension, ...]] = {
         Dimension("offset_margin", 0.0, 0.1, False, "-",
                   "e_0 of the target (fraction of R): 0 (v2's offset term, untuned) to "
                   "2.25 m of dead zone before the target pulls in"),
+        Dimension("target_time", 60.0, 3600.0, True, "s",
+                  "time constant of the target's slow force estimate: from half the 117 s "
+                  "surge period (the target follows gusts) to the episode (a mean); the "
+                  "untuned 600 s lies between the gusts and the 10-40 min eddy ramps"),
     ),
 }
 """The searched parameters of each controller, with their ranges and the reasons."""
@@ -115,7 +119,8 @@ SEARCH_SPACES: dict[str, tuple[Dimension, ...]] = {
 UNTUNED: dict[str, dict[str, float]] = {
     "baseline": {"current_start": 0.3, "current_span": 0.2, "velocity_gain": 0.0},
     "damping": {"bias_start": 0.02, "bias_span": 0.03, "damping_gain": 2.0},
-    "lqg": {"force_noise": 2e4, "q_y": 1.0, "r_u": 0.01, "offset_margin": 0.0},
+    "lqg": {"force_noise": 2e4, "q_y": 1.0, "r_u": 0.01, "offset_margin": 0.0,
+            "target_time": 600.0},
 }
 """The derived (untuned) values of the searched parameters (:mod:`agents.controllers`,
 "v2"; :class:`agents.lqg.LQGController` with ``layout="v2"``)."""
@@ -133,7 +138,7 @@ def parameters_of(controller: str, sampled: dict[str, float]) -> dict[str, float
         return {"bias_start": s["bias_start"], "bias_full": s["bias_start"] + s["bias_span"],
                 "damping_gain": s["damping_gain"], "filter_time": 8.0}
     if controller == "lqg":
-        return {k: s[k] for k in ("force_noise", "q_y", "r_u", "offset_margin")}
+        return {k: s[k] for k in ("force_noise", "q_y", "r_u", "offset_margin", "target_time")}
     raise ValueError(f"controller must be one of {list(TUNED_NAMES)}, got {controller!r}")
 
 
@@ -179,6 +184,39 @@ def _draw(n: int, start: int, env: Any) -> list[tuple[int, Any, Any]]:
             for k, (sea, regime) in enumerate(draw_episodes(n, start, dist))]
 
 
+def regime_seeds(per_regime: int, env: Any, start: int = 0, scan: int = 10_000
+                 ) -> list[int]:
+    """The first ``per_regime`` training seeds from ``start`` of each of the scorecard's
+    regimes (:data:`agents.scorecard.REGIMES`: calm, storm, eddy inside, onset, decay, storm
+    + strong current), in that order: a training set that holds every regime, reproducible
+    from ``(per_regime, start)`` (the regime of a seed is the one ``env.reset(seed=...)``
+    draws from ``env``'s site climate).
+
+    :raises ValueError: a regime without ``per_regime`` seeds among ``scan`` seeds.
+    """
+    from .scorecard import REGIMES, regime_label
+    from .sea_states import draw_episodes
+
+    dist = env.unwrapped.sea_distribution
+    found: dict[str, list[int]] = {g: [] for g in REGIMES}
+    for s in range(start, min(start + scan, TRAIN_SEED_END)):
+        label = regime_label(draw_episodes(1, s, dist)[0][1])
+        if label in found and len(found[label]) < per_regime:
+            found[label].append(s)
+            if all(len(v) == per_regime for v in found.values()):
+                return [s for g in REGIMES for s in found[g]]
+    missing = [g for g, v in found.items() if len(v) < per_regime]
+    raise ValueError(f"per_regime: fewer than {per_regime} training seeds of {missing} "
+                     f"among seeds {start}..{start + scan - 1}")
+
+
+def _draw_seeds(seeds: Sequence[int], env: Any) -> list[tuple[int, Any, Any]]:
+    from .sea_states import draw_episodes
+
+    dist = env.unwrapped.sea_distribution
+    return [(s, *draw_episodes(1, s, dist)[0]) for s in seeds]
+
+
 def _check_seeds(seed: int, episodes: int, validation_seed: int,
                  validation_episodes: int) -> None:
     if seed < 0 or seed + episodes > TRAIN_SEED_END:
@@ -195,7 +233,7 @@ def tune(controller: str, *, trials: int, episodes: int, seed: int = 0,
          validation_episodes: int = 20, validation_seed: int = VALIDATION_SEED,
          episode_seconds: float | None = None, sampler_seed: int = SAMPLER_SEED,
          out: str | Path | None = None, verbose: bool = True,
-         command: str | None = None) -> dict[str, Any]:
+         command: str | None = None, per_regime: int | None = None) -> dict[str, Any]:
     """Tune ``controller`` (module docstring) and write its record to ``out`` (default
     :func:`agents.tuned_params.tuned_path`); returns the record.
 
@@ -204,6 +242,9 @@ def tune(controller: str, *, trials: int, episodes: int, seed: int = 0,
     :param validation_episodes: validation episodes of the re-scoring, >= 1.
     :param episode_seconds: episode length [s] (None: the env's 3600 s).
     :param sampler_seed: seed of the TPE sampler.
+    :param per_regime: if given (>= 1), the training episodes are instead the first
+        ``per_regime`` seeds from ``seed`` of each of the six regimes
+        (:func:`regime_seeds`; ``episodes`` is then ``6 per_regime``).
     """
     import gymnasium as gym
     import optuna
@@ -218,14 +259,26 @@ def tune(controller: str, *, trials: int, episodes: int, seed: int = 0,
                         ("validation_episodes", validation_episodes)):
         if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 10_000:
             raise ValueError(f"{name} must be an int in [1, 10000], got {value!r}")
+    if per_regime is not None and (isinstance(per_regime, bool)
+                                   or not isinstance(per_regime, int)
+                                   or not 1 <= per_regime <= 100):
+        raise ValueError(f"per_regime must be None or an int in [1, 100], got {per_regime!r}")
     _check_seeds(seed, episodes, validation_seed, validation_episodes)
     kwargs = {} if episode_seconds is None else {"episode_seconds": float(episode_seconds)}
-    train_seeds = list(range(seed, seed + episodes))
+    env = gym.make(ENV_ID, **kwargs)
+    if per_regime is None:
+        train_seeds = list(range(seed, seed + episodes))
+    else:
+        try:
+            train_seeds = regime_seeds(per_regime, env, seed)
+        except ValueError:
+            env.close()
+            raise
+        episodes = len(train_seeds)
     valid_seeds = list(range(validation_seed, validation_seed + validation_episodes))
     # the commit and versions the run starts from (the code that computes the record)
     meta = run_metadata(env_id=ENV_ID, env_kwargs=kwargs, seeds=train_seeds + valid_seeds,
                         extra={"optuna": optuna.__version__})
-    env = gym.make(ENV_ID, **kwargs)
     start = time.perf_counter()
     try:
         dt = float(env.unwrapped.control_dt)
@@ -234,7 +287,7 @@ def tune(controller: str, *, trials: int, episodes: int, seed: int = 0,
             from .surge_model import identify_surge_model
 
             model = identify_surge_model(env.unwrapped, env_id=ENV_ID)
-        train = _draw(episodes, seed, env)
+        train = _draw_seeds(train_seeds, env)
         space = SEARCH_SPACES[controller]
 
         def objective(trial: Any) -> float:
@@ -270,7 +323,8 @@ def tune(controller: str, *, trials: int, episodes: int, seed: int = 0,
         "search_space": [asdict(d) for d in space],
         "budget": {"trials": trials, "episodes": episodes,
                    "episode_seconds": float(env.unwrapped.episode_seconds),
-                   "validation_episodes": validation_episodes},
+                   "validation_episodes": validation_episodes,
+                   "per_regime": per_regime},
         "sampler": {"name": "optuna.samplers.TPESampler", "seed": sampler_seed,
                     "n_startup_trials": n_startup, "pruning": None,
                     "first_trial": "untuned parameters"},
@@ -308,6 +362,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, default=8,
                    help="training episodes per trial (default 8)")
     p.add_argument("--seed", type=int, default=0, help="first training seed (default 0)")
+    p.add_argument("--per-regime", type=int, default=None,
+                   help="train on the first K seeds from --seed of each of the six regimes "
+                        "(calm, storm, eddy inside/onset/decay, storm + strong current) "
+                        "instead of --episodes consecutive seeds")
     p.add_argument("--validation-episodes", type=int, default=20)
     p.add_argument("--validation-seed", type=int, default=VALIDATION_SEED)
     p.add_argument("--episode-seconds", type=float, default=None,
@@ -322,7 +380,8 @@ def main(argv: list[str] | None = None) -> int:
         record = tune(a.controller, trials=a.trials, episodes=a.episodes, seed=a.seed,
                       validation_episodes=a.validation_episodes,
                       validation_seed=a.validation_seed, episode_seconds=a.episode_seconds,
-                      sampler_seed=a.sampler_seed, out=a.out, command=command)
+                      sampler_seed=a.sampler_seed, out=a.out, command=command,
+                      per_regime=a.per_regime)
     except ValueError as exc:
         p.error(str(exc))
     v = record["validation"]
