@@ -42,9 +42,10 @@ every controller of the same model and weights) on the deviations ``(y - y_ss, v
 s*)`` with ``Q = diag(q_y / (R / 2)^2, q_v, (k / T0)^2)`` and ``R_u = r_u``; ``s_c =
 clip(s* - K dx, -s_max, s_max)``.
 
-The step is scalar Python (a 4x3 gain, a 5-substep prediction) and one numpy evaluation of
-the target's 61 candidates: about 0.1 ms (``benchmarks/bench_lqg.py``). This module imports
-numpy, scipy and python-control.
+The step is scalar Python (a 4x3 gain, a 5-substep prediction) and, on v2, one numba loop
+over the target's 61 candidates (:func:`agents.lqg_target.choose_target`): a fraction of the
+env step (``benchmarks/bench_lqg.py``). This module imports numpy, scipy and python-control
+(and numba through :mod:`agents.lqg_target`).
 """
 
 from __future__ import annotations
@@ -204,9 +205,6 @@ class LQGController:
                                   self.control_dt)
         if made is not None:
             made.close()
-        s = self.prices.grid
-        self._offset_factor = m.length / (self.layout.watch_circle * (m.tension
-                                                                      + m.stroke_gain * s))
 
     def reset(self, env: Any = None) -> None:
         """Identify the model of ``env``'s platform (once per platform) and, on v2, read
@@ -254,10 +252,9 @@ class LQGController:
     def target_v2(self, force: float, i_old: int, i_rev: int) -> tuple[int, int]:
         """v2's target and reversal grid indices (:attr:`prices`' grid) for the slow force
         ``force`` [N] from the present ones (:meth:`MovePrices.choose`)."""
-        e = np.abs(force * self._offset_factor)
-        offset = self.horizon * (np.maximum(0.0, e - self.offset_margin)
-                                 / self.offset_band) ** 2
-        return self.prices.choose(offset, i_old, i_rev)
+        m = self.model
+        return self.prices.choose(force * m.length / self.layout.watch_circle, i_old, i_rev,
+                                  float(self.horizon), self.offset_margin, self.offset_band)
 
     # ------------------------------------------------------------------ policy
     def _fresh(self, y: float, v: float, s: float) -> list[float]:

@@ -26,7 +26,8 @@ present target ``s_old`` and the last reversal ``s_rev`` of the target's path:
   (N_SN(dT) D_step)``.
 
 The target moves only if a candidate costs less than staying; the move costs are a
-hysteresis derived from the reward, not a tuned dead band. This module imports numpy.
+hysteresis derived from the reward, not a tuned dead band. This module imports numpy and
+numba (:func:`choose_target`, ``cache=True``).
 """
 
 from __future__ import annotations
@@ -35,8 +36,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 
-__all__ = ["STEPS_PER_METRE", "MovePrices", "move_prices"]
+__all__ = ["STEPS_PER_METRE", "MovePrices", "choose_target", "move_prices"]
 
 STEPS_PER_METRE = 10
 """Grid points per metre of stroke of the target (0.1 m)."""
@@ -70,29 +72,47 @@ class MovePrices:
         """Index of the neutral stroke in :attr:`grid`."""
         return (len(self.grid) - 1) // 2
 
-    def choose(self, offset: np.ndarray, i_old: int, i_rev: int) -> tuple[int, int]:
-        """The new ``(target, reversal)`` indices for the offset cost ``offset`` [-] of each
-        grid point, from the target ``i_old`` and the reversal ``i_rev`` (module
-        docstring): ``i_old`` unless a move costs less than staying."""
-        n = len(self.grid)
-        j = np.arange(n)
-        s, s_old = self.grid, self.grid[i_old]
-        up = np.maximum(s, 0.0) - max(s_old, 0.0)
-        cost = offset + self.energy * np.maximum(up, 0.0) * (
-            1.0 + self.stroke_gain * 0.5 * (s + s_old) / self.tension)
-        away = i_old - i_rev
-        if away == 0:
-            fat = self.fatigue[np.abs(j - i_rev)]
-        else:
-            on = (j - i_old) * away >= 0  # the move goes on away from the reversal
-            fat = np.where(on, self.fatigue[np.abs(j - i_rev)] - self.fatigue[abs(away)],
-                           self.fatigue[np.abs(j - i_old)])
-        cost = cost + fat
-        i_new = int(np.argmin(cost))
-        if not cost[i_new] < cost[i_old]:
-            return i_old, i_rev
-        reverses = away != 0 and (i_new - i_old) * away < 0
-        return i_new, (i_old if reverses else i_rev)
+    def choose(self, force_offset: float, i_old: int, i_rev: int, horizon: float,
+               margin: float, band: float) -> tuple[int, int]:
+        """The new ``(target, reversal)`` indices from the target ``i_old`` and the
+        reversal ``i_rev`` (module docstring): ``i_old`` unless a move costs less than
+        staying. ``force_offset`` is ``F L / R`` [N] (the normalised offset at stroke ``s``
+        is ``|F L / R| / (T0 + k s)``); ``horizon`` ``N`` [steps], ``margin`` ``e_0`` and
+        ``band`` ``b`` [-] of the offset cost."""
+        return choose_target(force_offset, i_old, i_rev, horizon, margin, band, self.grid,
+                             self.fatigue, self.energy, self.tension, self.stroke_gain)
+
+
+@njit(cache=True)
+def choose_target(force_offset: float, i_old: int, i_rev: int, horizon: float,
+                  margin: float, band: float, grid: np.ndarray, fatigue: np.ndarray,
+                  energy: float, tension: float, stroke_gain: float) -> tuple[int, int]:
+    """:meth:`MovePrices.choose` as one loop over the grid (numba): the cost of each
+    candidate (offset over the horizon + energy + rainflow fatigue of the move)."""
+    s_old = grid[i_old]
+    away = i_old - i_rev
+    best, i_best = np.inf, i_old
+    cost_old = 0.0
+    for j in range(grid.shape[0]):
+        s = grid[j]
+        e = abs(force_offset) / (tension + stroke_gain * s) - margin
+        cost = horizon * (e / band) ** 2 if e > 0.0 else 0.0
+        up = max(s, 0.0) - max(s_old, 0.0)
+        if up > 0.0:
+            cost += energy * up * (1.0 + stroke_gain * 0.5 * (s + s_old) / tension)
+        if away == 0 or (j - i_old) * away >= 0:  # on away from the reversal (or staying)
+            cost += fatigue[abs(j - i_rev)] - fatigue[abs(away)]
+        else:  # a reversal: a new half cycle from the present target
+            cost += fatigue[abs(j - i_old)]
+        if j == i_old:
+            cost_old = cost
+        if cost < best:
+            best, i_best = cost, j
+    if not best < cost_old:
+        return i_old, i_rev
+    if away != 0 and (i_best - i_old) * away < 0:
+        return i_best, i_old
+    return i_best, i_rev
 
 
 def move_prices(env: Any, stroke_max: float, tension: float, stroke_gain: float,
