@@ -46,9 +46,41 @@ def test_the_tuning_re_runs_and_writes_a_valid_record(tmp_path):
     assert again["trials"] == rec["trials"]
 
 
+def test_regime_seeds_hold_every_regime_of_the_scorecard():
+    """The stratified training set: the first K training seeds of each of the six regimes,
+    in the scorecard's order, each drawing the regime it is listed under (checked on the
+    env's own reset info, independently of the draw the function uses)."""
+    import gymnasium as gym
+
+    import tlp_env  # noqa: F401
+    from agents.scorecard import REGIMES, regime_label
+    from agents.sea_states import draw_episodes
+
+    env = gym.make("tlp_env/StationKeeping-v2", episode_seconds=10.0)
+    try:
+        seeds = tuning.regime_seeds(2, env)
+        assert seeds == tuning.regime_seeds(2, env)  # reproducible
+        assert len(seeds) == 12 == len(set(seeds))
+        assert all(seed_set(s) == "training" for s in seeds)
+        # the env's own reset draws the listed regime (one seed of each: resets are dear)
+        labels = [regime_label(env.reset(seed=s)[1]["regime"]) for s in seeds[::2]]
+        assert labels == list(REGIMES)
+        # the first of each: no earlier seed draws that regime
+        drawn = [regime_label(r) for _, r in
+                 draw_episodes(max(seeds) + 1, 0, env.unwrapped.sea_distribution)]
+        for g in REGIMES:
+            k = 2 * REGIMES.index(g)
+            assert [i for i, d in enumerate(drawn) if d == g][:2] == seeds[k:k + 2], g
+        with pytest.raises(ValueError, match="per_regime"):
+            tuning.regime_seeds(2, env, scan=3)
+    finally:
+        env.close()
+
+
 @pytest.mark.parametrize("kwargs, field", [
     ({"trials": 0}, "trials"), ({"seed": 8_999_999, "episodes": 2}, "seed"),
-    ({"validation_seed": 10_000_000}, "validation_seed"), ({"episodes": 1.5}, "episodes")])
+    ({"validation_seed": 10_000_000}, "validation_seed"), ({"episodes": 1.5}, "episodes"),
+    ({"per_regime": 0}, "per_regime")])
 def test_the_tuning_refuses_seeds_outside_their_sets_and_bad_budgets(kwargs, field, tmp_path):
     args = {"trials": 1, "episodes": 1, "validation_episodes": 1, **kwargs}
     with pytest.raises(ValueError, match=field):
@@ -84,7 +116,8 @@ def test_the_committed_parameters_are_what_the_v2_controllers_use(name):
     elif name == "damping":
         assert ctrl.gains == DampingGains(**params)
     else:
-        got = {k: getattr(ctrl, k) for k in ("force_noise", "q_y", "r_u", "offset_margin")}
+        got = {k: getattr(ctrl, k)
+               for k in ("force_noise", "q_y", "r_u", "offset_margin", "target_time")}
         assert got == params
 
 
