@@ -86,9 +86,10 @@ Numbers of the default v2 platform (``identify_surge_model`` of a v2 env): T0 = 
   the same).
 * the LQG (:class:`agents.lqg.LQGController`, ``layout="v2"``): its Kalman filter adds the
   v2 instruments' noise (GNSS 0.1 m, Doppler 0.02 m/s, encoder 1 mm) to the wave-frequency
-  motion it treats as measurement noise, and its target minimises v2's offset term
-  ``(y_ss / R)^2`` (no margin, no tension term) plus the energy of the stroke spread over the
-  episode (module docstring of :mod:`agents.lqg`).
+  motion it treats as measurement noise; its target, from a slow force estimate, minimises
+  v2's offset term ``(y_ss / R)^2`` over the episode plus the energy and the rainflow
+  fatigue of moving the stroke there (:mod:`agents.lqg_target`: the first design, without
+  the fatigue and from the fast estimate, limit-cycled on eddy episodes).
 
 This module imports numpy, :mod:`agents.baselines` and :mod:`agents.observations`
 (:mod:`tlp_env.env`); :mod:`agents.lqg` when the LQG is made.

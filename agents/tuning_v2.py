@@ -1,7 +1,7 @@
 """Tuning of the v2 controllers with optuna on training seeds, re-scored on validation seeds.
 
     PYTHONPATH=. python -m agents.tuning_v2 --controller {baseline,damping,lqg} \\
-        --trials N --episodes M
+        --trials N (--episodes M | --per-regime K)
 
 Procedure (:func:`tune`):
 
@@ -9,7 +9,11 @@ Procedure (:func:`tune`):
   all below :data:`agents.sea_states.TRAIN_SEED_END`), of ``tlp_env/StationKeeping-v2``
   (``episode_seconds`` default 3600 s, the env's), each reset by its seed with its pinned
   sea state (:func:`agents.episodes.run_episode`, as ``tlp evaluate`` runs them): the same
-  episodes for every trial (common random numbers);
+  episodes for every trial (common random numbers); with ``--per-regime K`` instead the
+  first ``K`` seeds from ``seed`` of each of the scorecard's six regimes
+  (:func:`regime_seeds`: calm, storm, eddy inside, onset, decay, storm + strong current),
+  so that the rare eddy and storm-with-eddy cases are in the objective (the v2 LQG is
+  tuned so, ``--per-regime 2``: seeds 0, 7, 2, 5, 1, 19, 16, 18, 25, 41, 3, 4);
 * **objective**: the mean v2 return per episode over those ``M`` episodes (maximised);
 * **sampler**: optuna's TPE (:class:`optuna.samplers.TPESampler`) seeded with
   ``sampler_seed`` (default 21), ``n_startup_trials = max(2, trials // 3)`` random trials
