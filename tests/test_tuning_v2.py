@@ -38,7 +38,7 @@ def test_the_tuning_re_runs_and_writes_a_valid_record(tmp_path):
     assert all(seed_set(s) == "training" for s in rec["training"]["seeds"])
     assert all(seed_set(s) == "validation" for s in rec["validation"]["seeds"])
     assert rec["budget"] == {"trials": 2, "episodes": 1, "episode_seconds": 300.0,
-                             "validation_episodes": 1}
+                             "validation_episodes": 1, "per_regime": None}
     assert rec["sampler"]["seed"] == tuning.SAMPLER_SEED and rec["metadata"]["commit"]
     # the same seed, the same process: the same search
     again = tuning.tune("damping", trials=2, episodes=1, validation_episodes=1,
