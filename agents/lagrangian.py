@@ -45,7 +45,7 @@ from stable_baselines3.common.vec_env import VecEnvWrapper
 
 from tlp_env.base.validation import ValidationError, check_real
 
-__all__ = ["CostShaping", "DualAscent", "LagrangianCallback", "lagrangian_callback"]
+__all__ = ["CostShaping", "DualAscent", "LagrangianCallback", "Unshaped", "lagrangian_callback"]
 
 
 class DualAscent:
@@ -182,6 +182,18 @@ class LagrangianCallback(BaseCallback):
                 "lambda_max": dual.maximum, "updates": dual.updates,
                 "episodes": self.episodes,
                 "last_episode_cost_s": None if math.isnan(last) else last}
+
+
+class Unshaped(VecEnvWrapper):
+    """The evaluation env's counterpart of :class:`CostShaping`: the reward unchanged (the
+    validation return is the env's own), the same depth of wrappers, which SB3's
+    ``sync_envs_normalization`` walks in step on the training and the evaluation env."""
+
+    def reset(self) -> Any:
+        return self.venv.reset()
+
+    def step_wait(self) -> Any:
+        return self.venv.step_wait()
 
 
 def lagrangian_callback(venv: Any, config: Any) -> LagrangianCallback:

@@ -175,8 +175,11 @@ def format_table(results: Mapping[str, Sequence[EpisodeMetrics]], *, seed: int |
     first = next(iter(results.values()))
     n = len(first)
     labels = {name: f"{name} (not deployable)" for name in not_deployable}
-    title = f"{n} held-out sea states" + (f" (seeds {seed}..{seed + n - 1})"
-                                          if seed is not None else "")
+    from .sea_states import seed_set
+
+    kind = "held-out" if seed is None or seed_set(seed) == "test" else seed_set(seed)
+    title = f"{n} {kind} sea states" + (f" (seeds {seed}..{seed + n - 1})"
+                                        if seed is not None else "")
     lines = [f"All {title}:", ""]
     lines += _table({name: summarise(eps) for name, eps in results.items()}, labels)
     if all(e.regime is not None for e in first):

@@ -280,7 +280,7 @@ def _parser() -> argparse.ArgumentParser:
         "curves", help="learning curves of several training runs (seeds)",
         description="Mean validation return per episode against environment steps of "
                     "tlp train runs, grouped by (algo, residual, lagrangian): per group the "
-                    "mean over seeds with its 95 %% Student-t interval over seeds (no band "
+                    "mean over seeds with its 95 % Student-t interval over seeds (no band "
                     "with one seed), each seed as a thin line; the references (passive and "
                     "the tuned controllers on the same validation episodes) as lines. "
                     "References: --references FILE, else those in the runs' run.json, "
@@ -302,7 +302,7 @@ def _parser() -> argparse.ArgumentParser:
         "scorecard", help="the scorecard of tlp evaluate --json as a figure",
         description="Per regime, all episodes and site-weighted: the normalised score "
                     "(passive 0, top reference 1) of each policy with its paired stratified "
-                    "bootstrap 95 %% interval; the paired difference from the best deployable "
+                    "bootstrap 95 % interval; the paired difference from the best deployable "
                     "controller; the cost against its limit.")
     s.add_argument("card", metavar="CARD.json", help="the file of tlp evaluate --json")
     s.add_argument("--out", required=True, metavar="FILE.png", help="the figure to write")

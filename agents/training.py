@@ -406,6 +406,10 @@ def train(config: TrainConfig, out: str | os.PathLike[str], *,
             references = validation_references(config, progress=config.progress_bar)
         factory = make_env(config.env_id, config.env_kwargs, sea_states=seas, residual=residual)
         eval_env = DummyVecEnv([lambda: Monitor(factory())])
+        if dual is not None:
+            from .lagrangian import Unshaped
+
+            eval_env = Unshaped(eval_env)
         if isinstance(venv, VecNormalize):
             eval_env = VecNormalize(eval_env, training=False, norm_obs=config.normalize_obs,
                                     norm_reward=False, clip_obs=config.clip_obs)

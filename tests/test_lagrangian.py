@@ -147,14 +147,17 @@ def test_a_v2_run_logs_lambda_and_the_episode_costs_and_records_the_final_lambda
 
     # 300 s episodes (limit 1 % = 3 s) complete at steps 300, 600 and 900: the rollouts
     # (256 steps) ending at 512, 768 and 1024 update lambda; lambda starts at 0.5 so that
-    # it moves even when the episodes cost nothing (calm seas).
+    # it moves even when the episodes cost nothing (calm seas). One validation episode at
+    # steps 512 and 1024: the evaluation env mirrors the shaping's wrapper (SB3 syncs the
+    # normalisation through both stacks).
     cfg = TrainConfig(algo="ppo", timesteps=1024, lagrangian=True, lagrange_init=0.5,
-                      lagrange_lr=0.01, eval_freq=0, checkpoint_freq=0, progress_bar=False,
+                      lagrange_lr=0.01, eval_freq=512, eval_episodes=1, checkpoint_freq=0,
+                      progress_bar=False,
                       env_kwargs={"episode_seconds": 300.0},
                       algo_kwargs={"n_steps": 256, "batch_size": 64, "n_epochs": 1})
     train(cfg, tmp_path / "run")
     with open(tmp_path / "run" / "log" / "progress.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
+        rows = [r for r in csv.DictReader(f) if r["lagrangian/lambda"]]  # not eval rows
     lam = [float(r["lagrangian/lambda"]) for r in rows]
     costs = [float(r["lagrangian/episode_cost"]) if r["lagrangian/episode_cost"] else None
              for r in rows]
@@ -167,6 +170,8 @@ def test_a_v2_run_logs_lambda_and_the_episode_costs_and_records_the_final_lambda
     assert record["lambda"] == pytest.approx(lam[-1], rel=1e-6)
     assert record["cost_limit_s"] == pytest.approx(3.0, rel=1e-12)
     assert (record["updates"], record["episodes"]) == (3, 3)
+    evaluations = np.load(tmp_path / "run" / "eval" / "evaluations.npz")
+    assert list(evaluations["timesteps"]) == [512, 1024]
     policy = load_agent(tmp_path / "run")  # an ordinary SB3 policy: evaluation unchanged
     env = gym.make("tlp_env/StationKeeping-v2", episode_seconds=300.0)
     obs, _ = env.reset(seed=10_000_000)
