@@ -56,6 +56,7 @@ __all__ = [
     "DEFAULT_MODEL",
     "DEFAULT_MODELS",
     "DEFAULT_MODEL_V1",
+    "DEFAULT_MODEL_V2",
     "EpisodeMetrics",
     "SB3Agent",
     "compare",
@@ -74,10 +75,13 @@ DEFAULT_MODEL = Path(__file__).resolve().parent / "models" / "station_keeping_td
 DEFAULT_MODEL_V1 = Path(__file__).resolve().parent / "models" / "station_keeping_v1.zip"
 """The committed trained model of v1 (``tlp evaluate default --env tlp_env/StationKeeping-v1``;
 an error until it is committed)."""
+DEFAULT_MODEL_V2 = Path(__file__).resolve().parent / "models" / "station_keeping_v2.zip"
+"""The committed trained model of v2 (``tlp evaluate default``): a SAC residual on the tuned
+LQG, chosen on validation (docs/agents.md, v2 agents)."""
 DEFAULT_MODELS: dict[str, Path] = {"tlp_env/StationKeeping-v0": DEFAULT_MODEL,
-                                   "tlp_env/StationKeeping-v1": DEFAULT_MODEL_V1}
-"""The committed model of each env id that has one (``MODEL default``; v2 has none yet:
-issue 21 trains it)."""
+                                   "tlp_env/StationKeeping-v1": DEFAULT_MODEL_V1,
+                                   "tlp_env/StationKeeping-v2": DEFAULT_MODEL_V2}
+"""The committed model of each env id (``MODEL default``)."""
 
 
 # ---------------------------------------------------------------------------- agents
@@ -273,7 +277,7 @@ def _load_sb3_agent(p: Path, env_kwargs: dict[str, Any], name: str,
     if vn_path is not None:
         contents[vn_path] = vn_path.read_bytes()
     verify_model_files(contents, model=p,
-                       require_record=p.resolve() in (DEFAULT_MODEL, DEFAULT_MODEL_V1))
+                       require_record=p.resolve() in DEFAULT_MODELS.values())
 
     from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.vec_env import DummyVecEnv

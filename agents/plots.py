@@ -230,7 +230,8 @@ def curves_figure(plt: Any, groups: Sequence[Any], references: Mapping[str, floa
         ax_d.set_ylabel(f"return - {best[0]}")
         ax_d.grid(alpha=0.3)
         ax_d.legend(fontsize=7, loc="lower right")
-    axes[-1, 0].set_xlabel("environment steps")
+    axes[-1, 0].set_xlabel("agent steps (tlp train's timesteps: control steps, or "
+                           "decisions with residual_hold)")
     fig.tight_layout()
     return fig
 

@@ -138,9 +138,35 @@ def test_tlp_evaluate_runs_on_v2_by_default(capsys):
     assert f"of {V2}" in out
     rows = re.findall(r"^\| (\w+) +\|", out, re.M)
     assert rows[:5] == ["policy", "passive", "baseline", "damping", "lqg"], rows
-    # v2 has no committed model yet: 'default' says which ids have one
-    _one_line_error(capsys, ["evaluate", "default"], "no committed model for " + V2,
-                    "tlp_env/StationKeeping-v1")
+
+
+def test_committed_v2_model_loads_and_acts():
+    """The committed v2 model (digests in the repository: no warning) is the residual its
+    record names, deciding once a minute, and acts in v2 within the action bounds."""
+    import warnings
+
+    pytest.importorskip("stable_baselines3")
+    from agents.residual import ResidualPolicy
+
+    path = evaluate.DEFAULT_MODELS[V2]
+    assert path == evaluate.DEFAULT_MODEL_V2 and path.is_file()
+    config = json.loads(path.with_suffix(".json").read_text())["config"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        agent = evaluate.load_agent(path)
+    assert isinstance(agent, ResidualPolicy) and config["env_id"] == V2
+    assert agent.hold == round(config["residual_hold"]) == 60
+    assert evaluate.model_env_id(path) == V2
+    env = gym.make(V2, episode_seconds=120.0)
+    obs, _ = env.reset(seed=10_000_000)
+    agent.reset(env.unwrapped)
+    state, start = None, np.ones(1, dtype=bool)
+    for _ in range(120):
+        a, state = agent.predict(obs, state=state, episode_start=start, deterministic=True)
+        start = np.zeros(1, dtype=bool)
+        assert a.shape == (1,) and -1.0 <= a[0] <= 1.0
+        obs, _, terminated, _, _ = env.step(a)
+        assert not terminated
 
 
 def test_a_model_carries_its_env_id(capsys, tmp_path):
