@@ -277,7 +277,8 @@ def _load_sb3_agent(p: Path, env_kwargs: dict[str, Any], name: str,
     if vn_path is not None:
         contents[vn_path] = vn_path.read_bytes()
     verify_model_files(contents, model=p,
-                       require_record=p.resolve() in DEFAULT_MODELS.values())
+                       require_record=p.resolve() in (DEFAULT_MODEL, DEFAULT_MODEL_V1,
+                                                       DEFAULT_MODEL_V2))
 
     from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.vec_env import DummyVecEnv
