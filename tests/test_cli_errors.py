@@ -209,14 +209,14 @@ def test_run_says_when_it_compiles(capsys, tmp_path, monkeypatch):
 
 def test_compile_estimate_is_a_range_from_idle_to_busy():
     """The announced compile: the calibrated ratio times the probe for an idle machine,
-    rounded to 5 s (7.7 s at the reference machine's 3.36 ms: 10 s; 34.5 s at a machine four
-    times slower: 35 s, measured 34-35 s on such a day; never below 5 s), and up to twelve
-    times that when the machine is busy (62.8 s was measured for an announced 5 s), never
-    below a minute."""
+    rounded to 5 s (9.7 s at the 3.36 ms probe of 2026-12-18, which measured 7.9 s: 10 s;
+    15.0 s at the 5.17 ms probe of 2026-12-23, which measured 15.3 s: 15 s; never below
+    5 s), and up to twelve times that when the machine is busy (62.8 s was measured for an
+    announced 5 s), never below a minute."""
     from tlp_env.cli.run import compile_estimate, speed_probe
 
     assert compile_estimate(3.36e-3) == (10, 120)
-    assert compile_estimate(4 * 3.75e-3) == (35, 420)
+    assert compile_estimate(5.17e-3) == (15, 180)
     assert compile_estimate(0.0) == (5, 60)
     probe = speed_probe()
     assert 0.0 < probe < 1.0  # a few milliseconds of CPython work

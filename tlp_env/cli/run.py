@@ -65,8 +65,10 @@ DEFAULT_DURATION = 600.0
 #: CPython speed, which on the 2-core reference machine varies from day to day by a factor of
 #: about 4 (cold `tlp run`, ``NUMBA_CACHE_DIR`` a new directory each: compile 34-35 s on
 #: 2026-12-16, 7-8 s on 2026-12-18). Calibrated by ``benchmarks/bench_first_run.py`` on
-#: 2026-12-18: compile 7.9 s and probe 3.36 ms (medians of 5 cold runs), ratio 2321.
-COMPILE_PER_PROBE_SECOND = 2300.0
+#: 2026-12-18: compile 7.9 s and probe 3.36 ms (medians of 5 cold runs), ratio 2321; again
+#: after the telemetry moved to the mcap and protobuf libraries (``--rounds 3 --no-rrd``, idle
+#: machine, 2026-12-23): compile 15.3 s and probe 5.17 ms, ratio 2913.
+COMPILE_PER_PROBE_SECOND = 2900.0
 
 
 def speed_probe() -> float:
