@@ -236,8 +236,6 @@ def curves_figure(plt: Any, groups: Sequence[Any], references: Mapping[str, floa
     return fig
 
 
-
-
 def write_learning_curve(config: TrainConfig, out: Path, references: dict[str, float]
                          ) -> str | None:
     """Write ``learning_curve.png`` (None if matplotlib is missing: a note on stderr)."""

@@ -86,6 +86,16 @@ class ResidualFilter:
         return self.value
 
 
+def _check_hold(hold: Any) -> int:
+    """``hold`` (a decision interval in control steps) as an int >= 1.
+
+    :raises ValueError: not a whole number >= 1.
+    """
+    if int(hold) != hold or hold < 1:
+        raise ValueError(f"residual decision interval must be >= 1 control step, got {hold!r}")
+    return int(hold)
+
+
 def _reset_controller(ctrl: Any, env: Any) -> None:
     reset = getattr(ctrl, "reset", None)
     if callable(reset):
@@ -119,9 +129,7 @@ class ResidualWrapper(gym.Wrapper):
         super().__init__(env)
         if not (np.isfinite(scale) and scale > 0):
             raise ValueError(f"residual scale must be > 0, got {scale!r}")
-        if int(hold) != hold or hold < 1:
-            raise ValueError(f"residual decision interval must be >= 1 control step, got {hold!r}")
-        self.hold = int(hold)
+        self.hold = _check_hold(hold)
         self.controller = controller
         self.scale = float(scale)
         self.filter = ResidualFilter(filter_tau, float(env.unwrapped.control_dt))
@@ -192,9 +200,7 @@ class ResidualPolicy:
                  filter_tau: float = 0.0, control_dt: float = 1.0, hold: int = 1) -> None:
         self.agent, self.controller, self.scale, self.name = agent, controller, float(scale), name
         self.filter = ResidualFilter(filter_tau, control_dt)
-        if int(hold) != hold or hold < 1:
-            raise ValueError(f"residual decision interval must be >= 1 control step, got {hold!r}")
-        self.hold = int(hold)
+        self.hold = _check_hold(hold)
         self._calls = 0
         self._held: tuple[Any, Any] | None = None
 

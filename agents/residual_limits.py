@@ -1,6 +1,7 @@
 """The limits of a residual agent's filter and decision interval (``TrainConfig.residual_filter``,
-``TrainConfig.residual_hold``; :mod:`agents.residual`), apart from :mod:`agents.config` so that
-the command line's help reads them without pydantic's models of the whole config."""
+``TrainConfig.residual_hold``; :mod:`agents.residual`). :mod:`agents.config` re-exports them;
+they live apart to keep that module under the 500-line bound of
+``tests/test_architecture.py``."""
 
 from __future__ import annotations
 
