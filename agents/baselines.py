@@ -48,7 +48,7 @@ import numpy as np
 
 from tlp_env.env import OBSERVATION, OBSERVATION_INDEX
 
-from .observations import ObservationLayout, layout
+from .observations import ObservationLayout, as_layout, batch, restart
 
 __all__ = [
     "CURRENT_SCALE",
@@ -89,40 +89,30 @@ def positive_control_dt(control_dt: Any) -> float:
     return float(control_dt)
 
 
-def _layout_of(value: str | ObservationLayout) -> ObservationLayout:
-    """``value`` as a layout (a version name is looked up in :mod:`agents.observations`)."""
-    return value if isinstance(value, ObservationLayout) else layout(value)
-
-
-def _batch(obs: Any) -> tuple[np.ndarray, bool]:
-    """Observations as a (n, 12) float array and whether the input was a single one."""
-    arr = np.asarray(obs, dtype=np.float64)
-    if arr.ndim == 1:
-        return arr[None, :], True
-    if arr.ndim != 2:
-        raise ValueError(f"observations must have shape (12,) or (n, 12), got {arr.shape}")
-    return arr, False
-
-
 class PassiveController:
     """The passive platform: always the neutral stroke (``a = 0``).
 
-    ``predict`` has the signature of ``stable_baselines3``'s ``BaseAlgorithm.predict``.
+    ``predict`` has the signature of ``stable_baselines3``'s ``BaseAlgorithm.predict``;
+    ``layout`` (:mod:`agents.observations`), when given, checks the observation's size.
     """
 
     name = "passive"
+
+    def __init__(self, *, layout: str | ObservationLayout | None = None) -> None:
+        self.layout = None if layout is None else as_layout(layout)
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, None]:
         """Zero action(s).
 
-        :param observation: one observation ``(12,)`` or a batch ``(n, 12)``.
+        :param observation: one observation ``(size,)`` or a batch ``(n, size)``.
         :param state: ignored (stateless).
         :param episode_start: ignored.
         :param deterministic: ignored (deterministic).
         :return: ``(action, None)``, action of shape ``(1,)`` or ``(n, 1)`` (float32).
         """
-        arr, single = _batch(observation)
+        arr, single = batch(observation, self.layout or as_layout("v0"),
+                            check_size=self.layout is not None)
         action = np.zeros((arr.shape[0], 1), dtype=np.float32)
         return (action[0] if single else action), None
 
@@ -183,12 +173,14 @@ class ScheduledController:
     """
 
     name = "baseline"
+    #: Whether an observation of another size than the layout's is refused.
+    checks_size = False
 
     def __init__(self, gains: ScheduledGains | None = None, *, control_dt: float = 1.0,
                  layout: str | ObservationLayout = "v0") -> None:
         self.gains = TUNED_GAINS if gains is None else gains
         self.control_dt = positive_control_dt(control_dt)
-        self.layout = _layout_of(layout)
+        self.layout = as_layout(layout)
         self._alpha = 1.0 - math.exp(-self.control_dt / self.gains.velocity_filter)
 
     def schedule(self, current: Any) -> np.ndarray:
@@ -212,19 +204,11 @@ class ScheduledController:
         :return: ``(action, state)``: action of shape ``(1,)`` or ``(n, 1)`` (float32) and the
             new filter state ``(n,)``, to pass back on the next call.
         """
-        arr, single = _batch(observation)
         lay = self.layout
+        arr, single = batch(observation, lay, check_size=self.checks_size)
         v = lay.si(arr, "surge_velocity")
-        if state is None:
-            vf = v.copy()
-        else:
-            vf = np.array(state, dtype=np.float64).reshape(-1)
-            if vf.shape != v.shape:
-                raise ValueError(f"state must have shape ({v.size},), got {np.shape(state)}")
-            vf = vf + self._alpha * (v - vf)
-            if episode_start is not None:
-                start = np.asarray(episode_start, dtype=bool).reshape(-1)
-                vf = np.where(start, v, vf)
+        prev = restart(state, v, episode_start)
+        vf = prev + self._alpha * (v - prev)  # = v at a (re)start: prev = v
         u = lay.si(arr, "current")
         y = arr[:, lay.index["surge"]]
         a = self.schedule(u) + self.gains.velocity_gain * np.sign(y) * vf

@@ -20,76 +20,8 @@ for these: called after each ``env.reset`` by :func:`agents.evaluate.run_episode
 :data:`V1_CONTROLLERS` maps the names to factories ``f(control_dt) -> policy`` and
 :func:`v1_policies` builds them in that order.
 
-Why damping works (semi-active parametric damping)
---------------------------------------------------
-The restoring force is ``T y / L`` (:mod:`agents.surge_model`). Pulling in (``dT > 0``)
-while the hull moves away from the wellhead (``y v > 0``) and paying out while it comes
-back makes ``dT y / L`` oppose the motion; the work per cycle is
-``-integral(dT y v / L) dt < 0`` (a variable-stiffness damper, Karnopp, Crosby & Harwood,
-*J. Eng. Ind.* 96 (1974) 619; Nishimura et al., *Earthq. Eng. Struct. Dyn.* 22 (1993) for
-variable-stiffness structures). The authority is proportional to ``|y| / L`` (no lever at
-the wellhead), hence the schedule ``min(|y_f| / R, 1)``, with ``R`` the 22.5 m watch
-circle. ``y_f`` and ``v_f`` are the surge and surge velocity through a first-order low-pass
-of time constant ``tau`` (the 2 s, 0.2 m/s tensioner cannot follow the 7-12 s waves; at the
-117 s surge period ``tau`` = 8 s costs 23 degrees of phase). The bias
-``clip((|y_f| / R - b_0) / (b_1 - b_0), 0, 1)`` pulls in when the mean offset grows
-(offset ~ drag L / T).
-
-Tuning (training seeds, :func:`agents.tuning_v1.tune_grid`)
------------------------------------------------------------
-Both the baseline and the damping controller were tuned by a grid over the hard training
-sea states of ``agents.sea_states.TUNING_SEEDS`` (the seeds whose ``info["regime"]`` is a
-storm or an eddy onset: the mild ones return ~3600 whatever the controller does)::
-
-    PYTHONPATH=. python -m agents.tuning_v1 tune --seeds 6
-
-(``agents/tuning_v1.py``, ``main``), 6 seeds [2, 3, 4, 5, 6, 11], mean return per episode:
-
-* baseline, ``(u_0, u_1)`` [m/s] with ``k_v = 0``: (0.3, 0.9) 2990.0, (0.3, 1.3) **3001.1**,
-  (0.6, 0.9) 2994.9, (0.6, 1.3) 2991.0.
-* damping, ``(b_0, b_1) = (0.2, 0.6)``, ``tau`` = 8 s: ``k_d`` = 0: 3017.4, 5: 2899.1,
-  15: 2761.6 (the grid was stopped there for time). The return falls with ``k_d``: the
-  v1 reward pays the tension excursion and the stroke effort of damping, and rewards the
-  smaller oscillation only near and beyond half the watch circle. :data:`DAMPING_GAINS`
-  keeps the bias ``(0.2, 0.6)`` and a small ``k_d`` = 2 (its purpose is to damp: it lowers
-  the surge standard deviation in storms, ``tests/test_controllers_v1.py``); the
-  return-optimal gain on this grid is ``k_d`` = 0 (the bias alone).
-
-v2 (``layout="v2"``: :data:`V2_CONTROLLERS`, tuned; the derived values are the start)
------------------------------------------------------------------------------------------
-The v2 controllers use by default the parameters tuned by :mod:`agents.tuning_v2` (optuna's
-seeded TPE on training seeds, re-scored on validation seeds) and committed in
-``agents/tuned/v2_<name>.json`` (:func:`tuned_scheduled_gains_v2`,
-:func:`tuned_damping_gains_v2`; the LQG's in :mod:`agents.lqg`). The derived values below,
-:data:`V2_SCHEDULED_GAINS` and :data:`DAMPING_GAINS_V2`, are the untuned start (the first
-trial of the tuning) and stay available by name.
-
-The same four controllers read v2's observation through :mod:`agents.observations`
-(the ADCP's 2-minute current, the GNSS surge with its 0.1 m noise). v2's reward has no
-tension-excursion term: pulling in costs the tensioner's energy once (and the fatigue of
-its cycles), and the offset term ``-(y / R)^2`` then falls for the rest of the episode.
-Numbers of the default v2 platform (``identify_surge_model`` of a v2 env): T0 = 34.6 MN,
-``k`` = 2.25 MN/m, so the full 3 m stroke adds 6.75 MN (19.5 % of T0) and the static offset
-``y ~ F L / T`` falls by 1/1.195: ``(y / R)^2`` by 30 %. Its energy is about
-(T0 + 3.4 MN) x 3 m = 114 MJ, 16.5 steps at the rated 6.9 MJ per step, a reward of
--0.1 x 16.5 = -1.65 once. Over a 3600-step episode the pull-in pays back when
-3600 x 0.30 (y_0 / R)^2 > 1.65: a mean offset ``y_0`` above 0.88 m (3.9 % of R).
-
-* :data:`V2_SCHEDULED_GAINS`: ``(u_0, u_1) = (0.3, 0.5)`` m/s, the currents at which the
-  passive v2 platform's static offset reaches 0.88 m with the hull's C_D at the top (2.0)
-  and at the bottom (0.6) of v2's drawn range (static offsets at reset, Hs 0.5 m: 0.87 m at
-  0.3 m/s with C_D 2.0; 0.92 m at 0.5 m/s with C_D 0.6): below ``u_0`` no C_D of the range
-  pays for the pull-in, above ``u_1`` every one does; ``k_v = 0`` as on v1.
-* :data:`DAMPING_GAINS_V2`: the bias ramps from 2 % to 5 % of R (0.45-1.1 m of filtered
-  offset, around the 0.88 m pay-back offset: the offset is measured, so no C_D margin is
-  needed); ``k_d`` = 2 and ``tau`` = 8 s are v1's (the surge mode and the tensioner are
-  the same).
-* the LQG (:class:`agents.lqg.LQGController`, ``layout="v2"``): its Kalman filter adds the
-  v2 instruments' noise (GNSS 0.1 m, Doppler 0.02 m/s, encoder 1 mm) to the wave-frequency
-  motion it treats as measurement noise; its target, from a slow force estimate, minimises
-  v2's offset term ``(y_ss / R)^2`` over the episode plus the energy and the rainflow
-  fatigue of moving the stroke there (:mod:`agents.lqg_target`: the first design, without
-  the fatigue and from the fast estimate, limit-cycled on eddy episodes).
+The derivation of the gains and the v1 grid that tuned them: ``docs/agents.md``, "How the
+controllers work and were derived".
 
 This module imports numpy, :mod:`agents.baselines` and :mod:`agents.observations`
 (:mod:`tlp_env.env`); :mod:`agents.lqg` when the LQG is made.
@@ -111,7 +43,7 @@ from .baselines import (
     finite_fields,
     positive_control_dt,
 )
-from .observations import ObservationLayout, batch, layout, restart
+from .observations import ObservationLayout, as_layout, batch, restart
 from .tuned_params import tuned_parameters
 
 __all__ = [
@@ -133,10 +65,6 @@ __all__ = [
 ]
 
 
-def _layout_of(value: str | ObservationLayout) -> ObservationLayout:
-    return value if isinstance(value, ObservationLayout) else layout(value)
-
-
 class PassiveV1(PassiveController):
     """The neutral stroke (``a = 0``) on v1 observations (14 entries; ``layout="v2"``: v2's
     13)."""
@@ -145,25 +73,19 @@ class PassiveV1(PassiveController):
     deployable = True
 
     def __init__(self, *, layout: str | ObservationLayout = "v1") -> None:
-        self.layout = _layout_of(layout)
+        super().__init__(layout=layout)
 
     def reset(self, env: Any = None) -> None:
         """No-op (stateless)."""
 
-    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
-                deterministic: bool = True) -> tuple[np.ndarray, None]:
-        """Zero action(s) of shape ``(1,)`` or ``(n, 1)``."""
-        arr, single = batch(observation, self.layout)
-        return super().predict(arr[0] if single else arr, state, episode_start, deterministic)
-
 
 V1_SCHEDULED_GAINS = ScheduledGains(current_start=0.3, current_full=1.3, velocity_gain=0.0,
                                     velocity_filter=10.0)
-"""Gains of :class:`BaselineV1` tuned on v1 (see the module docstring)."""
+"""Gains of :class:`BaselineV1` tuned on v1 (``docs/agents.md``, "How the controllers work")."""
 
 V2_SCHEDULED_GAINS = ScheduledGains(current_start=0.3, current_full=0.5, velocity_gain=0.0,
                                     velocity_filter=10.0)
-"""Gains of :class:`BaselineV1` on v2, derived, not tuned (module docstring, "v2"): the
+"""Gains of :class:`BaselineV1` on v2, derived, not tuned (``docs/agents.md``, "v2"): the
 start of the tuning; the default is :func:`tuned_scheduled_gains_v2`."""
 
 
@@ -179,22 +101,17 @@ class BaselineV1(ScheduledController):
 
     name = "baseline"
     deployable = True
+    checks_size = True
 
     def __init__(self, gains: ScheduledGains | None = None, *, control_dt: float = 1.0,
                  layout: str | ObservationLayout = "v1") -> None:
-        lay = _layout_of(layout)
+        lay = as_layout(layout)
         if gains is None:
             gains = tuned_scheduled_gains_v2() if lay.version == "v2" else V1_SCHEDULED_GAINS
         super().__init__(gains, control_dt=control_dt, layout=lay)
 
     def reset(self, env: Any = None) -> None:
         """No-op (the filter lives in ``state``)."""
-
-    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
-                deterministic: bool = True) -> tuple[np.ndarray, np.ndarray]:
-        """See :meth:`agents.baselines.ScheduledController.predict` (the layout's size)."""
-        arr, single = batch(observation, self.layout)
-        return super().predict(arr[0] if single else arr, state, episode_start, deterministic)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -228,11 +145,12 @@ class DampingGains:
 
 
 DAMPING_GAINS = DampingGains(bias_start=0.2, bias_full=0.6, damping_gain=2.0, filter_time=8.0)
-"""Gains of :class:`DampingController` tuned on v1 (see the module docstring)."""
+"""Gains of :class:`DampingController` tuned on v1 (``docs/agents.md``, "How the
+controllers work")."""
 
 DAMPING_GAINS_V2 = DampingGains(bias_start=0.02, bias_full=0.05, damping_gain=2.0,
                                 filter_time=8.0)
-"""Gains of :class:`DampingController` on v2, derived, not tuned (module docstring, "v2"):
+"""Gains of :class:`DampingController` on v2, derived, not tuned (``docs/agents.md``, "v2"):
 the start of the tuning; the default is :func:`tuned_damping_gains_v2`."""
 
 
@@ -260,7 +178,7 @@ class DampingController:
 
     def __init__(self, gains: DampingGains | None = None, *, control_dt: float = 1.0,
                  layout: str | ObservationLayout = "v1") -> None:
-        self.layout = _layout_of(layout)
+        self.layout = as_layout(layout)
         if gains is None:
             gains = tuned_damping_gains_v2() if self.layout.version == "v2" else DAMPING_GAINS
         self.gains = gains

@@ -56,8 +56,7 @@ from typing import Any
 import numpy as np
 
 from .lqg_target import STEPS_PER_METRE, MovePrices, move_prices
-from .observations import ObservationLayout, batch
-from .observations import layout as _layout
+from .observations import ObservationLayout, as_layout, batch
 from .surge_model import SurgeModel, identify_surge_model
 from .tuned_params import tuned_parameters
 
@@ -133,7 +132,7 @@ class LQGController:
                  layout: str | ObservationLayout = "v1", offset_band: float | None = None,
                  tension_weight: float | None = None, energy_weight: float | None = None,
                  horizon: int | None = None) -> None:
-        self.layout = layout if isinstance(layout, ObservationLayout) else _layout(layout)
+        self.layout = as_layout(layout)
         v2 = self.layout.version == "v2"
         target = V2_TARGET if v2 else _V1_TARGET
         weights = {**_V1_WEIGHTS, "target_time": V2_TARGET_TIME if v2 else 0.0}

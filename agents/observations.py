@@ -28,7 +28,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["LAYOUTS", "READINGS", "ObservationLayout", "batch", "layout", "restart"]
+__all__ = ["LAYOUTS", "READINGS", "ObservationLayout", "as_layout", "batch", "layout",
+           "restart"]
 
 #: The readings a layout locates: name in the layout -> label in the observation index,
 #: per version (the current is ``adcp_current`` in v2).
@@ -110,14 +111,21 @@ def layout(version: str) -> ObservationLayout:
         watch_circle=float(settings.watch_circle))
 
 
+def as_layout(value: str | ObservationLayout) -> ObservationLayout:
+    """``value`` as a layout (a version name is looked up by :func:`layout`)."""
+    return value if isinstance(value, ObservationLayout) else layout(value)
+
+
 #: The versions with a layout (the keys of :func:`layout`).
 LAYOUTS: tuple[str, ...] = tuple(READINGS)
 
 
-def batch(obs: Any, lay: ObservationLayout) -> tuple[np.ndarray, bool]:
+def batch(obs: Any, lay: ObservationLayout, *, check_size: bool = True
+          ) -> tuple[np.ndarray, bool]:
     """Observations as an ``(n, lay.size)`` float array and whether the input was one.
 
-    :raises ValueError: another shape (naming the version's size).
+    :raises ValueError: another shape (naming the version's size; any number of entries
+        if not ``check_size``).
     """
     arr = np.asarray(obs, dtype=np.float64)
     if arr.ndim == 1:
@@ -127,7 +135,7 @@ def batch(obs: Any, lay: ObservationLayout) -> tuple[np.ndarray, bool]:
     else:
         raise ValueError(f"observations must have shape ({lay.size},) or (n, {lay.size}), "
                          f"got {arr.shape}")
-    if arr.shape[1] != lay.size:
+    if check_size and arr.shape[1] != lay.size:
         raise ValueError(f"{lay.version} observations have {lay.size} entries, got "
                          f"{arr.shape[1]}")
     return arr, single
