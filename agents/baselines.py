@@ -10,26 +10,8 @@ Both take observations of :class:`tlp_env.TLPEnv` (one of shape ``(12,)`` or a b
 wherever an SB3 model does (``stable_baselines3.common.evaluation.evaluate_policy``, the
 evaluation of :mod:`agents.evaluate`).
 
-Design of the scheduled controller
-----------------------------------
-The current's drag pushes the hull off the wellhead; the offset is about drag / tension
-(an inverted pendulum), so pulling the tendon in (higher tension) reduces it. The drag
-grows with the square of the current, so a strong current is where tension pays: in the
-env's reward, the offset term ``-(y / R)^2`` falls by about ``2 x`` per unit of relative
-tension increase ``x`` while the excursion term costs ``-x^2``; the optimum is
-``x (1 + x)^3 = (y_0 / R)^2``, i.e. nothing in weak currents and the full +3 m stroke above
-about 1.6 m/s. The controller is
-
-``a = clip(ramp(|u|) + k_v sign(y) v_f, -1, 1)``,
-``ramp(|u|) = clip((|u| - u_0) / (u_1 - u_0), 0, 1)``
-
-with ``u`` the averaged current meter [m/s] (observation ``"current_hull"``), ``y`` the
-surge [m] (``"surge"``) and ``v_f`` the surge velocity [m/s] (``"surge_velocity"``; the
-entries are looked up by name in ``tlp_env.env.OBSERVATION``) through a first-order
-low-pass of time constant ``tau_v`` [s] (the tensioner cannot follow wave-frequency motion:
-2 s lag, 0.2 m/s). The feedback term pulls in while the hull moves away from the wellhead
-and pays out while it comes back: the restoring force ``T y / L`` then does negative work
-over a cycle (parametric damping of the 117 s surge mode).
+The control law ``a = clip(ramp(|u|) + k_v sign(y) v_f, -1, 1)``, why it has this form and
+its tuning table: ``docs/agents.md``, "Baselines".
 
 The readings are found by :mod:`agents.observations` (``layout=``: v0 by default, v1 and
 v2 for :mod:`agents.controllers`). This module imports numpy and :mod:`tlp_env.env` (the
@@ -159,7 +141,9 @@ TUNED_GAINS = ScheduledGains(current_start=0.9, current_full=1.7, velocity_gain=
 class ScheduledController:
     """Tension scheduled on the measured mean current plus surge-velocity feedback.
 
-    ``a = clip(ramp(|u|) + k_v sign(y) v_f, -1, 1)`` (see the module docstring).
+    ``a = clip(ramp(|u|) + k_v sign(y) v_f, -1, 1)``, ``ramp(|u|) = clip((|u| - u_0) / (u_1 -
+    u_0), 0, 1)``, with ``u`` the current [m/s], ``y`` the surge [m] and ``v_f`` the surge
+    velocity [m/s] through a first-order low-pass of time constant ``tau_v`` [s].
 
     Parameters
     ----------

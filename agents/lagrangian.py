@@ -1,35 +1,11 @@
 """Lagrangian (primal-dual) training for StationKeeping-v2's cost limit.
 
-The constrained problem is ``max E[R]`` subject to ``E[C] <= d``, with ``R`` the episode's
-reward [-], ``C = sum info["cost"]`` its cost [s] (time outside the watch circle plus time
-with the tendon tension outside its band) and ``d`` the limit per episode [s] (the env's
-``cost_limit``: 1 % of the episode, 36 s an hour). Its Lagrangian
-``E[R] - lambda (E[C] - d)``, ``lambda >= 0`` [1/s], is solved as in PPO-Lagrangian and
-SAC-Lagrangian (Ray, Achiam & Amodei 2019, "Benchmarking Safe Exploration in Deep RL";
-safety-gymnasium's convention: the cost is a per-step signal apart from the reward, the
-limit is on its sum over an episode):
-
-* **primal**: the agent (any SB3 algorithm) is trained on the shaped reward
-  ``r - lambda c`` of each step (:class:`CostShaping`, a ``VecEnvWrapper`` *below*
-  ``VecNormalize``, so that the reward normalisation sees the shaped reward);
-* **dual**: projected gradient ascent on ``lambda`` (:class:`DualAscent`),
-  ``lambda <- clip(lambda + lr (mean episode cost - d), 0, lambda_max)``, once per rollout
-  (:class:`LagrangianCallback`: SB3's ``on_rollout_end``; PPO's rollout is ``n_steps`` per
-  sub-env, an off-policy rollout ``train_freq`` steps) from the episodes completed since the
-  last update, all sub-envs together (one ``lambda`` shared by all); no episode completed:
-  no update.
-
-Choices (docs/agents.md, "Constrained training"): the plain dual ascent of Ray et al.
-(not the PID-Lagrangian of Stooke, Achiam & Abbeel 2020: one gain to set, and its
-oscillation is what the tests measure); the rewards of a rollout carry the ``lambda`` in
-force when they were collected (PPO's update of a rollout uses the ``lambda`` of the
-rollout before; SAC's and TD3's replay buffers keep the ``lambda`` of each transition's
-time: an approximation of SAC-Lagrangian's separate cost critic). The policy is an ordinary
-SB3 policy: ``tlp evaluate`` runs it on the unshaped env.
-
-Units: ``lambda`` [1/s] (a second of cost weighs ``lambda`` of reward; v2's fixed
-``cost_weight`` has the same unit), ``lr`` [1/s^2] (change of ``lambda`` per second of
-excess mean episode cost, per update), ``d`` [s per episode].
+The constrained problem ``max E[R]`` subject to ``E[C] <= d`` (``C = sum info["cost"]`` [s],
+``d`` the env's ``cost_limit`` [s]) is solved by the primal-dual method of PPO- and
+SAC-Lagrangian (Ray, Achiam & Amodei 2019): the agent learns from ``r - lambda c``
+(:class:`CostShaping`, below ``VecNormalize``) and ``lambda`` [1/s] >= 0 follows projected
+dual ascent once per rollout (:class:`DualAscent`, :class:`LagrangianCallback`); ``lr``
+[1/s^2]. The choices and their limits: ``docs/agents.md``, "Constrained training".
 
 This module imports numpy, stable-baselines3 and :mod:`tlp_env.base.validation`.
 """

@@ -1,46 +1,8 @@
 """LQG station keeping for v1 and v2: a Kalman filter, a steady-state target and a rescheduled LQR
 on the reduced surge model :class:`agents.surge_model.SurgeModel` (python-control).
 
-Model (derivation in :mod:`agents.surge_model`)
------------------------------------------------
-State ``x = (y, v, s, F)``: surge [m], surge velocity [m/s], stroke [m] and the
-environmental force [N]; input the stroke command ``s_c`` [m]::
-
-    y' = v
-    m v' = F - c v - (T0 + k s) y / L
-    s' = (s_c - s) / tau
-    F' = w_F                    (random walk: gusts, eddy ramps, slow drift)
-
-Estimation (output-disturbance / offset-free design, Pannocchia & Rawlings, *AIChE J.* 49
-(2003) 426): the measurements are ``(y, v, s)`` (observation entries ``surge``,
-``surge_velocity``, ``stroke``, found by :mod:`agents.observations`), whose wave-frequency
-part (7-12 s, not in the model: 0.5 m, 0.3 m/s, 0.01 m standard deviation) is treated as
-measurement noise, plus the instruments' own noise of the layout (v2: GNSS 0.1 m, Doppler
-0.02 m/s, encoder 1 mm; v1: none by default). The gain is the steady-state Kalman gain
-(:func:`control.dlqe`) of the model linearised about the neutral point; the prediction
-integrates the bilinear model itself, with the tensioner's lag and rate limit, from the
-command actually sent (clipped to the stroke range: no wind-up).
-
-Target, v1: for the estimated force ``F`` the steady offset at stroke ``s`` is ``y_ss(s) =
-F L / (T0 + k s)``; the target stroke ``s*`` minimises, on a grid of the stroke range,
-``(max(0, |y_ss| / R - e_0) / 0.5)^2 + (k s / T0)^2 + [|y_ss| > R]``: the offset term of
-the v1 reward with a margin (``e_0`` < 0.5, for the motion about the mean) and its
-tension-excursion term (``tlp_env.env.reward.reward_terms_v1``).
-
-Target, v2 (``layout="v2"``, :mod:`agents.lqg_target`): from a *slow* force estimate (the
-Kalman force through a first-order low-pass of time constant ``target_time``, because the
-target is a decision for the rest of the episode, not for the next gust), the stroke that
-minimises v2's offset term over the horizon plus the tensioner energy and the rainflow
-fatigue of moving there from the present target; the target stays unless a move pays.
-The first v2 design (the v1 target with v2's terms, every step from the fast estimate)
-limit-cycled on eddy episodes (``docs/agents.md``, "Why the v2 LQG chattered").
-
-Regulation: the LQR (:func:`control.dlqr`) of the model linearised about ``(y_ss(s*), s*)``
-(input gain ``-k y_ss / (m L)``: the authority grows with the offset, so the gain is
-rescheduled, cached per 0.5 m of offset, 0.1 m of stroke and 0.25 m/s of current, for
-every controller of the same model and weights) on the deviations ``(y - y_ss, v, s -
-s*)`` with ``Q = diag(q_y / (R / 2)^2, q_v, (k / T0)^2)`` and ``R_u = r_u``; ``s_c =
-clip(s* - K dx, -s_max, s_max)``.
+The model, the offset-free Kalman filter, the v1 and v2 targets and the rescheduled LQR are
+derived in ``docs/agents.md``, "Appendix: derivations" (the LQG).
 
 The step is scalar Python (a 4x3 gain, a 5-substep prediction) and, on v2, one numba loop
 over the target's 61 candidates (:func:`agents.lqg_target.choose_target`): a fraction of the

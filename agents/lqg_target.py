@@ -1,15 +1,8 @@
 """The v2 LQG's steady-state target: the stroke that minimises v2's offset over the horizon
 plus the energy and the rainflow fatigue of *moving* there from where the stroke is.
 
-Why (``docs/agents.md``, "Why the v2 LQG chattered"): the first v2 target minimised, at
-every step, the steady offset term plus a pull-in's energy spread over the episode. Three
-things made it limit-cycle on eddy episodes: (1) with a target margin ``e_0 > 0`` the cost
-is flat for small forces and ``argmin`` returned the grid's first point, a full pay-out
-(-3 m); (2) the cost is nearly linear in the stroke, so its minimum jumps between 0 and
-the pull-in as the force estimate (which follows the 3-30 minute variations of drift,
-gusts and eddy current) crosses the pay-back threshold; (3) nothing priced a stroke
-change's tendon fatigue, which v2 counts by rainflow with an S-N slope of 5: one cycle of
-the full +/-3 m stroke costs some 2200 in reward, a 0 -> 3 m -> 0 cycle 69.
+Why it prices moves (the first target limit-cycled on eddy episodes): ``docs/agents.md``,
+"Why the v2 LQG chattered".
 
 This target prices each candidate stroke ``s`` (a 0.1 m grid of the stroke range) from the
 present target ``s_old`` and the last reversal ``s_rev`` of the target's path:

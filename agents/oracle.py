@@ -5,35 +5,8 @@ upper reference for the deployable controllers of :mod:`agents.controllers`, not
 controller one could run at sea: it reads the episode's sea state (hence the future wind,
 gusts, current ramp and fluctuation, waves and wave drift) from the environment.
 
-How it knows the future
------------------------
-:meth:`PreviewOracle.reset` receives the unwrapped :class:`tlp_env.TLPEnv` after its
-reset, copies it, and runs the copy with the neutral stroke through the whole episode in
-the same sea state (``env.sea_state``; the waves, gusts and current variation are seeded
-by it, so the copy sees the identical disturbance). That passive response ``y_p(t)``,
-``v_p(t)``, ``T_p(t)`` is the true simulator's response to the future wind and current
-(what :mod:`tlp_env.sea.gusts` and :mod:`tlp_env.sea.current_variation` compute, plus the
-wave drift of :mod:`tlp_env.sea.drift`), without model error in the disturbance.
-
-MPC on the deviation from the passive response
-----------------------------------------------
-With the reduced surge model of :mod:`agents.surge_model`, the deviation
-``dy = y - y_p`` caused by the stroke ``s`` obeys (subtracting the passive equation)::
-
-    m dy'' + c dy' + (T0 / L) dy = -(k / L) s (y_p(t) + dy)
-
-Every ``resolve_every`` control steps the oracle solves, with casadi/IPOPT (warm-started
-from the previous, shifted solution), over a horizon of ``horizon`` seconds on nodes
-``dt`` apart (symplectic Euler), starting from the measured ``dy``, ``dv`` and stroke::
-
-    min sum_k dt [ (z_k / 0.5)^2 + w_c q_k + ((T_p,k - T0 + k s_k) / T0)^2
-                   + w_e ((s_k+1 - s_k) / (dt r_max))^2 ]
-    z_k >= +-(y_p,k + dy_k) / R - 0.5, z_k >= 0;   q_k >= z_k - 0.5, q_k >= 0
-    |s_k| <= s_max, |s_k+1 - s_k| <= r_max dt
-
-(the v1 reward of :func:`tlp_env.env.reward.reward_terms_v1`; the indicator of being
-outside the watch circle is replaced by the exact-penalty hinge ``w_c q_k``). The command
-of each control step is the planned stroke ``tau`` later (the tensioner's lag).
+How it knows the future (a passive copy of the env run through the episode) and its MPC on
+the deviation from that passive response: ``docs/agents.md``, "Appendix: derivations".
 
 Runs one 3600 s episode in about 30-50 s (the passive copy ~2-8 s of it).
 """

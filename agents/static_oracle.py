@@ -6,40 +6,9 @@ is chosen knowing the episode. The dynamic headroom of ``agents.scorecard.scorec
 (``static=``) is ``(top - static) / (top - passive)``: what any time-varying policy adds
 over it.
 
-How it knows the episode
-------------------------
-:meth:`StaticOracle.reset` receives the unwrapped env right after its reset (the pattern of
-:class:`agents.oracle.PreviewOracle`) and deep-copies it: the copy has the episode's sea
-state, drawn hull coefficients, simulator state and random streams (the sensor noise) as
-they are at the reset, so stepping a copy with a constant action replays exactly the
-episode the real env will run with that action (``tests/test_static_oracle.py`` checks that
-the predicted return is the realised one). Each candidate is one whole episode simulated on
-a fresh copy of the reset state (about 0.7-1 s for 3600 s on one core).
-
-The search
-----------
-The return as a function of the constant action ``a`` in [-1, 1] (``a`` = 1: full pull-in,
-+3 m of the default tensioner) is close to unimodal: a pull-in lowers the mean offset term
-through the stiffness ``(T0 + k s) / L`` smoothly, and the energy and fatigue it costs grow
-smoothly with ``s``. Checked on 17 evenly spaced constants (spacing 1/8) of training seeds
-0-11 of ``tlp_env/StationKeeping-v2`` (3600 s; ``benchmarks/static_oracle_v2.py``,
-``docs/agents.md``, "v2 references"): every curve was unimodal on that grid (one maximum,
-or rising all the way to +1), the maxima at +1 (4 seeds, strong currents), inside at
-+0.30 to +0.96 (7) and once a pay-out (-0.25, seed 11); the search below matched or beat
-the best of the 17 on all 12. The energy term charges a pull-in's work only, so the curve
-has a kink at 0, where several calm 600 s episodes have their maximum. So:
-
-1. **bracket**: the constants of ``grid`` (default -1, -0.5, 0, 0.5, 1);
-2. **refine**: bounded Brent (:func:`scipy.optimize.minimize_scalar`, ``method="bounded"``)
-   between the neighbours of the best grid point, to ``xatol`` = 1/32 of the half stroke
-   (0.09 m; the brief's tolerance is 1/16), at most ``max_refine`` = 7 evaluations;
-3. the best of every evaluated constant (a grid end, +1 or -1, is kept: Brent never
-   evaluates the bounds).
-
-Budget: at most 5 + 7 = 12 episode simulations per episode (measured: 11-12; about 7-10 s
-of one core per 3600 s episode). On a curve
-with several maxima the search finds the best of the bracket only; it is then still a
-constant policy, scored by the real episode, so never above what a constant can do.
+How it knows the episode (a deep copy of the env at the reset), why the return is close to
+unimodal in the constant and the search (a 5-point bracket, then bounded Brent: at most 12
+episode simulations): ``docs/agents.md``, "v2 references" (**The static oracle**).
 
 This module imports numpy and scipy.
 """

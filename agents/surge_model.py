@@ -3,38 +3,8 @@
 Used by the model-based controllers of :mod:`agents.controllers` (LQG) and
 :mod:`agents.oracle` (preview MPC).
 
-Derivation
-----------
-The hull on its tendon is an inverted pendulum of length ``L`` (the tendon,
-``cfg.tendon.length`` = 415 m) under the top tension ``T``. For the slow surge ``y``
-(the 113-117 s mode, far below the tendon's own modes at 4-9 s) the tendon is nearly
-straight, so the lateral restoring force is ``T y / L`` and (Faltinsen, *Sea Loads on
-Ships and Offshore Structures*, 1990, ch. 8; Demirbilek, *Tension Leg Platform*, ASCE 1989)
-
-    ``m y'' + c y' + (T0 + k s) y / L = F(t)``
-
-with
-
-* ``m`` the effective surge mass (hull, added mass, the part of the tendon that moves),
-  identified as ``m = (T0 / L) (T_surge / 2 pi)^2`` from the surge period ``T_surge`` of the
-  linearised simulator (:func:`tlp_env.model.linear.linear_modes`), so that the model has
-  the simulator's period by construction;
-* ``c`` the linearised damping. The current and wind drag ``0.5 rho C_d A |U - y'|(U - y')``
-  linearised about ``y' = 0`` gives ``c = rho C_d A |U| = 2 F_mean / |U|``: with the mean
-  force read from the mean offset (``F_mean = T0 |y_mean| / L``) and the measured current,
-  :meth:`SurgeModel.damping` is ``c_0 + 2 T0 |y_mean| / (L max(|U|, u_floor))``; ``c_0`` (a
-  0.5 % critical radiation / tendon damping) keeps it positive in still water;
-* ``s`` the tensioner stroke (> 0 pulls the tendon in) and ``k = rho g A_wp`` [N/m] the
-  tension per metre of stroke: pulling in by ``s`` sinks the hull by about ``s`` (the
-  tendon is far stiffer axially, EA/L = 200 MN/m, than the waterplane, 2.25 MN/m), which
-  adds the buoyancy ``rho g A_wp s`` (``A_wp = pi D^2 / 4``, D = 16.88 m: 2.25 MN/m);
-* the tensioner ``s' = (s_cmd - s) / tau`` (``tau`` = 2 s) with a rate limit of 0.2 m/s
-  and stroke limits of +/-3 m (``DEFAULT_TENSIONER``);
-* ``F(t)`` the environmental force: current and wind drag, mean and slow wave drift.
-
-The control enters bilinearly, ``-k s y / L``: the stroke changes the stiffness, not the
-force. About an operating point ``(y_0, s_0)`` the linearisation is
-``-(T0 + k s_0) dy / L - (k y_0 / L) ds``: the authority is proportional to the offset.
+Derivation (the inverted pendulum ``m y'' + c y' + (T0 + k s) y / L = F(t)`` and how each
+coefficient is identified): ``docs/agents.md``, "Appendix: derivations".
 
 This module imports numpy and (for :func:`identify_surge_model`) :mod:`tlp_env`.
 """

@@ -1,23 +1,10 @@
 """Training station-keeping agents with stable-baselines3: :func:`train`.
 
-``tlp train --algo sac --timesteps 60000 --seed 0 --out runs/sac`` writes to ``OUT``:
-
-=============================  ===============================================================
-``model.zip``                  the final model (SB3 ``save``)
-``vecnormalize.pkl``           its ``VecNormalize`` statistics (observation mean/variance)
-``best/best_model.zip``        the model of the best evaluation on the validation sea states
-``best/vecnormalize.pkl``      the normalisation at that evaluation
-``checkpoints/``               ``model_<N>_steps.zip`` + ``model_vecnormalize_<N>_steps.pkl``
-``eval/evaluations.npz``       the ``EvalCallback`` history (timesteps, returns, lengths)
-``log/progress.csv``           SB3's training log (episode returns, losses, per update)
-``run.json``                   config, command, wall time, timesteps, versions, interrupted,
-                               ``digests``: SHA-256 of every model and normalisation file,
-                               ``lagrangian`` (``--lagrangian``: the final lambda [1/s])
-``tb/``                        TensorBoard logs (``--tensorboard``)
-``learning_curve.png``         (v1, v2) validation return against timesteps, with passive and the
-                               best classical controller on the same validation sea states
-                               (their returns in ``run.json``'s ``validation_references``)
-=============================  ===============================================================
+``tlp train --algo sac --timesteps 60000 --seed 0 --out runs/sac`` writes to ``OUT``
+``model.zip`` + ``vecnormalize.pkl``, ``best/``, ``checkpoints/``, ``eval/evaluations.npz``,
+``log/progress.csv``, ``run.json`` (config, command, wall time, versions, ``interrupted``,
+``digests``, ``lagrangian``, ``validation_references``), ``tb/`` and (v1, v2)
+``learning_curve.png``: ``docs/agents.md``, "Training".
 
 ``TrainConfig()`` trains on ``tlp_env/StationKeeping-v2`` (the default);
 ``TrainConfig(env_id="tlp_env/StationKeeping-v1")`` on the legacy v1 benchmark;

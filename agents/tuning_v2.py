@@ -3,35 +3,16 @@
     PYTHONPATH=. python -m agents.tuning_v2 --controller {baseline,damping,lqg} \\
         --trials N (--episodes M | --per-regime K)
 
-Procedure (:func:`tune`):
+Procedure (:func:`tune`): the same training episodes for every trial (``--episodes M`` seeds
+from ``seed``, or ``--per-regime K`` seeds of each scorecard regime, :func:`regime_seeds`);
+objective the mean v2 return; optuna's TPE seeded with ``sampler_seed``, trial 0 the
+untuned :data:`UNTUNED`; the best and the untuned re-scored on validation seeds with
+standard errors; the record ``agents/tuned/v2_<controller>.json`` written with
+:func:`tlp_env.base.files.atomic_write`. Details and results: ``docs/agents.md``, "v2
+references" (**The tuning**); why each range: :data:`SEARCH_SPACES`.
 
-* **episodes**: ``M`` training sea states, seeds ``seed .. seed + M - 1`` (default from 0;
-  all below :data:`agents.sea_states.TRAIN_SEED_END`), of ``tlp_env/StationKeeping-v2``
-  (``episode_seconds`` default 3600 s, the env's), each reset by its seed with its pinned
-  sea state (:func:`agents.episodes.run_episode`, as ``tlp evaluate`` runs them): the same
-  episodes for every trial (common random numbers); with ``--per-regime K`` instead the
-  first ``K`` seeds from ``seed`` of each of the scorecard's six regimes
-  (:func:`regime_seeds`: calm, storm, eddy inside, onset, decay, storm + strong current),
-  so that the rare eddy and storm-with-eddy cases are in the objective (the v2 LQG is
-  tuned so, ``--per-regime 2``: seeds 0, 7, 2, 5, 1, 19, 16, 18, 25, 41, 3, 4);
-* **objective**: the mean v2 return per episode over those ``M`` episodes (maximised);
-* **sampler**: optuna's TPE (:class:`optuna.samplers.TPESampler`) seeded with
-  ``sampler_seed`` (default 21), ``n_startup_trials = max(2, trials // 3)`` random trials
-  first; trial 0 is the untuned, derived parameters (:data:`UNTUNED`), so the best trial is
-  never worse than them on the training episodes. No pruning: the trials run one after
-  another and the search is reproducible from the seed (same machine: the same record);
-* **validation**: the best trial and the untuned parameters re-scored on ``V`` validation
-  seeds (default 20, from 9_100_000: inside the validation range, apart from the seeds
-  9_000_000-9_000_031 the agents' training selects models on), with standard errors of the
-  means and of the paired difference;
-* **record**: ``agents/tuned/v2_<controller>.json`` (:mod:`agents.tuned_params` reads it;
-  the v2 controllers use its ``parameters`` by default), written with
-  :func:`tlp_env.base.files.atomic_write`.
-
-The search spaces (:data:`SEARCH_SPACES`) say why each range (the schedule's ``k_v`` was
-narrowed after a first search; a widened second LQG search lost on validation and was not
-kept: ``docs/agents.md``, "v2 references"). This module imports numpy,
-gymnasium, optuna (in :func:`tune`), :mod:`tlp_env` and the controllers.
+This module imports numpy, gymnasium, optuna (in :func:`tune`), :mod:`tlp_env` and the
+controllers.
 """
 
 from __future__ import annotations
