@@ -116,24 +116,17 @@ NOISE_KWARGS = frozenset({"action_noise", "action_noise_sigma", "action_noise_st
 
 def _ent_coef_sac(v: Any) -> Any:
     """SAC's and TQC's ``ent_coef``: ``"auto"``, ``"auto_<initial value>"`` or a number >= 0."""
-    if isinstance(v, str):
-        head, _, init = v.partition("_")
-        if head == "auto" and (not init or _is_float(init)):
-            return v
+    if not isinstance(v, str):
+        return _ENT_COEF.model_validate({"v": v}).v
+    head, _, init = v.partition("_")
+    if head != "auto":
         raise ValueError("not 'auto' or 'auto_<initial value>'")
-    return _ENT_COEF.model_validate({"v": v}).v
+    float(init or 0)  # a ValueError if the initial value is not a number
+    return v
 
 
 def _target_entropy(v: Any) -> Any:
     return v if v == "auto" else _ANY_REAL.model_validate({"v": v}).v
-
-
-def _is_float(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 _ENT_COEF = kwargs_model("EntCoef", {"v": real(ge=0.0)})
@@ -361,7 +354,7 @@ class TrainConfig(BaseModel):
     env_id: checked(_check_env_id, "a project id") = DEFAULT_ENV_ID  # type: ignore[valid-type]
     env_kwargs: Annotated[dict[str, Any], Field(json_schema_extra={"rule": _TABLE})] = \
         Field(default_factory=dict)
-    net_arch: Annotated[list[StrictInt], Field(
+    net_arch: Annotated[list[Annotated[StrictInt, Field(gt=0)]], Field(
         min_length=1, json_schema_extra={"rule": "a list of layer sizes > 0"})] = \
         Field(default_factory=lambda: [64, 64])
     policy_kwargs: Annotated[dict[str, Any], Field(json_schema_extra={"rule": _TABLE})] = \
@@ -402,9 +395,6 @@ class TrainConfig(BaseModel):
         """What depends on more than one field: ``algo_kwargs`` of ``algo``, the net's
         layers, ``policy_kwargs``, and the memory of the whole (:mod:`.budget`)."""
         check_algo_kwargs(self.algo, self.algo_kwargs)
-        if any(n <= 0 for n in self.net_arch):
-            raise ValidationError("TrainConfig.net_arch", "TrainConfig.net_arch must be a "
-                                  f"list of layer sizes > 0, got {self.net_arch!r}")
         if len(self.net_arch) > _MAX_LAYERS:
             raise ValidationError("TrainConfig.net_arch", f"TrainConfig.net_arch has "
                                   f"{len(self.net_arch)} layers; at most {_MAX_LAYERS}")

@@ -12,7 +12,7 @@ This module imports numpy and (for :func:`identify_surge_model`) :mod:`tlp_env`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -95,10 +95,6 @@ class SurgeModel:
         big[:n, n:] = b * dt
         e = expm(big)
         return e[:n, :n], e[:n, n:]
-
-    def with_period(self, period: float) -> SurgeModel:
-        """The same model with the mass set for the surge period ``period`` [s]."""
-        return replace(self, mass=self.stiffness * (period / (2.0 * math.pi)) ** 2)
 
 
 def identify_surge_model(env: Any = None, *, damping_ratio: float = 0.005,
