@@ -157,8 +157,6 @@ class ScheduledController:
     """
 
     name = "baseline"
-    #: Whether an observation of another size than the layout's is refused.
-    checks_size = False
 
     def __init__(self, gains: ScheduledGains | None = None, *, control_dt: float = 1.0,
                  layout: str | ObservationLayout = "v0") -> None:
@@ -189,7 +187,7 @@ class ScheduledController:
             new filter state ``(n,)``, to pass back on the next call.
         """
         lay = self.layout
-        arr, single = batch(observation, lay, check_size=self.checks_size)
+        arr, single = batch(observation, lay)
         v = lay.si(arr, "surge_velocity")
         prev = restart(state, v, episode_start)
         vf = prev + self._alpha * (v - prev)  # = v at a (re)start: prev = v

@@ -101,7 +101,6 @@ class BaselineV1(ScheduledController):
 
     name = "baseline"
     deployable = True
-    checks_size = True
 
     def __init__(self, gains: ScheduledGains | None = None, *, control_dt: float = 1.0,
                  layout: str | ObservationLayout = "v1") -> None:

@@ -235,7 +235,7 @@ def test_evaluate_records_mcap(tmp_path):
     res = evaluate.compare({"passive": baselines.PassiveController(),
                             "baseline": baselines.ScheduledController()},
                            episodes=1, seed=10_000_000, env_kwargs={"episode_seconds": 20.0},
-                           record=tmp_path)
+                           record=tmp_path, env_id=V0)  # (the controller's v0 layout)
     files = sorted(p.name for p in tmp_path.glob("*.mcap"))
     assert files == ["baseline-ep00000.mcap", "passive-ep00000.mcap"]
     rec = read_recording(tmp_path / "baseline-ep00000.mcap")
