@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import gymnasium as gym
@@ -46,7 +47,13 @@ VARIANTS = {
 
 
 def _make(control_dt: float) -> gym.Env:
-    return gym.make(ENV_ID, control_dt=control_dt, episode_seconds=1e7)
+    """One long episode (no time limit within the rounds: a reset every 600 steps would be
+    timed too, and for a recorder it opens a new file)."""
+    seconds = 1e7
+    with warnings.catch_warnings():  # (the legacy id on purpose: the docs' benchmark case)
+        warnings.filterwarnings("ignore", message=".*is out of date", category=DeprecationWarning)
+        return gym.make(ENV_ID, control_dt=control_dt, episode_seconds=seconds,
+                        max_episode_steps=round(seconds / control_dt))
 
 
 def steps_per_second(control_dt: float, steps: int, rounds: int, directory: Path,
@@ -71,8 +78,8 @@ def steps_per_second(control_dt: float, steps: int, rounds: int, directory: Path
             t0 = time.perf_counter()
             for a in actions:
                 _, _, term, trunc, _ = env.step(a)
-                if term or trunc:  # (not expected in this sea state) a new episode
-                    env.reset(seed=1, options=options)
+                if term or trunc:  # (not expected: no time limit, a sea state it holds)
+                    raise RuntimeError(f"{name}: the episode ended ({term=}, {trunc=})")
             times[name].append((time.perf_counter() - t0) / steps)
     for env, _ in logged.values():
         env.close()
@@ -150,7 +157,10 @@ def size_and_replay(hours: float, directory: Path) -> None:
     print(f"\n## a {hours:g} h recording ({HOUR_ENV_ID}, random actions, control_dt 1 s, "
           "default settings)")
     path = directory / "hour.mcap"
-    env = McapRecorder(gym.make(HOUR_ENV_ID, control_dt=1.0, episode_seconds=seconds), path)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*is out of date", category=DeprecationWarning)
+        env = McapRecorder(gym.make(HOUR_ENV_ID, control_dt=1.0, episode_seconds=seconds,
+                                    max_episode_steps=round(seconds)), path)
     env.reset(seed=1, options={"sea_state": SEA.to_dict()})
     rng = np.random.default_rng(0)
     t0 = time.perf_counter()

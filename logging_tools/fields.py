@@ -6,8 +6,9 @@ JSON-safe values of the episode metadata (:func:`json_safe`, :func:`package_vers
 from __future__ import annotations
 
 import json
+import operator
 import platform
-from collections.abc import Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -16,8 +17,18 @@ import numpy as np
 
 from . import schemas
 
-__all__ = ["OTHER_KEYS", "SCALAR_KEYS", "dumps_json", "flat_numbers", "is_number", "json_safe",
-           "package_versions", "step_fields", "step_message"]
+__all__ = [
+    "OTHER_KEYS",
+    "SCALAR_KEYS",
+    "StepEncoder",
+    "dumps_json",
+    "flat_numbers",
+    "is_number",
+    "json_safe",
+    "package_versions",
+    "step_fields",
+    "step_message",
+]
 
 #: Telemetry keys with their own scalar ``Step`` field (in field order).
 SCALAR_KEYS = (*(s.name for s in schemas.QUANTITY_FIELDS), "cost")
@@ -153,29 +164,117 @@ def step_fields(telemetry: Mapping[str, Any], *, step: int, episode: int,
         fields[key] = bool(tel[key])
     terms = {key: float(v) for key in plan[2] if isinstance(v := tel[key], _NUMBERS)}
     extra = {key: float(v) for key in plan[3] if isinstance(v := tel[key], _NUMBERS)}
-    applied = tel.get("action")
+    _applied(fields, tel.get("action"))
+    if info:
+        _info_extra(info, map(tel.get, info), extra)
+    fields["reward_terms"] = terms
+    fields["extra"] = extra
+    return fields
+
+
+def _applied(fields: dict[str, Any], applied: Any) -> None:
+    """``action_applied``: the action the environment applied, if it is one number."""
     if isinstance(applied, _NUMBERS):
         fields["action_applied"] = float(applied)
     elif applied is not None:
         a = np.asarray(applied, dtype=float).ravel()
         if a.size == 1:
             fields["action_applied"] = float(a[0])
-    if info:  # info entries that the telemetry does not already hold with the same value
-        get = tel.get
-        for key, value in info.items():
-            if type(value) is not float:
-                if not isinstance(value, _NUMBERS):
-                    continue
-                value = float(value)
-            known = get(key)
-            if known is not None and isinstance(known, _NUMBERS):
-                known = float(known)
-                if known == value or (value != value and known != known):
-                    continue  # (equal, or both NaN)
-            extra["info." + key] = value
-    fields["reward_terms"] = terms
-    fields["extra"] = extra
-    return fields
+
+
+def _info_extra(info: Mapping[str, Any], known: Iterable[Any],
+                extra: dict[str, float]) -> None:
+    """Add to ``extra`` the number entries of ``info`` that the telemetry does not already
+    hold with the same value (``known``: the telemetry's value of each key of ``info``, in
+    its order; None where it has none)."""
+    for (key, value), have in zip(info.items(), known, strict=True):
+        if type(value) is not float:
+            if not isinstance(value, _NUMBERS):
+                continue
+            value = float(value)
+        if have is not None and isinstance(have, _NUMBERS):
+            have = float(have)
+            if have == value or (value != value and have != have):
+                continue  # (equal, or both NaN)
+        extra["info." + key] = value
+
+
+def _getter(indices: list[int]) -> Callable[[tuple[Any, ...]], tuple[Any, ...]]:
+    """``values -> tuple(values[i] for i in indices)`` (``operator.itemgetter``, which
+    returns a bare item for one index)."""
+    if len(indices) == 1:
+        i = indices[0]
+        return lambda values: (values[i],)
+    return operator.itemgetter(*indices) if indices else (lambda values: ())
+
+
+class StepEncoder:
+    """Serialized ``Step`` messages straight from ``telemetry_scalars()`` (an environment
+    whose telemetry scalars have the fixed keys ``keys``, as ``TLPEnv``'s
+    ``TELEMETRY_SCALARS``): the bytes of ``step_message(step_fields(telemetry, ...))``
+    without the two dicts in between, for a recorder's every step (``tests/test_telemetry.py``
+    compares the two).
+
+    Parameters
+    ----------
+    keys : tuple of str
+        The keys of the values given to :meth:`encode`, in their order; they must
+        include ``time``.
+    array_keys : tuple of str
+        Telemetry keys with array values that the values do not hold (the tendon arrays):
+        an ``info`` entry of that name is never a duplicate.
+    """
+
+    def __init__(self, keys: tuple[str, ...], array_keys: tuple[str, ...] = ()) -> None:
+        scalars, flags, terms, extra = _plan(tuple(keys) + tuple(array_keys))
+        at = {key: i for i, key in enumerate(keys)}
+        self._names = (scalars, flags, terms, extra)
+        self._pick = tuple(_getter([at[k] for k in names]) for names in self._names)
+        self._time, self._failure, self._action = at["time"], at.get("failure"), at.get("action")
+        # an info key's telemetry value: values[at[key]]; then None (no such key) and, for an
+        # array key, a value that is not a number (so never a duplicate)
+        self._at = {**at, **{k: len(keys) + 1 for k in array_keys}}
+        self._missing, self._tail = len(keys), (None, "array")
+        self._info_getters: dict[tuple[str, ...], Callable[[tuple[Any, ...]], tuple[Any, ...]]] = {}
+
+    def encode(self, values: tuple[Any, ...], *, step: int, episode: int, action: Any,
+               observation: Any, reward: float, terminated: bool, truncated: bool,
+               info: Mapping[str, Any] | None, action_space: gym.Space | None = None,
+               observation_space: gym.Space | None = None) -> tuple[bytes, dict[str, Any]]:
+        """The serialized ``Step`` of one step and its scalar fields (as
+        :func:`step_fields`, without ``reward_terms`` and ``extra``); the arguments are
+        those of :func:`step_fields`, with ``values`` in place of the telemetry."""
+        scalars, flags, terms, extra = self._names
+        p_scalars, p_flags, p_terms, p_extra = self._pick
+        failure = values[self._failure] if self._failure is not None else None
+        fields: dict[str, Any] = {
+            "time": float(values[self._time]), "step": int(step), "episode": int(episode),
+            "reward": float(reward), "terminated": bool(terminated),
+            "truncated": bool(truncated), "failure": str(failure or ""),
+            "action": flat_numbers(action, action_space),
+            "observation": flat_numbers(observation, observation_space),
+        }
+        fields.update(zip(scalars, map(float, p_scalars(values)), strict=True))
+        fields.update(zip(flags, map(bool, p_flags(values)), strict=True))
+        term_map = {k: float(v) for k, v in zip(terms, p_terms(values), strict=True)
+                    if isinstance(v, _NUMBERS)}
+        extra_map = {k: float(v) for k, v in zip(extra, p_extra(values), strict=True)
+                     if isinstance(v, _NUMBERS)}
+        if self._action is not None:
+            _applied(fields, values[self._action])
+        if info:
+            keys = tuple(info)
+            getter = self._info_getters.get(keys)
+            if getter is None:
+                getter = _getter([self._at.get(k, self._missing) for k in keys])
+                if len(self._info_getters) < 8:  # (one key set per environment, as a rule)
+                    self._info_getters[keys] = getter
+            _info_extra(info, getter(values + self._tail), extra_map)
+        msg = schemas.Step(**fields)
+        for target, entries in ((msg.reward_terms, term_map), (msg.extra, extra_map)):
+            for key, value in entries.items():
+                target[key] = value
+        return msg.SerializeToString(), fields
 
 
 def step_message(fields: Mapping[str, Any]) -> Any:

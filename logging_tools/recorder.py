@@ -32,7 +32,14 @@ from tlp_env.base.validation import check_choice, check_name, check_real
 
 from . import signals
 from .episode_file import EpisodeFile
-from .fields import dumps_json, json_safe, package_versions, step_fields, step_message
+from .fields import (
+    StepEncoder,
+    dumps_json,
+    json_safe,
+    package_versions,
+    step_fields,
+    step_message,
+)
 from .signals import CRITICAL
 from .topics import FILE_FORMAT_VERSION, METADATA_EPISODE, METADATA_EPISODE_END
 
@@ -40,6 +47,8 @@ __all__ = ["DEFAULT_FLUSH_INTERVAL", "McapRecorder", "check_recording_name", "js
            "make_recording_vec_env", "package_versions", "record_episode", "step_fields"]
 
 _COMPRESSION = ("zstd", "lz4", "none")
+#: The telemetry keys of ``tendon_arrays()``, in its order.
+_TENDON_KEYS = ("tendon_x", "tendon_y", "tendon_velocity")
 #: Simulated time between flushes by default [s]: a SIGKILL loses at most this much (5 of
 #: a 600-step episode at 1 s steps, within issue 22's 99 %); a flush ends a chunk, whose
 #: writing by ``mcap``'s writer costs about as much as the rest of a step's recording, so
@@ -159,6 +168,7 @@ class McapRecorder(gym.Wrapper):
         self._last: tuple[Any, ...] = (None, False, False, "")  # time, end flags, failure
         self._base: Any = env.unwrapped
         self._scalar_keys: tuple[str, ...] | None = None
+        self._encoder: StepEncoder | None = None
         self._action_space = env.action_space
         self._observation_space = env.observation_space
         self._wall_start = 0.0
@@ -304,6 +314,8 @@ class McapRecorder(gym.Wrapper):
         self._scalar_keys = tuple(keys) if keys is not None and all(
             callable(getattr(base, m, None)) for m in ("telemetry_scalars", "tendon_arrays")) \
             else None
+        self._encoder = None if self._scalar_keys is None else StepEncoder(
+            self._scalar_keys, _TENDON_KEYS)
         self._guard(lambda: file.add_metadata(
             METADATA_EPISODE, {k: dumps_json(v) for k, v in meta.items()}))
 
@@ -316,7 +328,7 @@ class McapRecorder(gym.Wrapper):
         if keys is None:
             return base.telemetry()
         tel = dict(zip(keys, base.telemetry_scalars(), strict=True))
-        tel["tendon_x"], tel["tendon_y"], tel["tendon_velocity"] = base.tendon_arrays()
+        tel.update(zip(_TENDON_KEYS, base.tendon_arrays(), strict=True))
         return tel
 
     def _guard(self, write: Callable[[], None]) -> None:
@@ -340,14 +352,25 @@ class McapRecorder(gym.Wrapper):
         """Record one step (and flush when due)."""
         f = self._file
         assert f is not None
-        tel = self._telemetry()
         step = self._step
-        fields = step_fields(tel, step=step, episode=self._episode, action=action,
-                             observation=obs, reward=reward, terminated=terminated,
-                             truncated=truncated, info=info, action_space=self._action_space,
-                             observation_space=self._observation_space)
+        encoder = self._encoder
+        if encoder is not None:  # (every step of a TLPEnv: no telemetry dict built)
+            base = self._base
+            data, fields = encoder.encode(
+                base.telemetry_scalars(), step=step, episode=self._episode, action=action,
+                observation=obs, reward=reward, terminated=terminated, truncated=truncated,
+                info=info, action_space=self._action_space,
+                observation_space=self._observation_space)
+            tel: Mapping[str, Any] = dict(zip(_TENDON_KEYS, base.tendon_arrays(), strict=True))
+        else:
+            tel = self._telemetry()
+            fields = step_fields(tel, step=step, episode=self._episode, action=action,
+                                 observation=obs, reward=reward, terminated=terminated,
+                                 truncated=truncated, info=info,
+                                 action_space=self._action_space,
+                                 observation_space=self._observation_space)
+            data = step_message(fields).SerializeToString()
         t = fields["time"]
-        data = step_message(fields).SerializeToString()
         get = fields.get
         try:
             f.write_step(step, t, data, tel, get("surge", 0.0), get("setdown", 0.0),

@@ -10,12 +10,12 @@ step (the protobuf classes of ``foxglove-schemas-protobuf``).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from . import geometry
 from .topics import ANCHOR_FRAME, HULL_FRAME
 
 __all__ = ["SceneGeometry", "log_time"]
@@ -85,7 +85,9 @@ class SceneGeometry:
         wt = comps.omega * t
         eta = tables[0] @ (comps.amplitude * np.cos(wt)) + tables[1] @ (
             comps.amplitude * np.sin(wt))
-        return ys, self.depth + float(geometry.ramp(t, ramp)) * eta
+        # geometry.ramp at one time
+        r = 1.0 if t >= ramp or ramp <= 0.0 else 0.5 * (1 - math.cos(math.pi * max(t, 0) / ramp))
+        return ys, self.depth + r * eta
 
     def _templates(self) -> tuple[Any, ...]:
         """The entities of the SceneUpdate without their timestamps and points (built once)."""

@@ -183,6 +183,37 @@ def test_step_fields_follow_the_documented_rules():
     assert isinstance(fields["keel_dry"], bool)
 
 
+@pytest.mark.parametrize("env_id", ["tlp_env/Passive-v0", "tlp_env/StationKeeping-v2"])
+def test_the_recorders_encoder_gives_the_bytes_of_the_documented_rules(env_id):
+    """:class:`~logging_tools.fields.StepEncoder` (the recorder's every step, from
+    ``telemetry_scalars()``) against :func:`step_fields` of the full public ``telemetry()``
+    (the rules tested above), byte for byte, over random steps and an ``info`` with every
+    kind of entry: a duplicate, a changed value, a NaN on both sides, a float32, an array
+    key, a new key, a non-number. Identical bytes: one process, the same values."""
+    from logging_tools.fields import StepEncoder, step_fields, step_message
+
+    env = gym.make(env_id)
+    base = env.unwrapped
+    encoder = StepEncoder(base.TELEMETRY_SCALARS, ("tendon_x", "tendon_y", "tendon_velocity"))
+    obs, info = env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for k in range(40):
+        action = rng.uniform(-1, 1, size=(1,)).astype(np.float32)
+        obs, reward, terminated, truncated, info = env.step(action)
+        if k % 3 == 1:
+            info = {**info, "surge": info["surge"] + 1.0, "tendon_x": 2.0, "new": np.float32(3),
+                    "time": np.float32(info["time"]), "text": "t", "failure": None}
+        if k == 7:
+            info["tension_min"] = math.nan
+        args = dict(step=k, episode=2, action=action, observation=obs, reward=reward,
+                    terminated=terminated, truncated=truncated, info=info)
+        expected = step_message(step_fields(base.telemetry(), **args)).SerializeToString()
+        data, fields = encoder.encode(base.telemetry_scalars(), **args)
+        assert data == expected, k
+        assert fields["time"] == base.telemetry()["time"]
+    env.close()
+
+
 def _validate_mcap(path: Path) -> dict[int, int]:
     """``mcap``'s readers with every CRC checked: the data section record by record (chunk
     and data-section CRCs), every message through the indexes, the statistics."""
@@ -484,8 +515,7 @@ def test_sigkill_mid_episode_then_recover_keeps_the_steps(tmp_path, capsys):
 
 
 def test_sigkill_at_one_second_steps_loses_at_most_one_step(tmp_path, capsys):
-    """control_dt = flush_interval = 1 s: every step is its own chunk, written by the
-    compiled fast path in one system call."""
+    """control_dt = flush_interval = 1 s: every step is its own chunk (one system call)."""
     stepped, code = _run_until(tmp_path, signal.SIGKILL, steps=400, control_dt=1.0)
     assert code == -signal.SIGKILL
     assert main(["recover", str(tmp_path / "rec.mcap"), "-o", str(tmp_path / "out.mcap")]) == 0

@@ -26,7 +26,7 @@ _TELEMETRY = quantities.TELEMETRY
 _TELEMETRY_SOURCES = np.ascontiguousarray(
     quantities.SOURCES[[quantities.INDEX[q.name] for q in _TELEMETRY]])
 _TELEMETRY_SOURCES.setflags(write=False)  # as SOURCES: one compiled read_state
-_TELEMETRY_BOOL = tuple(q.kind == "bool" for q in _TELEMETRY)
+_TELEMETRY_BOOL = tuple(i for i, q in enumerate(_TELEMETRY) if q.kind == "bool")
 _INFO = tuple(q.name for q in quantities.QUANTITIES if q.info)
 _INFO_INDEX = np.array([quantities.INDEX[n] for n in _INFO], dtype=np.intp)
 #: The entries of the telemetry that are not read from the physics state.
@@ -78,9 +78,10 @@ class LoggerInterface:
         out = self._tel_values
         quantities.read_state(state.z, state.zv, state.st, state.dg, state.model.fp,
                               self._n, _TELEMETRY_SOURCES, out, 0)
-        return (*(bool(v) if flag else v
-                  for v, flag in zip(out.tolist(), _TELEMETRY_BOOL, strict=True)),
-                *self.telemetry_controls())
+        values = out.tolist()
+        for i in _TELEMETRY_BOOL:  # (the flags' indices)
+            values[i] = bool(values[i])
+        return (*values, *self.telemetry_controls())
 
     def telemetry_controls(self) -> tuple[Any, ...]:
         """The entries of :meth:`telemetry_scalars` not read from the physics state, in the
