@@ -37,16 +37,13 @@ from .topics import (
 
 __all__ = ["EpisodeFile", "salvage_hint"]
 
-#: ``TendonState`` field -> telemetry key.
-_TENDON_FIELDS = (("x", "tendon_x"), ("y", "tendon_y"), ("velocity", "tendon_velocity"),
-                  ("tension", "tendon_tension"))
-
-
 def _floats(values: Any) -> list[float]:
     """An array of numbers as a list of floats (``ndarray.tolist()``: the fastest way into a
-    protobuf repeated field)."""
-    if type(values) is np.ndarray and values.dtype == np.float64:
+    protobuf repeated field); None: an empty list."""
+    if type(values) is np.ndarray and values.dtype == np.float64 and values.ndim == 1:
         return values.tolist()
+    if values is None:
+        return []
     return np.asarray(values, dtype=float).ravel().tolist()
 
 
@@ -148,19 +145,21 @@ class EpisodeFile:
             self._fh.close()  # closes the descriptor also when the last write fails
 
     # ------------------------------------------------------------------ messages
-    def write_step(self, step: int, t: float, step_message: bytes, tendon: Mapping[str, Any],
-                   surge: float, setdown: float, pitch: float, force_flush: bool) -> None:
-        """Write one step: its ``Step`` message (serialized), the tendon shape
-        (``tendon_x``, ``tendon_y``, ``tendon_velocity`` and, if present,
-        ``tendon_tension``), the hull pose (surge, set-down [m], pitch [rad]); the scene
-        and a flush when due."""
+    def write_step(self, step: int, t: float, step_message: bytes, x: Any, y: Any,
+                   velocity: Any, tension: Any, surge: float, setdown: float, pitch: float,
+                   force_flush: bool) -> None:
+        """Write one step: its ``Step`` message (serialized), the tendon shape (node heights
+        ``x`` and lateral displacements ``y`` [m], lateral velocities [m/s], tensions [N];
+        each None if the environment has none), the hull pose (surge, set-down [m], pitch
+        [rad]); the scene and a flush when due."""
         ns = log_time(t)
         seq = self.sequence
+        xs, ys = _floats(x), _floats(y)
         msg = self._tendon  # one message, its fields set (faster than a new one)
         msg.time, msg.step = t, step
-        for key, src in _TENDON_FIELDS:
-            value = tendon.get(src)
-            getattr(msg, key)[:] = () if value is None else _floats(value)
+        msg.x[:], msg.y[:], msg.velocity[:] = xs, ys, _floats(velocity)
+        if tension is not None or msg.tension:
+            msg.tension[:] = _floats(tension)
         tendon_bytes = msg.SerializeToString()
         tf = self._transform
         tf.timestamp.seconds, tf.timestamp.nanos = divmod(ns, 1_000_000_000)
@@ -174,8 +173,7 @@ class EpisodeFile:
             add(c_tendon, ns, tendon_bytes, ns, seq)
             add(c_transform, ns, tf.SerializeToString(), ns, seq)
             if step == 0 or t >= self.next_scene:
-                self.write_scene(step, t, tendon.get("tendon_x", ()),
-                                 tendon.get("tendon_y", ()), seq)
+                self.write_scene(step, t, xs, ys, seq)
             if force_flush or t >= self.next_flush:
                 self.writer.flush()
                 if self.fsync:
@@ -184,7 +182,7 @@ class EpisodeFile:
         except OSError as exc:
             with self.writing():
                 raise exc from None
-        self.last_shape = (t, tendon.get("tendon_x", ()), tendon.get("tendon_y", ()))
+        self.last_shape = (t, xs, ys)
         self.sequence = seq + 1
         self.steps = step
 

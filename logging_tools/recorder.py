@@ -361,7 +361,7 @@ class McapRecorder(gym.Wrapper):
                 observation=obs, reward=reward, terminated=terminated, truncated=truncated,
                 info=info, action_space=self._action_space,
                 observation_space=self._observation_space)
-            tel: Mapping[str, Any] = dict(zip(_TENDON_KEYS, base.tendon_arrays(), strict=True))
+            tendon = (*base.tendon_arrays(), None)
         else:
             tel = self._telemetry()
             fields = step_fields(tel, step=step, episode=self._episode, action=action,
@@ -370,10 +370,11 @@ class McapRecorder(gym.Wrapper):
                                  action_space=self._action_space,
                                  observation_space=self._observation_space)
             data = step_message(fields).SerializeToString()
+            tendon = tuple(map(tel.get, (*_TENDON_KEYS, "tendon_tension")))
         t = fields["time"]
         get = fields.get
         try:
-            f.write_step(step, t, data, tel, get("surge", 0.0), get("setdown", 0.0),
+            f.write_step(step, t, data, *tendon, get("surge", 0.0), get("setdown", 0.0),
                          get("pitch", 0.0), force_flush)
         except OSError:
             self._drop_file()

@@ -133,12 +133,16 @@ class SceneGeometry:
         sec, nanos = divmod(log_time(t), 1_000_000_000)
         for entity in msg.entities:
             entity.timestamp.seconds, entity.timestamp.nanos = sec, nanos
-        _set_points(msg.entities[0].lines[0].points, np.asarray(y, dtype=float).tolist(),
-                    np.asarray(x, dtype=float).tolist())
+        _set_points(msg.entities[0].lines[0].points, _floats(y), _floats(x))
         if self._water is not None:
             ys, zs = self.water_line(t)
             _set_points(msg.entities[2].lines[0].points, ys.tolist(), zs.tolist())
         return msg.SerializeToString()
+
+
+def _floats(values: Any) -> list[float]:
+    """``values`` as a list of floats (a list as it is)."""
+    return values if type(values) is list else np.asarray(values, dtype=float).ravel().tolist()
 
 
 def _set_points(points: Any, xs: list[float], zs: list[float]) -> None:
