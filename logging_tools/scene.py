@@ -10,12 +10,12 @@ step (the protobuf classes of ``foxglove-schemas-protobuf``).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from . import geometry
 from .topics import ANCHOR_FRAME, HULL_FRAME
 
 __all__ = ["SceneGeometry", "log_time"]
@@ -85,7 +85,9 @@ class SceneGeometry:
         wt = comps.omega * t
         eta = tables[0] @ (comps.amplitude * np.cos(wt)) + tables[1] @ (
             comps.amplitude * np.sin(wt))
-        return ys, self.depth + float(geometry.ramp(t, ramp)) * eta
+        # geometry.ramp at one time
+        r = 1.0 if t >= ramp or ramp <= 0.0 else 0.5 * (1 - math.cos(math.pi * max(t, 0) / ramp))
+        return ys, self.depth + r * eta
 
     def _templates(self) -> tuple[Any, ...]:
         """The entities of the SceneUpdate without their timestamps and points (built once)."""
@@ -131,12 +133,16 @@ class SceneGeometry:
         sec, nanos = divmod(log_time(t), 1_000_000_000)
         for entity in msg.entities:
             entity.timestamp.seconds, entity.timestamp.nanos = sec, nanos
-        _set_points(msg.entities[0].lines[0].points, np.asarray(y, dtype=float).tolist(),
-                    np.asarray(x, dtype=float).tolist())
+        _set_points(msg.entities[0].lines[0].points, _floats(y), _floats(x))
         if self._water is not None:
             ys, zs = self.water_line(t)
             _set_points(msg.entities[2].lines[0].points, ys.tolist(), zs.tolist())
         return msg.SerializeToString()
+
+
+def _floats(values: Any) -> list[float]:
+    """``values`` as a list of floats (a list as it is)."""
+    return values if type(values) is list else np.asarray(values, dtype=float).ravel().tolist()
 
 
 def _set_points(points: Any, xs: list[float], zs: list[float]) -> None:
