@@ -12,6 +12,7 @@ import os
 import re
 import resource
 import signal
+import stat
 import subprocess
 import sys
 import threading
@@ -96,17 +97,50 @@ def test_a_link_at_the_lock_is_refused_and_its_target_untouched(tmp_path):
     (out / LOCK).symlink_to(victim)
     with pytest.raises(LockFileError, match="is a link"), campaign_lock(out):
         pass
-    os.unlink(out / LOCK)
-    os.link(victim, out / LOCK)  # a hard link would be truncated as well
-    with pytest.raises(LockFileError), campaign_lock(out):
-        pass
     assert victim.read_text() == "precious"
+    os.unlink(out / LOCK)
+    # a hard link: refused (the record would be written into the target); filelock before
+    # 4.2.1 emptied the target before the refusal could happen (measured: 4.2.0), the
+    # reason for the floor in pyproject.toml
+    os.link(victim, out / LOCK)
+    with pytest.raises(LockFileError, match="is a link"), campaign_lock(out):
+        pass
+    assert victim.read_text() == "precious" and victim.stat().st_nlink == 2
+    os.unlink(out / LOCK)
     spec = tmp_path / "tiny.toml"
     spec.write_text(_to_toml(tiny_spec()))
-    os.unlink(out / LOCK)
     (out / LOCK).symlink_to(victim)
     one_line(tlp("campaign", str(spec), "--out", str(out), "--workers", "1"), 2, "is a link")
     assert victim.read_text() == "precious"
+
+
+def test_a_fifo_or_a_directory_at_the_lock_is_refused_without_waiting(tmp_path):
+    """A FIFO at the lock path is opened without blocking (no writer needed) and refused;
+    a directory is refused; both are left as they were, and nothing else is written."""
+    out = tmp_path / "c"
+    out.mkdir()
+    os.mkfifo(out / LOCK)
+    errors: list[BaseException] = []
+
+    def lock() -> None:
+        try:
+            with campaign_lock(out):
+                pass
+        except BaseException as exc:  # collected for the assertion below
+            errors.append(exc)
+
+    thread = threading.Thread(target=lock, daemon=True)
+    thread.start()
+    thread.join(timeout=10.0)  # an open that waited for a writer would never return
+    assert not thread.is_alive(), "the lock waited on the FIFO"
+    assert len(errors) == 1 and isinstance(errors[0], LockFileError), errors
+    assert "is a link or not a regular file" in str(errors[0])
+    assert stat.S_ISFIFO(os.lstat(out / LOCK).st_mode)
+    os.unlink(out / LOCK)
+    (out / LOCK).mkdir()
+    with pytest.raises(LockFileError, match="not a regular file"), campaign_lock(out):
+        pass
+    assert (out / LOCK).is_dir() and sorted(p.name for p in out.iterdir()) == [LOCK]
 
 
 def test_links_planted_at_every_result_are_replaced_never_followed(tmp_path, reference):
