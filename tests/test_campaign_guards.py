@@ -181,6 +181,61 @@ def test_lock_names_the_holder_and_stale_locks_are_taken(tmp_path):
     assert res.n_new == 1 and lock_holder(out) == {}
 
 
+def test_a_live_holder_is_named_at_once_and_a_killed_one_taken_over(tmp_path):
+    """A real holder in another process (filelock's flock): a second lock fails at once
+    naming its pid; SIGKILLed, its lock is taken over. A child it forked keeps the lock
+    after it dies, and the refusal says so."""
+    holder = (f"import os, sys, time\nfrom tlp_env.campaign.lock import campaign_lock\n"
+              f"with campaign_lock({str(tmp_path)!r}):\n"
+              "    if sys.argv[1:] and os.fork() == 0:\n"
+              "        time.sleep(3); os._exit(0)\n"
+              "    print('held', flush=True); time.sleep(60)\n")
+    for fork in (False, True):
+        proc = subprocess.Popen([sys.executable, "-c", holder, *(["fork"] if fork else [])],
+                                stdout=subprocess.PIPE, text=True, cwd=ROOT)
+        try:
+            assert proc.stdout.readline() == "held\n"
+            t0 = time.perf_counter()
+            with pytest.raises(CampaignLockedError) as err, campaign_lock(tmp_path):
+                pass
+            # at once (timeout=0): a blocking lock would wait for the holder's 60 s; the
+            # wait for a record not yet written is 1 s at most; 5 s leaves room for a
+            # loaded machine and filelock's first import
+            assert time.perf_counter() - t0 < 5.0
+            assert err.value.holder["pid"] == proc.pid and f"pid {proc.pid}" in str(err.value)
+            assert "that process is gone" not in str(err.value)
+        finally:
+            proc.kill()
+            proc.wait()
+        if fork:  # the child still holds it (some 3 s)
+            with pytest.raises(CampaignLockedError, match="that process is gone"), \
+                    campaign_lock(tmp_path):
+                pass
+            time.sleep(3.5)
+        with campaign_lock(tmp_path) as me:  # taken over
+            assert lock_holder(tmp_path) == me
+        assert lock_holder(tmp_path) == {}
+
+
+def test_campaign_names_filelock_when_it_is_missing(tmp_path, capsys, monkeypatch):
+    """The lock's package hidden: ``tlp campaign`` ends in one line naming it and its extra,
+    exit status 2, before anything is created (``tlp_env.cli.extras``)."""
+    from tlp_env.cli import main
+
+    monkeypatch.setitem(sys.modules, "filelock", None)  # "import filelock" now fails
+    spec_file = tmp_path / "spec.toml"
+    spec_file.write_text(_to_toml(small_spec()))
+    code = main(["campaign", str(spec_file), "--out", str(tmp_path / "c")])
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(lines) == 1, lines
+    assert lines[0] == ("tlp: error: tlp campaign needs the optional package filelock (the "
+                        "directory's lock): pip install 'tlp-env[campaign]'")
+    assert not (tmp_path / "c").exists()
+    # the library, called without the command's check, names the package too
+    with pytest.raises(ImportError, match="filelock"), campaign_lock(tmp_path):
+        pass
+
+
 @pytest.mark.slow
 def test_two_campaigns_started_together_on_one_dir(tmp_path):
     spec_file = tmp_path / "two.toml"

@@ -28,7 +28,8 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
     "telemetry": ("gymnasium", "mcap", "mcap_protobuf", "google.protobuf",
                   "foxglove_schemas_protobuf", "rerun"),
     "rl": ("torch", "stable_baselines3", "sb3_contrib", "pydantic", "gymnasium", "tqdm", "rich"),
-    "campaign": ("pydantic", "xarray", "netCDF4", "matplotlib", "dask", "distributed"),
+    "campaign": ("pydantic", "xarray", "netCDF4", "matplotlib", "dask", "distributed",
+                 "filelock"),
     "viz": ("matplotlib",),
     "env": ("gymnasium",),
     "control": ("control", "casadi"),
@@ -116,7 +117,8 @@ def _recover(args: argparse.Namespace) -> list[Need]:
 def _campaign(args: argparse.Namespace) -> list[Need]:
     out: list[Need] = [("pydantic", "campaign", "the spec's schema"),
                        ("xarray", "campaign", "the result file"),
-                       ("netCDF4", "campaign", "the result file")]
+                       ("netCDF4", "campaign", "the result file"),
+                       ("filelock", "campaign", "the directory's lock")]
     if not args.no_plots:
         out.append(("matplotlib", "campaign", "the figures"))
     if args.scheduler is not None or args.dask_local is not None:
