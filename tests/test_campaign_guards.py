@@ -187,14 +187,16 @@ def test_a_live_holder_is_named_at_once_and_a_killed_one_taken_over(tmp_path):
     after it dies, and the refusal says so."""
     holder = (f"import os, sys, time\nfrom tlp_env.campaign.lock import campaign_lock\n"
               f"with campaign_lock({str(tmp_path)!r}):\n"
-              "    if sys.argv[1:] and os.fork() == 0:\n"
-              "        time.sleep(3); os._exit(0)\n"
-              "    print('held', flush=True); time.sleep(60)\n")
+              "    child = os.fork() if sys.argv[1:] else -1\n"
+              "    if child == 0:\n"
+              "        time.sleep(60); os._exit(0)\n"
+              "    print(child, flush=True); time.sleep(60)\n")
     for fork in (False, True):
         proc = subprocess.Popen([sys.executable, "-c", holder, *(["fork"] if fork else [])],
                                 stdout=subprocess.PIPE, text=True, cwd=ROOT)
+        line = proc.stdout.readline()  # printed once the lock is held
+        child = psutil.Process(int(line)) if fork else None
         try:
-            assert proc.stdout.readline() == "held\n"
             t0 = time.perf_counter()
             with pytest.raises(CampaignLockedError) as err, campaign_lock(tmp_path):
                 pass
@@ -207,11 +209,14 @@ def test_a_live_holder_is_named_at_once_and_a_killed_one_taken_over(tmp_path):
         finally:
             proc.kill()
             proc.wait()
-        if fork:  # the child still holds it (some 3 s)
-            with pytest.raises(CampaignLockedError, match="that process is gone"), \
-                    campaign_lock(tmp_path):
-                pass
-            time.sleep(3.5)
+        if child is not None:  # the forked child still holds it
+            try:
+                with pytest.raises(CampaignLockedError, match="that process is gone"), \
+                        campaign_lock(tmp_path):
+                    pass
+            finally:
+                child.kill()
+                child.wait(timeout=10)
         with campaign_lock(tmp_path) as me:  # taken over
             assert lock_holder(tmp_path) == me
         assert lock_holder(tmp_path) == {}
