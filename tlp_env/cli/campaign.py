@@ -12,10 +12,6 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
 
-from ..campaign.backends import check_worker_count, make_backend
-from ..campaign.lock import LOCK
-from ..campaign.spec import load_spec
-from ..campaign.store import ENTRIES, MANIFEST, ResumeError
 from .common import DescriptionHelpFormatter, check_input_file, check_output_dir
 from .errors import UsageError, one_line_failures
 
@@ -80,6 +76,9 @@ def check_campaign_dirs(targets: list[Path], force: bool) -> None:
     UsageError
         Naming ``--out`` and the directory.
     """
+    from ..campaign.lock import LOCK  # the campaign package imports numpy: not for --help
+    from ..campaign.store import ENTRIES, MANIFEST
+
     own = {LOCK, *ENTRIES}  # a campaign starting there (it locks, then writes campaign.json)
     for target in targets:
         if force or not target.is_dir() or (target / MANIFEST).exists():
@@ -108,7 +107,10 @@ def run_campaign(args: argparse.Namespace) -> int:
         import matplotlib  # noqa: F401  optional extra: campaign (the figures)
     if args.scheduler is not None or args.dask_local is not None:
         import distributed  # noqa: F401  optional extra: campaign (Dask)
+    from ..campaign.backends import check_worker_count, make_backend
     from ..campaign.runner import run  # optional extra: campaign (kept off tlp --help)
+    from ..campaign.spec import load_spec
+    from ..campaign.store import ResumeError
 
     for path in args.specs:
         check_input_file(path, "the spec file")

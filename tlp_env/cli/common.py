@@ -19,7 +19,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 from types import ModuleType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..base.paths import (
     check_file_name,
@@ -31,8 +31,10 @@ from ..base.paths import (
 from ..base.validation import check_real, parse_value
 from ..params import presets
 from ..params.config import TLPConfig
-from ..sea import SeaState
 from .errors import SEA_FLAGS, UsageError, named_value_error
+
+if TYPE_CHECKING:  # the sea package imports numpy and scipy: loaded when a command runs
+    from ..sea import SeaState
 
 __all__ = [
     "HelpFormatter",
@@ -53,15 +55,6 @@ __all__ = [
     "sea_state_from_args",
 ]
 
-
-def __getattr__(name: str) -> Any:
-    """``MAX_TIME_STEPS`` from :mod:`tlp_env.model.simulate`, loaded at first use (building
-    a parser imports no kernel)."""
-    if name == "MAX_TIME_STEPS":
-        from ..model.simulate import MAX_TIME_STEPS
-
-        return MAX_TIME_STEPS
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
     """Help that shows every default, unless the help text already states it."""
@@ -166,6 +159,8 @@ def add_sea_state_arguments(p: argparse.ArgumentParser) -> None:
 def sea_state_from_args(args: argparse.Namespace) -> SeaState:
     """The :class:`~tlp_env.sea.SeaState` of the sea-state flags (validated; the table of
     field and flag: :data:`~.errors.SEA_FLAGS`)."""
+    from ..sea import SeaState  # numpy, scipy: not for --help
+
     try:
         return SeaState(**{field: getattr(args, flag[2:].replace("-", "_"))
                            for field, flag in SEA_FLAGS.items()})

@@ -11,7 +11,6 @@ from pathlib import Path
 from typing import Any
 
 from ..base.files import WriteError, refuse_input_as_output
-from ..env.render import has_display
 from .common import HelpFormatter, check_input_file, check_output_file, format_size
 from .errors import EXIT_WRITE_FAILED, CommandFailedError, UsageError, one_line_failures
 
@@ -42,6 +41,8 @@ def run_replay(args: argparse.Namespace) -> int:
     import mcap  # noqa: F401  optional extra: telemetry
 
     from logging_tools.reader import RecordingError, read_recording  # optional extra: telemetry
+
+    from ..env.render import has_display  # (numpy, the kernels: not for --help)
 
     _input_file(args.recording, "the recording")
     if args.save:

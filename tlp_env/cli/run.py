@@ -20,10 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from ..base.files import WriteError
-from ..physics import kernels
-from ..sea.current_variation import MAX_HORIZON, check_ramp_within
 from .common import (
-    MAX_TIME_STEPS,
     HelpFormatter,
     add_sea_state_arguments,
     check_output_dir,
@@ -160,6 +157,8 @@ def check_episode_size(base: Any, duration: float, out_dir: Path, rrd: bool) -> 
     rrd : bool
         The rerun file is written too (about twice the MCAP size).
     """
+    from ..model.simulate import MAX_TIME_STEPS  # the kernels: not for --help
+
     model = getattr(base, "model", None)
     control_dt = getattr(base, "control_dt", None)
     if model is None or not control_dt:
@@ -186,6 +185,8 @@ def run_run(args: argparse.Namespace) -> int:
     from logging_tools.recorder import check_recording_name, record_episode  # (telemetry)
 
     from ..env.episode import policy_actions, random_actions, telemetry_statistics, zero_actions
+    from ..physics import kernels
+    from ..sea.current_variation import MAX_HORIZON, check_ramp_within
 
     if not args.no_rrd:
         import rerun  # noqa: F401  optional extra: telemetry (the .rrd file)
