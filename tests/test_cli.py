@@ -172,3 +172,52 @@ def test_one_summary_table_for_a_response_and_a_recording():
     labels = [label for key, label, _, _ in ROWS if key in from_response]
     assert [line.split("  ")[0].strip() for line in text.splitlines()[2:-1]] == labels
     assert "statistics after the 60 s wave ramp" in text
+
+
+# ============================================================================ help constants
+def test_source_constants_are_read_without_running_the_module(tmp_path, monkeypatch):
+    """The reader evaluates literals, tuples, names of other constants and their sums from
+    the file alone: the module raises when executed, and is never imported."""
+    from tlp_env.cli.source_constants import source_constant
+
+    package = tmp_path / "probe_pkg"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "limits.py").write_text(
+        'raise RuntimeError("executed")\n'
+        "LIMIT = 600.0\n"
+        "SEEDS: int = 10_000_000\n"
+        'FIRST = ("sac", "td3")\n'
+        'ALL = FIRST + ("tqc",)\n'
+        "NEGATIVE = -2\n"
+        "LIMIT = 900.0\n"  # the last assignment is the module's value
+        "COMPUTED = max(1, 2)\n"
+        "LOOP = LOOP\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert source_constant("probe_pkg.limits", "LIMIT") == 900.0
+    assert source_constant("probe_pkg.limits", "SEEDS") == 10_000_000
+    assert source_constant("probe_pkg.limits", "ALL") == ("sac", "td3", "tqc")
+    assert source_constant("probe_pkg.limits", "NEGATIVE") == -2
+    with pytest.raises(ValueError, match=r"probe_pkg.limits.COMPUTED is not a literal"):
+        source_constant("probe_pkg.limits", "COMPUTED")
+    with pytest.raises(ValueError, match="refers to itself"):
+        source_constant("probe_pkg.limits", "LOOP")
+    with pytest.raises(LookupError, match="assigns no top-level constant MISSING"):
+        source_constant("probe_pkg.limits", "MISSING")
+    assert "probe_pkg.limits" not in sys.modules
+
+
+@pytest.mark.parametrize(("module", "name", "imported_from"), [
+    ("agents.algorithms", "ALL_ALGORITHMS", "agents.config"),
+    ("agents.residual_limits", "RESIDUAL_FILTER_MAX", "agents.config"),
+    ("agents.residual_limits", "RESIDUAL_HOLD_MAX", "agents.config"),
+    ("agents.sea_states", "TEST_SEED_START", "agents.sea_states"),
+])
+def test_help_constants_are_the_imported_values(module, name, imported_from):
+    """What ``tlp train --help`` and ``tlp evaluate --help`` read from the source is what
+    the code that checks the flags imports (equal values, not a copy of the number)."""
+    import importlib
+
+    from tlp_env.cli.source_constants import source_constant
+
+    assert source_constant(module, name) == getattr(importlib.import_module(imported_from), name)

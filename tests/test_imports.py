@@ -1,7 +1,7 @@
-"""What ``import tlp_env`` and ``tlp --help`` load (behaviour, not time: the wall time is
-measured by ``benchmarks/bench_help.py``), and the registration of the gymnasium ids in
-either import order. Each check runs in a fresh interpreter, whose ``sys.modules`` holds
-only what that one import brought in."""
+"""What ``import tlp_env``, ``tlp --help`` and every ``tlp COMMAND --help`` load (behaviour,
+not time: the wall time is measured by ``benchmarks/bench_help.py``), and the registration
+of the gymnasium ids in either import order. Each check runs in a fresh interpreter, whose
+``sys.modules`` holds only what that one import brought in."""
 
 from __future__ import annotations
 
@@ -13,8 +13,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-#: what neither the package's import nor the command list may load
-HEAVY = ("numba", "scipy", "gymnasium", "torch", "numpy", "tlp_env.physics", "tlp_env.env.core")
+#: what neither the package's import nor the help of the command line may load
+HEAVY = ("numba", "scipy", "gymnasium", "torch", "numpy", "pydantic", "mcap", "rerun",
+         "tlp_env.physics", "tlp_env.env.core")
 
 
 def _run(code: str) -> dict:
@@ -24,10 +25,12 @@ def _run(code: str) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def test_tlp_help_imports_no_heavy_module():
+def _help(*command: str) -> dict:
+    """``tlp [COMMAND] --help`` run as ``python -m tlp_env.cli`` in a fresh interpreter: its
+    exit status, the help text and the modules of :data:`HEAVY` it loaded."""
     code = f"""
 import contextlib, io, json, runpy, sys
-sys.argv = ["tlp", "--help"]
+sys.argv = ["tlp", *{list(command)!r}, "--help"]
 text = io.StringIO()
 with contextlib.redirect_stdout(text):
     try:
@@ -37,12 +40,33 @@ with contextlib.redirect_stdout(text):
 print(json.dumps({{"status": status, "help": text.getvalue(),
                   "loaded": [m for m in {HEAVY!r} if m in sys.modules]}}))
 """
-    res = _run(code)
+    return _run(code)
+
+
+def test_tlp_help_imports_no_heavy_module():
+    res = _help()
     assert res["status"] == 0
     from tlp_env.cli import COMMANDS
 
     for name in COMMANDS:  # every command is listed
         assert f"\n    {name} " in res["help"], name
+    assert res["loaded"] == []
+
+
+def _commands() -> list[str]:
+    from tlp_env.cli import COMMANDS
+
+    return list(COMMANDS)
+
+
+@pytest.mark.parametrize("command", _commands())
+def test_command_help_imports_no_heavy_module(command):
+    """``tlp COMMAND --help`` builds that command's full parser (its flags, defaults and
+    bounds) and loads none of the libraries its work needs: they load when it runs."""
+    res = _help(command)
+    assert res["status"] == 0
+    assert res["help"].startswith(f"usage: tlp {command} "), res["help"][:200]
+    assert "--help" in res["help"] and "options:" in res["help"]
     assert res["loaded"] == []
 
 

@@ -13,23 +13,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-from agents.config import (
-    RESIDUAL_FILTER_MAX,
-    residual_filter_error,
-)
 from agents.env_ids import ACTIVE_IDS, DEFAULT_ENV_ID, check_env_id, has_regimes
-from agents.sea_states import MAX_EPISODES, TEST_SEED_START, seed_set
 from agents.trust import TRUST_NOTE
-from agents.validation import (
-    check_output_dir,
-    check_output_file,
-    env_settings,
-    parse_env_kwargs,
-)
 from tlp_env.base.files import atomic_write, same_file
 
 from .common import HelpFormatter
 from .errors import UsageError, one_line_failures
+from .source_constants import source_constant
 
 __all__ = ["build_evaluate", "run_evaluate"]
 
@@ -75,6 +65,7 @@ def _check_outputs(args: argparse.Namespace) -> Path | None:
     """Check --json, --record and --plots before the run (an existing output is refused
     without --force); the plots directory (or None)."""
     from agents.plots import OFFSET_PNG, TENSION_PNG
+    from agents.validation import check_output_dir, check_output_file
 
     if args.json:
         check_output_file(args.json, flag="--json", force=args.force)
@@ -119,9 +110,12 @@ def run_evaluate(args: argparse.Namespace) -> int:
     status 130 if interrupted, 4 if an output could not be written."""
     import gymnasium  # noqa: F401  optional extra: rl
 
+    from agents.config import residual_filter_error  # (pydantic)
     from agents.evaluate import compare, resolve_policy  # optional extra: rl (gymnasium)
     from agents.metrics import format_table, results_to_json
     from agents.policy_sets import is_deployable, policy_set
+    from agents.sea_states import MAX_EPISODES, TEST_SEED_START, seed_set  # (numpy)
+    from agents.validation import env_settings, parse_env_kwargs
 
     agent = not (args.no_agent or args.model in _NO_AGENT)
     if args.env is not None:
@@ -242,7 +236,10 @@ def _plots(samples: dict[str, Any], out: Path, env_id: str, settings: Any,
 
 
 def build_evaluate(sub: Any) -> None:
-    """Add ``tlp evaluate`` to the sub-parsers ``sub``."""
+    """Add ``tlp evaluate`` to the sub-parsers ``sub`` (its bound and default seed read from
+    the source of the agents' modules: importing them loads numpy and pydantic)."""
+    filter_max = source_constant("agents.residual_limits", "RESIDUAL_FILTER_MAX")
+    first_test_seed = source_constant("agents.sea_states", "TEST_SEED_START")
     p = sub.add_parser(
         "evaluate", help="compare passive, the classical controllers and an agent on "
                          "held-out sea states",
@@ -275,10 +272,10 @@ def build_evaluate(sub: Any) -> None:
                    help="evaluate only these, comma-separated (e.g. lqg,agent; default: all)")
     p.add_argument("--residual-filter", type=float, default=None, metavar="TAU",
                    help="for a residual MODEL: the time constant [s] of its residual's "
-                        f"low-pass, in [0, {RESIDUAL_FILTER_MAX:g}] (default: the one it was "
+                        f"low-pass, in [0, {filter_max:g}] (default: the one it was "
                         "trained or committed with)")
     p.add_argument("--episodes", type=int, default=20, help="sea states")
-    p.add_argument("--seed", type=int, default=TEST_SEED_START,
+    p.add_argument("--seed", type=int, default=first_test_seed,
                    help="seed of the first sea state")
     p.add_argument("--record", default=None, metavar="DIR",
                    help="write an MCAP recording of every episode to DIR "
