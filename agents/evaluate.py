@@ -410,8 +410,10 @@ def compare(policies: Mapping[str, Any], *, episodes: int, seed: int,
 def evaluation_card(results: Mapping[str, Sequence[EpisodeMetrics]], *, env_id: str,
                     env_kwargs: Mapping[str, Any], not_deployable: Sequence[str] = (),
                     static: str | None = None) -> dict[str, Any]:
-    """The scorecard (:func:`agents.scorecard.scorecard`) and the metadata of an evaluation
-    by :func:`compare`: what ``tlp evaluate --json`` writes beside the per-episode metrics.
+    """What ``tlp evaluate --json`` writes of an evaluation by :func:`compare`: the
+    per-episode metrics and their summaries (``"policies"``,
+    :func:`agents.metrics.results_to_json`), the scorecard (``"scorecard"``,
+    :func:`agents.scorecard.scorecard`) and the metadata (``"metadata"``).
 
     The top reference is the per-episode best of all policies ("best known"); the paired
     differences are against the best deployable controller (the highest mean return among
@@ -450,4 +452,4 @@ def evaluation_card(results: Mapping[str, Sequence[EpisodeMetrics]], *, env_id: 
     meta = run_metadata(env_id=env_id, env_kwargs=env_kwargs,
                         seeds=[e.seed for e in episodes],
                         extra={"policies": names, "not_deployable": list(not_deployable)})
-    return {"scorecard": card, "metadata": meta}
+    return {"policies": results_to_json(results), "scorecard": card, "metadata": meta}

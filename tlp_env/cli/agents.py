@@ -111,8 +111,8 @@ def run_evaluate(args: argparse.Namespace) -> int:
     import gymnasium  # noqa: F401  optional extra: rl
 
     from agents.config import residual_filter_error  # (pydantic)
-    from agents.evaluate import compare, resolve_policy  # optional extra: rl (gymnasium)
-    from agents.metrics import format_table, results_to_json
+    from agents.evaluate import compare, evaluation_card, load_agent  # optional extra: rl
+    from agents.metrics import format_table
     from agents.policy_sets import is_deployable, policy_set
     from agents.sea_states import MAX_EPISODES, TEST_SEED_START, seed_set  # (numpy)
     from agents.validation import env_settings, parse_env_kwargs
@@ -155,7 +155,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
         if why:
             raise UsageError(f"--residual-filter {why}")
     if model is not None:
-        policies["agent"] = resolve_policy(str(model), env_kwargs=env_kwargs, env_id=env_id)
+        policies["agent"] = load_agent(model, env_kwargs=env_kwargs)  # digests checked
         if args.residual_filter is not None:
             _set_residual_filter(policies["agent"], args.residual_filter, control_dt,
                                  args.model)
@@ -182,12 +182,9 @@ def run_evaluate(args: argparse.Namespace) -> int:
         for path in _plots(samples or {}, plots, env_id, settings, args, hidden):
             print(f"wrote {path}")
     if args.json or args.figure:
-        from agents.evaluate import evaluation_card
-
-        data = {"policies": results_to_json(results),
-                **evaluation_card(results, env_id=env_id, env_kwargs=env_kwargs,
-                                  not_deployable=hidden,
-                                  static="static" if "static" in results else None)}
+        data = evaluation_card(results, env_id=env_id, env_kwargs=env_kwargs,
+                               not_deployable=hidden,
+                               static="static" if "static" in results else None)
     if args.json:
         with atomic_write(args.json, "w", encoding="utf-8") as f:
             f.write(json.dumps(data, indent=1, allow_nan=False) + "\n")
