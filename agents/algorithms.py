@@ -21,12 +21,7 @@ from typing import Any
 
 import numpy as np
 
-ALGORITHMS = ("sac", "td3", "ppo")
-"""Supported stable-baselines3 algorithms."""
-CONTRIB_ALGORITHMS = ("tqc", "recurrent_ppo")
-"""Supported sb3-contrib algorithms: TQC and RecurrentPPO (an LSTM policy)."""
-ALL_ALGORITHMS = ALGORITHMS + CONTRIB_ALGORITHMS
-"""Every ``--algo`` choice."""
+from .constants import ALGORITHMS, ALL_ALGORITHMS, CONTRIB_ALGORITHMS
 
 __all__ = ["ALGORITHMS", "ALL_ALGORITHMS", "CONTRIB_ALGORITHMS", "ON_POLICY",
            "action_noise", "algo_of_policy_module", "algorithm_class", "policy_name"]

@@ -10,18 +10,10 @@ from typing import Any
 from pydantic import ValidationError as PydanticError
 
 from .config_schema import kwargs_model, real
+from .constants import RESIDUAL_FILTER_MAX, RESIDUAL_HOLD_MAX
 
 __all__ = ["RESIDUAL_FILTER_MAX", "RESIDUAL_HOLD_MAX", "hold_steps", "residual_filter_error"]
 
-RESIDUAL_FILTER_MAX = 600.0
-"""Largest time constant of the residual filter [s] (``residual_filter``,
-``--residual-filter``): 600 s is five surge periods of 117 s and a sixth of a v1 episode;
-a longer low-pass leaves the residual a constant offset."""
-
-
-RESIDUAL_HOLD_MAX = 900.0
-"""Longest decision interval of a residual agent [s] (``residual_hold``, ``--residual-hold``):
-a quarter of an hour, four decisions per v2 episode."""
 
 
 def hold_steps(hold: float, control_dt: float) -> int:

@@ -29,6 +29,8 @@ from tlp_env.sea import SeaState
 from tlp_env.sea.climate import SiteClimate, distribution_from
 from tlp_env.sea.distribution import SeaStateDistribution
 
+from .constants import TEST_SEED_START, TRAIN_SEED_END, VALIDATION_SEED_START
+
 #: Most sea states drawn at once (an evaluation's episodes) [-]: at some 0.3 s per
 #: episode and policy, 100,000 episodes of the six v1 policies are two days of one core;
 #: more is a campaign (``tlp campaign``), not one evaluation (1e8 ran for ever before).
@@ -45,12 +47,6 @@ __all__ = [
     "seed_set",
 ]
 
-TRAIN_SEED_END = 9_000_000
-"""Training seeds are ``[0, TRAIN_SEED_END)``."""
-VALIDATION_SEED_START = 9_000_000
-"""Validation seeds (evaluation during training) are ``[9_000_000, 10_000_000)``."""
-TEST_SEED_START = 10_000_000
-"""Held-out test seeds (``tlp evaluate``) start here."""
 TUNING_SEEDS = range(0, 64)
 """Seeds of the sea states on which the classical baseline was tuned (training range)."""
 

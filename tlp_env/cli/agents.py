@@ -19,7 +19,6 @@ from tlp_env.base.files import atomic_write, same_file
 
 from .common import HelpFormatter
 from .errors import UsageError, one_line_failures
-from .source_constants import source_constant
 
 __all__ = ["build_evaluate", "run_evaluate"]
 
@@ -233,10 +232,10 @@ def _plots(samples: dict[str, Any], out: Path, env_id: str, settings: Any,
 
 
 def build_evaluate(sub: Any) -> None:
-    """Add ``tlp evaluate`` to the sub-parsers ``sub`` (its bound and default seed read from
-    the source of the agents' modules: importing them loads numpy and pydantic)."""
-    filter_max = source_constant("agents.residual_limits", "RESIDUAL_FILTER_MAX")
-    first_test_seed = source_constant("agents.sea_states", "TEST_SEED_START")
+    """Add ``tlp evaluate`` to the sub-parsers ``sub`` (its bound and default seed from
+    :mod:`agents.constants`, which imports nothing)."""
+    from agents.constants import RESIDUAL_FILTER_MAX, TEST_SEED_START
+
     p = sub.add_parser(
         "evaluate", help="compare passive, the classical controllers and an agent on "
                          "held-out sea states",
@@ -269,10 +268,10 @@ def build_evaluate(sub: Any) -> None:
                    help="evaluate only these, comma-separated (e.g. lqg,agent; default: all)")
     p.add_argument("--residual-filter", type=float, default=None, metavar="TAU",
                    help="for a residual MODEL: the time constant [s] of its residual's "
-                        f"low-pass, in [0, {filter_max:g}] (default: the one it was "
+                        f"low-pass, in [0, {RESIDUAL_FILTER_MAX:g}] (default: the one it was "
                         "trained or committed with)")
     p.add_argument("--episodes", type=int, default=20, help="sea states")
-    p.add_argument("--seed", type=int, default=first_test_seed,
+    p.add_argument("--seed", type=int, default=TEST_SEED_START,
                    help="seed of the first sea state")
     p.add_argument("--record", default=None, metavar="DIR",
                    help="write an MCAP recording of every episode to DIR "

@@ -17,7 +17,6 @@ from agents.env_ids import ACTIVE_IDS, DEFAULT_ENV_ID, check_env_id
 
 from .common import HelpFormatter, check_input_file
 from .errors import UsageError, one_line_failures
-from .source_constants import source_constant
 
 __all__ = ["build_train", "run_train"]
 
@@ -138,10 +137,10 @@ def run_train(args: argparse.Namespace) -> int:
 
 
 def build_train(sub: Any) -> None:
-    """Add ``tlp train`` to the sub-parsers ``sub`` (its bounds read from the source of the
-    agents' modules: importing them loads numpy and pydantic)."""
-    filter_max = source_constant("agents.residual_limits", "RESIDUAL_FILTER_MAX")
-    hold_max = source_constant("agents.residual_limits", "RESIDUAL_HOLD_MAX")
+    """Add ``tlp train`` to the sub-parsers ``sub`` (its bounds from
+    :mod:`agents.constants`, which imports nothing)."""
+    from agents.constants import ALL_ALGORITHMS, RESIDUAL_FILTER_MAX, RESIDUAL_HOLD_MAX
+
     p = sub.add_parser(
         "train", help="train a station-keeping agent (stable-baselines3)",
         formatter_class=HelpFormatter,
@@ -153,7 +152,7 @@ def build_train(sub: Any) -> None:
                     "(agents/config.py). Time in control steps (1 s each by default). "
                     "Needs the rl extra.",
     )
-    p.add_argument("--algo", choices=source_constant("agents.algorithms", "ALL_ALGORITHMS"),
+    p.add_argument("--algo", choices=ALL_ALGORITHMS,
                    default=None,
                    help="algorithm: SB3's sac, td3, ppo or sb3-contrib's tqc, recurrent_ppo "
                         "(LSTM) (default: td3)")
@@ -170,10 +169,10 @@ def build_train(sub: Any) -> None:
                    help="weight of the agent's residual, in (0, 2] (default: 0.5)")
     p.add_argument("--residual-filter", type=float, default=None, metavar="TAU",
                    help="time constant [s] of a first-order low-pass of the agent's residual, "
-                        f"in [0, {filter_max:g}] (default: 0, none)")
+                        f"in [0, {RESIDUAL_FILTER_MAX:g}] (default: 0, none)")
     p.add_argument("--residual-hold", type=float, default=None, metavar="SECONDS",
                    help="decision interval [s] of the residual agent, a whole number of "
-                        f"control steps in [0, {hold_max:g}]: its action is held "
+                        f"control steps in [0, {RESIDUAL_HOLD_MAX:g}]: its action is held "
                         "while the controller acts every step; --timesteps then counts "
                         "decisions (default: 0, every step)")
     p.add_argument("--lagrangian", action=argparse.BooleanOptionalAction, default=None,
