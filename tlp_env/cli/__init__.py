@@ -7,7 +7,7 @@ One module per group of commands: :mod:`.simulate`, :mod:`.run` (``tlp run``), :
 and :class:`~.errors.UsageError`. ``tlp --help`` builds a parser from :data:`COMMANDS` and
 imports no command module; ``tlp COMMAND --help`` imports that command's module, which
 imports no numpy, scipy, numba, gymnasium, torch, pydantic, mcap or rerun at its top (the
-bounds its help states come from light modules or :mod:`.source_constants`): heavy
+bounds its help states come from light modules such as :mod:`agents.constants`): heavy
 libraries load only when a command runs (``tests/test_imports.py``). Every user
 mistake ends in one line ``tlp: error: ...`` on stderr and exit status 2, before any long
 work and without leaving a partial output file; a missing optional extra says what to
