@@ -133,19 +133,24 @@ def breakdown(directory: Path, n: int = 2000) -> None:
         rec._step += 1
         rec._write_step(a, obs, 1.0, False, False, info)
 
-    def fields() -> dict:
-        return step_fields(rec._telemetry(), step=1, episode=0, action=a, observation=obs,
-                           reward=1.0, info=info)
+    encoder = rec._encoder
 
-    def message() -> bytes:
-        return step_message(fields()).SerializeToString()
+    def encode() -> bytes:
+        return encoder.encode(base.telemetry_scalars(), step=1, episode=0, action=a,
+                              observation=obs, reward=1.0, terminated=False, truncated=False,
+                              info=info)[0]
+
+    def generic() -> bytes:
+        fields = step_fields(base.telemetry(), step=1, episode=0, action=a, observation=obs,
+                             reward=1.0, info=info)
+        return step_message(fields).SerializeToString()
 
     rows = {
         "env.step (the physics of 1 s, unlogged)": physics(),
         "McapRecorder._write_step (all of it)": in_the_loop(record),
-        "  the telemetry (telemetry_scalars, tendon_arrays)": in_the_loop(rec._telemetry),
-        "  + step_fields (dict -> Step fields)": in_the_loop(fields),
-        "  + step_message(fields).SerializeToString()": in_the_loop(message),
+        "  StepEncoder.encode(telemetry_scalars()): the Step": in_the_loop(encode),
+        "  tendon_arrays()": in_the_loop(base.tendon_arrays),
+        "  (generic: telemetry(), step_fields, step_message)": in_the_loop(generic),
     }
     for name, us in rows.items():
         print(f"{name:52} {us:8.1f}")

@@ -52,7 +52,7 @@ _TENDON_KEYS = ("tendon_x", "tendon_y", "tendon_velocity")
 #: Simulated time between flushes by default [s]: a SIGKILL loses at most this much (5 of
 #: a 600-step episode at 1 s steps, within issue 22's 99 %); a flush ends a chunk, whose
 #: writing by ``mcap``'s writer costs about as much as the rest of a step's recording, so
-#: a flush every step (1 s) would cost about +210 % of a 1 s physics step, 5 s about +160 %.
+#: a flush every step (1 s) costs about +177 % of a 1 s physics step, 5 s about +141 %.
 DEFAULT_FLUSH_INTERVAL = 5.0
 _instance_counter = itertools.count()
 
