@@ -49,7 +49,7 @@ from .metrics import (  # noqa: F401 - re-exported: the evaluation's metrics and
     summarise,
 )
 from .sea_states import draw_episodes
-from .trust import run_record, verify_model_files
+from .trust import Records, read_records, run_record, verify_model_files
 from .validation import check_output_dir
 
 __all__ = [
@@ -248,8 +248,9 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
     if not p.is_file():
         raise ValueError(f"no model at {str(path)!r} (a .zip of stable-baselines3, a run "
                          "directory of tlp train, 'passive', 'baseline' or 'default')")
-    record = run_record(p)
-    agent = _load_sb3_agent(p, dict(env_kwargs or {}), name, record)
+    records = read_records(p)  # read once: the record and the digests
+    record = run_record(p, records)
+    agent = _load_sb3_agent(p, dict(env_kwargs or {}), name, records)
     config = _config_of(record)
     env_id = config.get("env_id") or _env_of_size(agent.model.observation_space.shape)
     if config.get("residual"):
@@ -269,14 +270,16 @@ def load_agent(path: str | Path, *, env_kwargs: Mapping[str, Any] | None = None,
 
 
 def _load_sb3_agent(p: Path, env_kwargs: dict[str, Any], name: str,
-                    record: Mapping[str, Any] | None = None) -> SB3Agent:
-    """The :class:`SB3Agent` of the model file ``p`` (digests checked first; ``record``:
-    its :func:`agents.trust.run_record`, read if not given)."""
+                    records: Records | None = None) -> SB3Agent:
+    """The :class:`SB3Agent` of the model file ``p`` (digests checked first; ``records``:
+    its :func:`agents.trust.read_records`, read if not given)."""
+    if records is None:
+        records = read_records(p)
     vn_path = _vecnormalize_of(p)
     contents = {p: p.read_bytes()}
     if vn_path is not None:
         contents[vn_path] = vn_path.read_bytes()
-    verify_model_files(contents, model=p,
+    verify_model_files(contents, model=p, records=records,
                        require_record=p.resolve() in (DEFAULT_MODEL, DEFAULT_MODEL_V1,
                                                        DEFAULT_MODEL_V2))
 
@@ -285,7 +288,7 @@ def _load_sb3_agent(p: Path, env_kwargs: dict[str, Any], name: str,
 
     import tlp_env  # noqa: F401 - registers the ids
 
-    record = run_record(p) if record is None else record
+    record = run_record(p, records)
     algo = _algo_of(p, record)
     cls = algorithm_class(algo)
     env_id = _config_of(record).get("env_id")

@@ -34,8 +34,10 @@ __all__ = [
     "DIGESTS_KEY",
     "TRUST_NOTE",
     "ModelDigestError",
+    "Records",
     "UntrustedModelWarning",
     "digest_table",
+    "read_records",
     "record_files",
     "recorded_digest",
     "run_record",
@@ -105,33 +107,36 @@ def _read_record(record: Path) -> dict[str, Any] | None:
     return data if isinstance(data, dict) else None
 
 
-def run_record(model: str | Path) -> dict[str, Any]:
+Records = Mapping[Path, dict[str, Any] | None]
+"""Each of a model's :func:`record_files` -> its JSON object (None: missing or unreadable)."""
+
+
+def read_records(model: str | Path) -> dict[Path, dict[str, Any] | None]:
+    """Every record file of ``model`` (a ``.zip``, or a run directory: its ``model.zip``),
+    read once, in the order of :func:`record_files`: what one load of a model looks up
+    (its record, then the digests of its files)."""
+    p = Path(model)
+    return {r: _read_record(r) for r in record_files(p / "model.zip" if p.is_dir() else p)}
+
+
+def run_record(model: str | Path, records: Records | None = None) -> dict[str, Any]:
     """The training record of ``model`` (a ``.zip``, or a run directory: its
     ``model.zip``): the first of its :func:`record_files` that holds a JSON object (the
     sidecar of a committed model, or the ``run.json`` of ``tlp train``: ``algo``,
     ``config`` with ``env_id`` and ``env_kwargs``, the digests); ``{}`` if none does.
-    The one look-up of a model's record (evaluation, ``tlp run --agent``, the digests)."""
-    p = Path(model)
-    for record in record_files(p / "model.zip" if p.is_dir() else p):
-        data = _read_record(record)
-        if data is not None:
-            return data
-    return {}
+    The one look-up of a model's record (evaluation, ``tlp run --agent``, the digests);
+    ``records``: those :func:`read_records` has read (read now if not given)."""
+    found = (read_records(model) if records is None else records).values()
+    return next((data for data in found if data is not None), {})
 
 
-def _read_digests(record: Path) -> Mapping[str, Any] | None:
-    """The digest table of a record file (None if missing, unreadable or without one)."""
-    table = (_read_record(record) or {}).get(DIGESTS_KEY)
-    return table if isinstance(table, Mapping) else None
-
-
-def recorded_digest(path: Path, records: Sequence[Path]) -> tuple[str, Path] | None:
-    """The digest recorded for ``path`` by the first of ``records`` that lists it, and that
-    record (None if none does)."""
+def recorded_digest(path: Path, records: Records) -> tuple[str, Path] | None:
+    """The digest recorded for ``path`` by the first of ``records`` (:func:`read_records`)
+    that lists it, and that record's path (None if none does)."""
     target = path.resolve()
-    for record in records:
-        table = _read_digests(record)
-        if table is None:
+    for record, data in records.items():
+        table = (data or {}).get(DIGESTS_KEY)
+        if not isinstance(table, Mapping):
             continue
         try:
             key = target.relative_to(record.resolve().parent).as_posix()
@@ -143,7 +148,7 @@ def recorded_digest(path: Path, records: Sequence[Path]) -> tuple[str, Path] | N
 
 
 def verify_model_files(contents: Mapping[Path, bytes], *, model: Path,
-                       require_record: bool = False) -> None:
+                       require_record: bool = False, records: Records | None = None) -> None:
     """Check the bytes of a model's files against their recorded digests, before loading.
 
     :param contents: file path -> the bytes that will be loaded (the ``.zip`` and its
@@ -151,18 +156,21 @@ def verify_model_files(contents: Mapping[Path, bytes], *, model: Path,
     :param model: the model ``.zip`` (its :func:`record_files` are searched).
     :param require_record: refuse (instead of warning about) files without a recorded
         digest (the committed model).
+    :param records: the model's :func:`read_records` (read now if not given).
     :raises ModelDigestError: a digest differs from its record, or ``require_record`` and
         a file has none; the one-line message names the file.
     :warns UntrustedModelWarning: once, naming every file without a recorded digest.
     """
-    records = record_files(model)
+    if records is None:
+        records = read_records(model)
     unknown: list[str] = []
     for path, data in contents.items():
         found = recorded_digest(path, records)
         if found is None:
             if require_record:
                 raise ModelDigestError(f"{path}: no SHA-256 digest recorded for it in "
-                                       f"{records[0]}; refusing to load it (models are code)")
+                                       f"{next(iter(records))}; refusing to load it (models "
+                                       "are code)")
             unknown.append(str(path))
             continue
         expected, record = found

@@ -127,3 +127,18 @@ def test_a_model_of_unknown_origin_loads_with_one_warning(tmp_path):
 def test_trust_note_says_models_are_code():
     assert trust.TRUST_NOTE.startswith("Models are code")
     assert "\n" not in trust.TRUST_NOTE
+
+
+def test_one_load_reads_each_record_file_once(monkeypatch):
+    """load_agent reads the model's record files once (its record and the digests of the
+    zip and the .pkl come from the same read), and still checks both digests."""
+    reads: list[pathlib.Path] = []
+    read = trust._read_record
+    monkeypatch.setattr(trust, "_read_record", lambda p: reads.append(p) or read(p))
+    checked: list[pathlib.Path] = []
+    digest = trust.sha256_bytes
+    monkeypatch.setattr(trust, "sha256_bytes", lambda d: checked.append(len(d)) or digest(d))
+    evaluate.load_agent(evaluate.DEFAULT_MODEL)
+    assert sorted(reads) == sorted(set(reads)) == sorted(trust.record_files(
+        evaluate.DEFAULT_MODEL))
+    assert len(checked) == 2  # the zip and its normalisation
