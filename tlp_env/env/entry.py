@@ -21,12 +21,11 @@ import gymnasium as gym
 
 from .core import TLPEnv
 from .ids import (
-    ENV_ID_PASSIVE_V1,
-    ENV_ID_PASSIVE_V2,
     ENV_ID_STATION_KEEPING,
     ENV_ID_STATION_KEEPING_V1,
     ENV_ID_STATION_KEEPING_V2,
     REGISTERED_STEPS,
+    VERSIONS,
 )
 from .settings import EnvSettings
 from .v1 import v1_kwargs
@@ -99,9 +98,10 @@ def settings_of(env_id: str, kwargs: Mapping[str, Any] | None = None) -> EnvSett
     """
     spec = gym.spec(env_id)
     merged = {**spec.kwargs, **(kwargs or {})}
-    if env_id in (ENV_ID_STATION_KEEPING_V1, ENV_ID_PASSIVE_V1):
+    version = VERSIONS.get(env_id, ("v0",))[0]
+    if version == "v1":
         merged = v1_kwargs(**merged)
-    elif env_id in (ENV_ID_STATION_KEEPING_V2, ENV_ID_PASSIVE_V2):
+    elif version == "v2":
         merged = {k: v for k, v in v2_kwargs(**merged).items() if k not in V2_ONLY_KWARGS}
     return EnvSettings.from_kwargs(**merged)
 

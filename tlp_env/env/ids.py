@@ -16,6 +16,7 @@ __all__ = [
     "REGISTERED_STEPS",
     "V1_EPISODE_SECONDS",
     "V2_EPISODE_SECONDS",
+    "VERSIONS",
 ]
 
 ENV_ID_STATION_KEEPING = "tlp_env/StationKeeping-v0"
@@ -36,12 +37,16 @@ V1_EPISODE_SECONDS = 3600.0
 V2_EPISODE_SECONDS = 3600.0
 """Episode length of v2 [s] (1 h, as v1: 31 periods of the 117 s surge mode)."""
 
+#: Each id's version (the ``task`` and the entry point of :mod:`.registration`) and whether
+#: its tensioner acts (``actuation``), in the order of registration.
+VERSIONS: dict[str, tuple[str, bool]] = {
+    ENV_ID_STATION_KEEPING: ("v0", True), ENV_ID_PASSIVE: ("v0", False),
+    ENV_ID_STATION_KEEPING_V1: ("v1", True), ENV_ID_PASSIVE_V1: ("v1", False),
+    ENV_ID_STATION_KEEPING_V2: ("v2", True), ENV_ID_PASSIVE_V2: ("v2", False),
+}
+
 #: The time limit registered for each id [control steps] (the default horizon at the
 #: default 1 s control step).
-REGISTERED_STEPS: dict[str, int] = {
-    ENV_ID_STATION_KEEPING: 600, ENV_ID_PASSIVE: 600,
-    ENV_ID_STATION_KEEPING_V1: round(V1_EPISODE_SECONDS),
-    ENV_ID_PASSIVE_V1: round(V1_EPISODE_SECONDS),
-    ENV_ID_STATION_KEEPING_V2: round(V2_EPISODE_SECONDS),
-    ENV_ID_PASSIVE_V2: round(V2_EPISODE_SECONDS),
-}
+_EPISODE_SECONDS = {"v0": 600.0, "v1": V1_EPISODE_SECONDS, "v2": V2_EPISODE_SECONDS}
+REGISTERED_STEPS: dict[str, int] = {env_id: round(_EPISODE_SECONDS[version])
+                                    for env_id, (version, _) in VERSIONS.items()}

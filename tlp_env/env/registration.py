@@ -29,37 +29,23 @@ import importlib.util
 import sys
 from types import ModuleType
 
-from .ids import (
-    ENV_ID_PASSIVE,
-    ENV_ID_PASSIVE_V1,
-    ENV_ID_PASSIVE_V2,
-    ENV_ID_STATION_KEEPING,
-    ENV_ID_STATION_KEEPING_V1,
-    ENV_ID_STATION_KEEPING_V2,
-    REGISTERED_STEPS,
-)
+from .ids import REGISTERED_STEPS, VERSIONS
 
 __all__ = ["register_envs", "register_when_gymnasium_loads"]
 
-_ENTRY_POINT = "tlp_env.env:make_time_limited"
-_ENTRY_POINT_V1 = "tlp_env.env:make_v1"
-_ENTRY_POINT_V2 = "tlp_env.env:make_v2"
+#: The entry point of each version.
+_ENTRY_POINTS = {"v0": "tlp_env.env:make_time_limited", "v1": "tlp_env.env:make_v1",
+                 "v2": "tlp_env.env:make_v2"}
 
 
 def register_envs() -> None:
     """Register the six ids (idempotent; imports gymnasium)."""
     from gymnasium.envs.registration import register, registry
 
-    for env_id, entry, kwargs in (
-            (ENV_ID_STATION_KEEPING, _ENTRY_POINT, {"actuation": True}),
-            (ENV_ID_PASSIVE, _ENTRY_POINT, {"actuation": False}),
-            (ENV_ID_STATION_KEEPING_V1, _ENTRY_POINT_V1, {"actuation": True}),
-            (ENV_ID_PASSIVE_V1, _ENTRY_POINT_V1, {"actuation": False}),
-            (ENV_ID_STATION_KEEPING_V2, _ENTRY_POINT_V2, {"actuation": True}),
-            (ENV_ID_PASSIVE_V2, _ENTRY_POINT_V2, {"actuation": False})):
+    for env_id, (version, actuation) in VERSIONS.items():
         if env_id not in registry:
-            register(id=env_id, entry_point=entry, kwargs=kwargs,
-                     max_episode_steps=REGISTERED_STEPS[env_id])
+            register(id=env_id, entry_point=_ENTRY_POINTS[version],
+                     kwargs={"actuation": actuation}, max_episode_steps=REGISTERED_STEPS[env_id])
 
 
 class _AfterGymnasiumImport(importlib.abc.MetaPathFinder):

@@ -20,24 +20,10 @@ from ..params.config import TLPConfig
 from ..sea.climate import SiteClimate, distribution_from
 from ..sea.current_variation import MAX_HORIZON
 from ..sea.distribution import SeaStateDistribution
-from .ids import (
-    ENV_ID_PASSIVE,
-    ENV_ID_PASSIVE_V1,
-    ENV_ID_PASSIVE_V2,
-    ENV_ID_STATION_KEEPING,
-    ENV_ID_STATION_KEEPING_V1,
-    ENV_ID_STATION_KEEPING_V2,
-)
 
 __all__ = [
     "DEFAULT_CONTROL_DT",
     "DEFAULT_TENSIONER",
-    "ENV_ID_PASSIVE",
-    "ENV_ID_PASSIVE_V1",
-    "ENV_ID_PASSIVE_V2",
-    "ENV_ID_STATION_KEEPING",
-    "ENV_ID_STATION_KEEPING_V1",
-    "ENV_ID_STATION_KEEPING_V2",
     "FAILURE_REASONS",
     "OBS_CLIP",
     "RENDER_MODES",
