@@ -273,7 +273,7 @@ class TLPEnv(StepParts, LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         self._reward_terms = reward_terms_v1 if self._v1 else reward_terms
         self._regime: dict[str, Any] = {}
         self._noise_seed: int | None = None
-        self._models: OrderedDict[SeaState, Model] = OrderedDict()
+        self._models: OrderedDict[Any, Model] = OrderedDict()  # _cached_model's
         self._values = np.zeros(len(quantities.QUANTITIES))
         self._tel_values = np.zeros(len(quantities.TELEMETRY))
 

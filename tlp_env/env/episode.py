@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..model.simulate import summary_statistics as telemetry_statistics
+
 if TYPE_CHECKING:  # (gymnasium is imported by the environment, not by this module)
     import gymnasium as gym
 
@@ -136,61 +138,3 @@ class TelemetryColumns:
         """The columns so far, one float array per name (and ``reward``)."""
         table = np.array(self._rows, dtype=float).reshape(-1, len(_COLUMNS) + 1)
         return {name: table[:, k].copy() for k, name in enumerate((*_COLUMNS, "reward"))}
-
-
-def telemetry_statistics(columns: Mapping[str, np.ndarray], ramp: float) -> dict[str, float]:
-    """The response statistics of an episode's telemetry, as
-    :meth:`tlp_env.model.simulate.Response.summary` computes them.
-
-    Parameters
-    ----------
-    columns : mapping of str to numpy.ndarray
-        Telemetry columns (SI units): ``time`` [s] and any of ``surge``, ``setdown``,
-        ``pitch`` [m, m, rad], ``tension_top``, ``tension_bottom``, ``tension_min`` [N],
-        ``stroke`` [m], ``reward``, ``cost`` [-] (a recording's ``telemetry`` or
-        :meth:`TelemetryColumns.arrays`).
-    ramp : float
-        Wave ramp [s]: statistics use the samples at ``time >= ramp`` (all if none is).
-
-    Returns
-    -------
-    dict
-        ``surge_mean``, ``surge_std``, ``surge_max_abs``, ``setdown_mean``, ``setdown_max``,
-        ``tension_top_min/max``, ``tension_bottom_min/max``, ``pitch_std``, ``pitch_max_abs``
-        (after the ramp) for the columns given; the minimum tension over all samples [N]
-        (``min_tension``), the slack episodes (``slack_events``, counted where the smallest
-        tension falls to zero or below), the largest stroke [m] (``stroke_max_abs``), the
-        total reward and cost [-] (``reward_total``, ``cost_total``).
-    """
-    t = columns["time"]
-    s = t >= ramp
-    if not np.any(s):
-        s = np.ones_like(t, dtype=bool)
-    out: dict[str, float] = {}
-
-    def add(key: str, column: str, fn: Any) -> None:
-        if column in columns:
-            out[key] = float(fn(columns[column][s]))
-
-    add("surge_mean", "surge", np.mean)
-    add("surge_std", "surge", np.std)
-    add("surge_max_abs", "surge", lambda a: np.max(np.abs(a)))
-    add("setdown_mean", "setdown", np.mean)
-    add("setdown_max", "setdown", np.max)
-    add("tension_top_min", "tension_top", np.min)
-    add("tension_top_max", "tension_top", np.max)
-    add("tension_bottom_min", "tension_bottom", np.min)
-    add("tension_bottom_max", "tension_bottom", np.max)
-    add("pitch_std", "pitch", np.std)
-    add("pitch_max_abs", "pitch", lambda a: np.max(np.abs(a)))
-    if "tension_min" in columns:
-        slack = columns["tension_min"] <= 0.0
-        out["min_tension"] = float(np.min(columns["tension_min"]))
-        out["slack_events"] = float(np.sum(slack[1:] & ~slack[:-1]) + bool(slack[:1].any()))
-    if "stroke" in columns:
-        out["stroke_max_abs"] = float(np.max(np.abs(columns["stroke"])))
-    if "reward" in columns:
-        out["reward_total"] = float(np.sum(columns["reward"]))
-    if "cost" in columns:
-        out["cost_total"] = float(np.sum(columns["cost"]))
-    return out

@@ -21,14 +21,12 @@ from .reward import REWARD_TERMS
 
 __all__ = ["CONTROL_KEYS", "LoggerInterface"]
 
-#: The physics quantities of the telemetry and of ``info``.
+#: The physics quantities of the telemetry.
 _TELEMETRY = quantities.TELEMETRY
 _TELEMETRY_SOURCES = np.ascontiguousarray(
     quantities.SOURCES[[quantities.INDEX[q.name] for q in _TELEMETRY]])
 _TELEMETRY_SOURCES.setflags(write=False)  # as SOURCES: one compiled read_state
 _TELEMETRY_BOOL = tuple(i for i, q in enumerate(_TELEMETRY) if q.kind == "bool")
-_INFO = tuple(q.name for q in quantities.QUANTITIES if q.info)
-_INFO_INDEX = np.array([quantities.INDEX[n] for n in _INFO], dtype=np.intp)
 #: The entries of the telemetry that are not read from the physics state.
 CONTROL_KEYS = ("action", "reward", *REWARD_TERMS, "cost", "failure", "episode_min_tension",
                 "episode_max_tension")

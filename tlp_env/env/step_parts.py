@@ -6,6 +6,7 @@ states, and the reading of the physics state into the observation and ``info``.
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from typing import Any
 
 import numpy as np
@@ -54,15 +55,21 @@ class StepParts:
         return w_alive + r_offset + r_tension + r_effort + r_failure
 
     def _model_for(self, sea: SeaState) -> Model:
-        """The physics model of ``sea`` (an LRU cache: pinned sea states skip the static
-        solve; models are read-only for the kernels)."""
-        model = self._models.get(sea)
+        """The physics model of ``sea`` (:meth:`_cached_model`)."""
+        return self._cached_model(sea, sea, {})
+
+    def _cached_model(self, key: Hashable, sea: SeaState, changes: dict[str, Any]) -> Model:
+        """The model of ``sea`` on ``self.config`` with the dotted ``changes`` (an LRU cache
+        under ``key``: pinned sea states skip the static solve; models are read-only for the
+        kernels)."""
+        model = self._models.get(key)
         if model is not None:
-            self._models.move_to_end(sea)
+            self._models.move_to_end(key)
             return model
-        model = build_model(self.config, sea, tendon_loads=self.tendon_loads,
+        config = self.config.replace(**changes) if changes else self.config
+        model = build_model(config, sea, tendon_loads=self.tendon_loads,
                             sync_dt=self.control_dt, actuator=self.tensioner)
-        self._models[sea] = model
+        self._models[key] = model
         if len(self._models) > MODEL_CACHE_SIZE:
             self._models.popitem(last=False)
         return model

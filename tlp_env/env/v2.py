@@ -32,7 +32,6 @@ from typing import Any, ClassVar, Self
 import numpy as np
 
 from ..base.validation import ValidationError, check_real
-from ..model.build import build_model
 from ..model.model import Model
 from ..params.config import TLPConfig
 from ..sea import SeaState
@@ -43,7 +42,6 @@ from .ids import V2_EPISODE_SECONDS
 from .loggers import _TELEMETRY
 from .sensors import ObserverV2
 from .settings import EnvSettings
-from .step_parts import MODEL_CACHE_SIZE
 from .v1 import v1_platform
 
 __all__ = [
@@ -312,21 +310,10 @@ class TLPEnvV2(TLPEnv):
         coeffs = (dict(self.model_coefficients) if self.model_coefficients is not None
                   else self.model_uncertainty.draw(self.np_random, self.config))
         self._coeffs = coeffs
-        key = (sea, tuple(coeffs.values()))
-        model = self._models.get(key)  # type: ignore[call-overload]
-        if model is not None:
-            self._models.move_to_end(key)  # type: ignore[arg-type]
-            return model
-        config = self.config.replace(**{
+        return self._cached_model((sea, tuple(coeffs.values())), sea, {
             "hydro.cd_hull": coeffs["cd_hull"], "hydro.cm_hull": coeffs["cm_hull"],
             "hull.mass": coeffs["hull_mass"],
             "tendon.youngs_modulus": coeffs["tendon_youngs_modulus"]})
-        model = build_model(config, sea, tendon_loads=self.tendon_loads,
-                            sync_dt=self.control_dt, actuator=self.tensioner)
-        self._models[key] = model  # type: ignore[index]
-        if len(self._models) > MODEL_CACHE_SIZE:
-            self._models.popitem(last=False)
-        return model
 
     def _score(self, surge: float, t_top: float, stroke_change: float, t_min: float,
                t_max: float, failure: str) -> float:

@@ -10,6 +10,7 @@ import json
 import math
 import time as _time
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -34,6 +35,7 @@ __all__ = [
     "check_run_size",
     "simulate",
     "static_equilibrium",
+    "summary_statistics",
 ]
 
 MAX_OUTPUT_BYTES = 4 * 2**30
@@ -145,6 +147,68 @@ def _static_result(model: Model) -> StaticResult:
     )
 
 
+#: The series of :meth:`Response.summary`.
+_SUMMARY_SERIES = ("time", "surge", "setdown", "tension_top", "tension_bottom", "pitch")
+
+
+def summary_statistics(columns: Mapping[str, np.ndarray], ramp: float) -> dict[str, float]:
+    """The response statistics of time series (:meth:`Response.summary`, and of an episode's
+    telemetry: :func:`tlp_env.env.episode.telemetry_statistics`).
+
+    Parameters
+    ----------
+    columns : mapping of str to numpy.ndarray
+        Series (SI units): ``time`` [s] and any of ``surge``, ``setdown``, ``pitch`` [m, m,
+        rad], ``tension_top``, ``tension_bottom``, ``tension_min`` [N], ``stroke`` [m],
+        ``reward``, ``cost`` [-] (a recording's ``telemetry``, or
+        :meth:`tlp_env.env.episode.TelemetryColumns.arrays`).
+    ramp : float
+        Wave ramp [s]: statistics use the samples at ``time >= ramp`` (all if none is).
+
+    Returns
+    -------
+    dict
+        ``surge_mean``, ``surge_std``, ``surge_max_abs``, ``setdown_mean``, ``setdown_max``,
+        ``tension_top_min/max``, ``tension_bottom_min/max``, ``pitch_std``, ``pitch_max_abs``
+        (after the ramp) for the columns given; the minimum tension over all samples [N]
+        (``min_tension``), the slack episodes (``slack_events``, counted where the smallest
+        tension falls to zero or below), the largest stroke [m] (``stroke_max_abs``), the
+        total reward and cost [-] (``reward_total``, ``cost_total``).
+    """
+    t = columns["time"]
+    s = t >= ramp
+    if not np.any(s):
+        s = np.ones_like(t, dtype=bool)
+    out: dict[str, float] = {}
+
+    def add(key: str, column: str, fn: Any) -> None:
+        if column in columns:
+            out[key] = float(fn(columns[column][s]))
+
+    add("surge_mean", "surge", np.mean)
+    add("surge_std", "surge", np.std)
+    add("surge_max_abs", "surge", lambda a: np.max(np.abs(a)))
+    add("setdown_mean", "setdown", np.mean)
+    add("setdown_max", "setdown", np.max)
+    add("tension_top_min", "tension_top", np.min)
+    add("tension_top_max", "tension_top", np.max)
+    add("tension_bottom_min", "tension_bottom", np.min)
+    add("tension_bottom_max", "tension_bottom", np.max)
+    add("pitch_std", "pitch", np.std)
+    add("pitch_max_abs", "pitch", lambda a: np.max(np.abs(a)))
+    if "tension_min" in columns:
+        slack = columns["tension_min"] <= 0.0
+        out["min_tension"] = float(np.min(columns["tension_min"]))
+        out["slack_events"] = float(np.sum(slack[1:] & ~slack[:-1]) + bool(slack[:1].any()))
+    if "stroke" in columns:
+        out["stroke_max_abs"] = float(np.max(np.abs(columns["stroke"])))
+    if "reward" in columns:
+        out["reward_total"] = float(np.sum(columns["reward"]))
+    if "cost" in columns:
+        out["cost_total"] = float(np.sum(columns["cost"]))
+    return out
+
+
 def _quantity_table(quantities: tuple[Any, ...]) -> str:
     return "\n".join(f"    {q.name} : ndarray (n,)\n        {q.description} [{q.unit}]."
                      for q in quantities)
@@ -221,26 +285,14 @@ class Response:
         return self.time >= self.ramp_duration
 
     def summary(self) -> dict[str, float]:
-        """Statistics after the ramp: mean, std, max |surge| [m], set-down, tensions, pitch."""
-        s = self.steady()
-        if not np.any(s):
-            s = np.ones_like(self.time, dtype=bool)
-        return {
-            "surge_mean": float(np.mean(self.surge[s])),
-            "surge_std": float(np.std(self.surge[s])),
-            "surge_max_abs": float(np.max(np.abs(self.surge[s]))),
-            "setdown_mean": float(np.mean(self.setdown[s])),
-            "setdown_max": float(np.max(self.setdown[s])),
-            "tension_top_min": float(np.min(self.tension_top[s])),
-            "tension_top_max": float(np.max(self.tension_top[s])),
-            "tension_bottom_min": float(np.min(self.tension_bottom[s])),
-            "tension_bottom_max": float(np.max(self.tension_bottom[s])),
-            "pitch_std": float(np.std(self.pitch[s])),
-            "pitch_max_abs": float(np.max(np.abs(self.pitch[s]))),
-            "min_tension": float(self.min_tension),
-            "slack_events": float(self.event_counts.get(
-                "slack", sum(1 for e in self.events if e["kind"] == "slack"))),
-        }
+        """Statistics after the ramp (:func:`summary_statistics`): mean, std, max |surge| [m],
+        set-down, tensions, pitch; then the run's smallest tension [N] (``min_tension``, at
+        every time step) and its slack episodes (``slack_events``)."""
+        out = summary_statistics({k: self.series[k] for k in _SUMMARY_SERIES}, self.ramp_duration)
+        out["min_tension"] = float(self.min_tension)
+        out["slack_events"] = float(self.event_counts.get(
+            "slack", sum(1 for e in self.events if e["kind"] == "slack")))
+        return out
 
     def to_xarray(self) -> Any:
         """The response as an :class:`xarray.Dataset` (needs the ``xarray`` extra), with units
