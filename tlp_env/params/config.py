@@ -43,6 +43,8 @@ _GROUPS: dict[str, type] = {
     "hydro": HydroParams,
     "numerics": NumericsParams,
 }
+#: The field names of each group.
+_FIELDS = {group: frozenset(f.name for f in fields(cls)) for group, cls in _GROUPS.items()}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -196,10 +198,9 @@ class TLPConfig:
             if not name:
                 whole[group] = value
                 continue
-            known = {f.name for f in fields(_GROUPS[group])}
-            if name not in known:
+            if name not in _FIELDS[group]:
                 raise ValueError(f"unknown TLPConfig path {path!r}: {group} has fields "
-                                 f"{sorted(known)}")
+                                 f"{sorted(_FIELDS[group])}")
             per_group.setdefault(group, {})[name] = value
         kwargs = {g: whole.get(g, getattr(self, g)) for g in _GROUPS}
         for group, values in per_group.items():
@@ -209,7 +210,7 @@ class TLPConfig:
     def get(self, path: str) -> Any:
         """Value at a dotted path such as ``"hydro.cd"``."""
         group, _, name = path.partition(".")
-        if group not in _GROUPS or name not in {f.name for f in fields(_GROUPS[group])}:
+        if name not in _FIELDS.get(group, ()):
             raise ValueError(f"unknown TLPConfig path {path!r}")
         return getattr(getattr(self, group), name)
 
@@ -238,8 +239,7 @@ class TLPConfig:
                     continue
                 raise ValueError(f"TLPConfig.from_dict: missing group {group!r}")
             values = data[group]
-            known = {f.name for f in fields(cls_)}
-            bad = set(values) - known
+            bad = set(values) - _FIELDS[group]
             if bad:
                 raise ValueError(f"unknown TLPConfig path(s) {sorted(f'{group}.{b}' for b in bad)}")
             if group == "numerics" and "hull_level_span" not in values:

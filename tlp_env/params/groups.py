@@ -43,12 +43,16 @@ def _number(name: str, value: Any, **bounds: Any) -> float:
     return check_real(name, value, **bounds)
 
 
-def _positive(group: str, name: str, value: Any, unit: str) -> None:
-    _number(f"{group}.{name}", value, gt=0.0, unit=unit)
+def _positive(params: Any, group: str, **units: str) -> None:
+    """Each field named by a keyword of ``units`` (its value: the unit) > 0."""
+    for name, unit in units.items():
+        _number(f"{group}.{name}", getattr(params, name), gt=0.0, unit=unit)
 
 
-def _non_negative(group: str, name: str, value: Any, unit: str) -> None:
-    _number(f"{group}.{name}", value, ge=0.0, unit=unit)
+def _non_negative(params: Any, group: str, **units: str) -> None:
+    """Each field named by a keyword of ``units`` (its value: the unit) >= 0."""
+    for name, unit in units.items():
+        _number(f"{group}.{name}", getattr(params, name), ge=0.0, unit=unit)
 
 
 def _integer(name: str, value: Any, lo: int, hi: int) -> None:
@@ -87,15 +91,9 @@ class TendonParams:
     flooded: bool = False
 
     def __post_init__(self) -> None:
-        g = "tendon"
-        for name, unit in (
-            ("length", "m"),
-            ("outer_diameter", "m"),
-            ("density", "kg/m^3"),
-            ("youngs_modulus", "Pa"),
-        ):
-            _positive(g, name, getattr(self, name), unit)
-        _non_negative(g, "inner_diameter", self.inner_diameter, "m")
+        _positive(self, "tendon", length="m", outer_diameter="m", density="kg/m^3",
+                  youngs_modulus="Pa")
+        _non_negative(self, "tendon", inner_diameter="m")
         check_real("tendon.inner_diameter", self.inner_diameter, lt=self.outer_diameter,
                    rule=f"< tendon.outer_diameter ({self.outer_diameter} m)")
         check_bool("tendon.flooded", self.flooded)
@@ -186,25 +184,11 @@ class HullParams:
     topsides_cd: float = 1.0
 
     def __post_init__(self) -> None:
-        g = "hull"
-        for name, unit in (
-            ("length", "m"),
-            ("outer_diameter", "m"),
-            ("mass", "kg"),
-            ("inertia_cm", "kg m^2"),
-        ):
-            _positive(g, name, getattr(self, name), unit)
-        for name, unit in (
-            ("inner_diameter", "m"),
-            ("cg_height", "m"),
-            ("pontoon_volume", "m^3"),
-            ("pontoon_centroid_height", "m"),
-            ("pitch_stiffness", "N m/rad"),
-            ("topsides_area", "m^2"),
-            ("topsides_height", "m"),
-            ("topsides_cd", ""),
-        ):
-            _non_negative(g, name, getattr(self, name), unit)
+        _positive(self, "hull", length="m", outer_diameter="m", mass="kg",
+                  inertia_cm="kg m^2")
+        _non_negative(self, "hull", inner_diameter="m", cg_height="m", pontoon_volume="m^3",
+                      pontoon_centroid_height="m", pitch_stiffness="N m/rad",
+                      topsides_area="m^2", topsides_height="m", topsides_cd="")
         check_real("hull.inner_diameter", self.inner_diameter, lt=self.outer_diameter,
                    rule=f"< hull.outer_diameter ({self.outer_diameter} m)")
         check_real("hull.cg_height", self.cg_height, le=self.length,
@@ -243,9 +227,8 @@ class SiteParams:
     air_density: float = 1.225
 
     def __post_init__(self) -> None:
-        for name, unit in (("depth", "m"), ("water_density", "kg/m^3"), ("gravity", "m/s^2"),
-                           ("air_density", "kg/m^3")):
-            _positive("site", name, getattr(self, name), unit)
+        _positive(self, "site", depth="m", water_density="kg/m^3", gravity="m/s^2",
+                  air_density="kg/m^3")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -304,10 +287,9 @@ class HydroParams:
     wave_drift: bool = False
 
     def __post_init__(self) -> None:
-        g = "hydro"
         for name in ("cd", "cd_wind", "cd_tendon", "cd_hull", "ca"):
             if getattr(self, name) is not None or name in ("cd", "cd_wind"):
-                _non_negative(g, name, getattr(self, name), "")
+                _number(f"hydro.{name}", getattr(self, name), ge=0.0, unit="")
         for name in ("cm", "cm_tendon", "cm_hull"):
             value = getattr(self, name)
             if value is None:
@@ -316,7 +298,7 @@ class HydroParams:
                 _number(f"hydro.{name}", value, ge=1.0, rule=(
                     ">= 1 while hydro.ca is None (C_A = C_M - 1 >= 0); set hydro.ca to "
                     "decouple the added mass"))
-            _non_negative(g, name, value, "")
+            _number(f"hydro.{name}", value, ge=0.0, unit="")
         check_choice("hydro.vertical_wave_force", self.vertical_wave_force,
                      _VERTICAL_WAVE_FORCE)
         check_bool("hydro.pontoon_added_mass", self.pontoon_added_mass)
@@ -401,14 +383,13 @@ class NumericsParams:
     kinematics_at: str = "static"
 
     def __post_init__(self) -> None:
-        g = "numerics"
         _integer("numerics.n_nodes", self.n_nodes, 3, 2000)
         _integer("numerics.hull_levels", self.hull_levels, 4, 200)
         if self.dt is not None:
-            _positive(g, "dt", self.dt, "s")
+            _positive(self, "numerics", dt="s")
         _number("numerics.cfl", self.cfl, gt=0.0, le=0.95)
         _number("numerics.kinematics_tolerance", self.kinematics_tolerance, gt=0.0, le=0.1)
-        _non_negative(g, "ramp_duration", self.ramp_duration, "s")
-        _positive(g, "output_dt", self.output_dt, "s")
+        _non_negative(self, "numerics", ramp_duration="s")
+        _positive(self, "numerics", output_dt="s")
         check_choice("numerics.hull_level_span", self.hull_level_span, _HULL_LEVEL_SPAN)
         check_choice("numerics.kinematics_at", self.kinematics_at, _KINEMATICS_AT)

@@ -51,13 +51,6 @@ def tendon_group_pitch_stiffness(tendon: TendonParams,
     return axial * (spacing / 2.0) ** 2
 
 
-def _paper_numerics(numerics: dict[str, object]) -> NumericsParams:
-    """The presets' numerics: the defaults of :class:`~tlp_env.params.config.NumericsParams` (hull
-    levels on the wetted column; the earlier "legacy" placement was 0.16 m off the converged
-    mean surge of the tall TLP in Hs 15 m) with the overrides ``numerics``."""
-    return NumericsParams(**numerics)  # type: ignore[arg-type]
-
-
 def _issc_hull(pitch_stiffness: float) -> HullParams:
     return HullParams(
         length=67.5,
@@ -95,7 +88,7 @@ def quarter_issc(**numerics: object) -> TLPConfig:
         hull=_issc_hull(tendon_group_pitch_stiffness(tendon)),
         site=SiteParams(depth=450.0, water_density=1025.0),
         hydro=HydroParams(cd=1.0, cm=2.0),
-        numerics=_paper_numerics(numerics),
+        numerics=NumericsParams(**numerics),  # type: ignore[arg-type]
     )
 
 
@@ -123,7 +116,7 @@ def tall_tlp(**numerics: object) -> TLPConfig:
         hull=issc.hull,
         site=SiteParams(depth=1450.0, water_density=1025.0),
         hydro=HydroParams(cd=1.0, cm=2.0),
-        numerics=_paper_numerics(numerics),
+        numerics=NumericsParams(**numerics),  # type: ignore[arg-type]
     )
 
 
@@ -166,7 +159,7 @@ def _mass_ratio_case(ratio: float, numerics: dict[str, object]) -> TLPConfig:
         hull=hull,
         site=SiteParams(depth=depth, water_density=rho, gravity=g),
         hydro=HydroParams(cd=1.0, cm=2.0),
-        numerics=_paper_numerics(numerics),
+        numerics=NumericsParams(**numerics),  # type: ignore[arg-type]
     )
 
 
