@@ -135,16 +135,11 @@ def _bending_band(n: int, ei: float, h: float) -> np.ndarray:
     moment, at the pinned ends); node 0 is fixed and removed; the pitch row is zero.
     """
     m = n + 1
+    d = np.zeros((n - 1, n + 1))  # over nodes 0..N; rows: curvature at nodes 1..N-1
+    for i in range(1, n):
+        d[i - 1, i - 1:i + 2] = (1.0, -2.0, 1.0)
     k = np.zeros((m, m))
-    for i in range(1, n):  # curvature at node i involves nodes i-1, i, i+1
-        cols = [(i - 1, 1.0), (i, -2.0), (i + 1, 1.0)]
-        for a, ca in cols:
-            if a == 0:
-                continue
-            for b, cb in cols:
-                if b == 0:
-                    continue
-                k[a - 1, b - 1] += ca * cb
+    k[:n, :n] = (d.T @ d)[1:, 1:]  # small integers: exact
     k *= ei / h**3
     band = np.zeros((3, m))
     band[0] = np.diag(k)
@@ -164,6 +159,15 @@ def _steps_per_interval(interval: float, dt: float) -> int:
     """Whole time steps ``dt`` [s] in an interpolation interval of about ``interval`` [s]:
     at least 1, at most :data:`MAX_STEPS_PER_INTERVAL`."""
     return max(1, min(int(interval / dt), MAX_STEPS_PER_INTERVAL))
+
+
+def _hermite_steps(omega: np.ndarray, tolerance: float, dt: float) -> int:
+    """Time steps between exact evaluations of components of frequencies ``omega`` [rad/s]
+    (cubic Hermite in between, relative error ``tolerance``: ``(384 tol)^(1/4) /
+    max(omega)`` [s]); 1,000,000 without components."""
+    if not omega.shape[0]:
+        return 1_000_000
+    return _steps_per_interval((384.0 * tolerance) ** 0.25 / float(np.max(omega)), dt)
 
 
 def _lowest_keel(length: float, keel_static: float, surge_static: float,
@@ -248,12 +252,8 @@ def build_model(cfg: TLPConfig, sea: SeaState | None = None, *, tendon_loads: An
         dt = sync_dt / k
 
     ncomp = 0 if comps is None else comps.omega.shape[0]
-    if ncomp:
-        omega_max = float(np.max(comps.omega))
-        dt_kin = (384.0 * num.kinematics_tolerance) ** 0.25 / omega_max
-        kin_every = _steps_per_interval(dt_kin, dt)
-    else:
-        kin_every = 1_000_000
+    kin_every = _hermite_steps(comps.omega if ncomp else np.zeros(0),
+                               num.kinematics_tolerance, dt)
     fp = np.zeros(FP_SIZE)
     fp[FP_SEG] = h
     fp[FP_LENGTH] = length
@@ -323,11 +323,7 @@ def build_model(cfg: TLPConfig, sea: SeaState | None = None, *, tendon_loads: An
     fp[FP_GUST_LEVELS] = glev.count if gust.omega.shape[0] else 0
     fp[FP_GUST_REF_LEVEL] = glev.reference
     n_gust = gust.omega.shape[0]
-    if n_gust:  # exact at the ends of intervals, cubic Hermite in between (as the waves)
-        dt_gust = (384.0 * num.kinematics_tolerance) ** 0.25 / float(np.max(gust.omega))
-        gust_every = _steps_per_interval(dt_gust, dt)
-    else:
-        gust_every = 1_000_000
+    gust_every = _hermite_steps(gust.omega, num.kinematics_tolerance, dt)  # as the waves
     fp[FP_GUST_DT] = gust_every * dt
     nlev = num.hull_levels
     eta_max = 1.5 * sea.hs + 1.0
@@ -373,19 +369,19 @@ def build_model(cfg: TLPConfig, sea: SeaState | None = None, *, tendon_loads: An
         chol=chol, dt=dt, dt_stable=dt_stable, kin_every=kin_every, z_static=np.zeros(m),
         x_ref=np.arange(m) * h, y_ref=np.zeros(m), actuator=actuator, components=comps,
     )
+    def solve(z0: np.ndarray | None) -> tuple[np.ndarray, dict]:
+        model.z_static, model.static_info = solve_static(model, z0=z0)
+        return model.z_static, model.static_info
+
     # current on the straight tendon first, then at the static shape
     model.uc_node = current(np.arange(m) * h)
-    z_static, info = solve_static(model)
-    model.z_static = z_static
-    model.static_info = info
+    z_static, info = solve(None)
     x_ref = np.concatenate([[0.0], np.cumsum(info["dx"][1:])])
     model.x_ref = x_ref
     model.y_ref = np.concatenate([[0.0], z_static[:n]])
     model.uc_node = current(x_ref)
     if model.uc_node.shape[0] and np.any(model.uc_node != 0.0):
-        z_static, info = solve_static(model, z0=z_static)
-        model.z_static = z_static
-        model.static_info = info
+        z_static, info = solve(z_static)
     if num.hull_level_span == "wetted":
         keel = _lowest_keel(length, float(info["L"]), float(z_static[n - 1]), actuator)
         lev0 = keel * depth / (depth + eta_max)
@@ -393,9 +389,7 @@ def build_model(cfg: TLPConfig, sea: SeaState | None = None, *, tendon_loads: An
         fp[FP_DLEV] = (depth - lev0) / (nlev - 1)
         levels = lev0 + np.arange(nlev) * fp[FP_DLEV]
         model.uc_lev = current(np.minimum(levels, depth))
-        z_static, info = solve_static(model, z0=z_static)
-        model.z_static = z_static
-        model.static_info = info
+        z_static, info = solve(z_static)
     tension = max(float(info["T_top"]), float(info["T_bottom"]))
     if step_tension(cfg, sea, actuator, tension) > \
             1.001 * step_tension(cfg, sea, actuator, static_tension):
