@@ -321,9 +321,7 @@ class TLPEnv(StepParts, LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         ``("", "")`` if none; e.g. ``("tension_max", "top tension 121.5 MN above the
         allowable 69.2 MN (tension_limits[1] x T0)")`` in a current the platform cannot hold.
         The first step of such an episode terminates; ``tlp run`` refuses it up front."""
-        state = self._state
-        if state is None:
-            raise gym.error.ResetNeeded("call reset() before static_failure()")
+        state = self._require_state("static_failure")
         dg = state.dg
         t_min, t_top = float(dg[lay.DG_V_MIN]), float(dg[lay.DG_T_TOP])
         why = failure_of(lay.STATUS_OK, True, t_min, t_top, self._t_hi,
@@ -412,9 +410,7 @@ class TLPEnv(StepParts, LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         :return: ``(observation, reward, terminated, truncated, info)``; ``truncated`` is
             always False (the registered TimeLimit truncates).
         """
-        state = self._state
-        if state is None:
-            raise gym.error.ResetNeeded("call reset() before step()")
+        state = self._require_state("step")
         a, clipped, invalid = parse_action(action)
         self._action = a
         if self._failure:  # stepping a terminated episode: nothing moves
@@ -468,8 +464,7 @@ class TLPEnv(StepParts, LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
             gym.logger.warn("render() called without a render_mode: pass render_mode='rgb_array' "
                             "or 'human' to TLPEnv")
             return None
-        if self._state is None:
-            raise gym.error.ResetNeeded("call reset() before render()")
+        self._require_state("render")
         if self.render_mode == "rgb_array":
             if self._renderer is None:
                 self._renderer = render.FrameRenderer()

@@ -70,9 +70,7 @@ class LoggerInterface:
         (``str``). The physics quantities are read by the compiled
         :func:`~tlp_env.physics.quantities.read_state`; the rest are
         :meth:`telemetry_controls`."""
-        state = self._state
-        if state is None:
-            raise gym.error.ResetNeeded("call reset() before telemetry()")
+        state = self._require_state("telemetry")
         out = self._tel_values
         quantities.read_state(state.z, state.zv, state.st, state.dg, state.model.fp,
                               self._n, _TELEMETRY_SOURCES, out, 0)
@@ -92,9 +90,7 @@ class LoggerInterface:
         """New arrays ``(tendon_x, tendon_y, tendon_velocity)`` of :meth:`telemetry`: node
         heights above the anchor and lateral displacements [m], lateral velocities [m/s],
         anchor first."""
-        state = self._state
-        if state is None:
-            raise gym.error.ResetNeeded("call reset() before telemetry()")
+        state = self._require_state("telemetry")
         n = self._n
         x, y, v = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
         x[0] = y[0] = v[0] = 0.0  # the anchor
@@ -112,9 +108,7 @@ class LoggerInterface:
         :meth:`reset`). With ``n = len(h) - 1``:
         ``tendon_x = [0, cumsum(h[1:])]``, ``tendon_y = [0, z[:n]]``, ``tendon_velocity =
         [0, w[:n]]``."""
-        state = self._state
-        if state is None:
-            raise gym.error.ResetNeeded("call reset() before telemetry()")
+        state = self._require_state("telemetry")
         return state.segment_heights, state.z, state.zv
 
     def env_kwargs(self) -> dict[str, Any]:

@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Hashable
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from ..model.build import build_model
@@ -33,6 +34,12 @@ class StepParts:
     it reads and sets the environment's episode state)."""
 
     REWARD_KEYS: tuple[str, ...]
+
+    def _require_state(self, method: str) -> SimState:
+        """The episode's physics state (``ResetNeeded`` naming ``method`` before a reset)."""
+        if self._state is None:
+            raise gym.error.ResetNeeded(f"call reset() before {method}()")
+        return self._state
 
     def _make_observer(self, settings: EnvSettings) -> Observer:
         """The observer of the task's observation table (a subclass may read others)."""
