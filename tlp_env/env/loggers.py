@@ -87,19 +87,10 @@ class LoggerInterface:
                 self._ep_min_tension, self._ep_max_tension)
 
     def tendon_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """New arrays ``(tendon_x, tendon_y, tendon_velocity)`` of :meth:`telemetry`: node
-        heights above the anchor and lateral displacements [m], lateral velocities [m/s],
-        anchor first."""
-        state = self._require_state("telemetry")
-        n = self._n
-        x, y, v = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
-        x[0] = y[0] = v[0] = 0.0  # the anchor
-        # as SimState.snapshot(): the node heights are the sums of the segments' heights
-        # (np.cumsum is np.add.accumulate, with more call overhead)
-        np.add.accumulate(state.segment_heights[1:], out=x[1:])
-        y[1:] = state.z[:n]
-        v[1:] = state.zv[:n]
-        return x, y, v
+        """New arrays ``(tendon_x, tendon_y, tendon_velocity)`` of :meth:`telemetry`
+        (:meth:`~tlp_env.model.model.SimState.tendon_arrays`): node heights above the anchor
+        and lateral displacements [m], lateral velocities [m/s], anchor first."""
+        return self._require_state("telemetry").tendon_arrays()
 
     def tendon_sources(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The physics arrays behind :meth:`tendon_arrays`, for compiled loggers: segment

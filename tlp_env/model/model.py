@@ -364,16 +364,25 @@ class SimState:
         heights and ``tendon_y`` lateral displacements [m] (anchor first) and
         ``tendon_velocity`` [m/s].
         """
-        n = self.model.n
         values = self.quantities()
         snap: dict[str, Any] = {
             q.name: (bool(v) if q.kind == "bool" else float(v))
             for q, v in zip(QUANTITIES, values.tolist(), strict=True)
         }
-        snap["tendon_x"] = np.concatenate([[0.0], np.cumsum(self._seg[1, 1:])])
-        snap["tendon_y"] = np.concatenate([[0.0], self.z[:n]])
-        snap["tendon_velocity"] = np.concatenate([[0.0], self.zv[:n]])
+        snap["tendon_x"], snap["tendon_y"], snap["tendon_velocity"] = self.tendon_arrays()
         return snap
+
+    def tendon_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """New arrays ``(tendon_x, tendon_y, tendon_velocity)``: node heights above the
+        anchor (the sums of the segments' heights) and lateral displacements [m], lateral
+        velocities [m/s], anchor first."""
+        n = self.model.n
+        x, y, v = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+        x[0] = y[0] = v[0] = 0.0  # the anchor
+        np.add.accumulate(self._seg[1, 1:], out=x[1:])  # np.cumsum, with less call overhead
+        y[1:] = self.z[:n]
+        v[1:] = self.zv[:n]
+        return x, y, v
 
     def record(self, row: int, out_sc: np.ndarray, out_shape: np.ndarray) -> None:
         """Write the current state (after :meth:`refresh`) into output row ``row``."""
