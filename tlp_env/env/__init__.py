@@ -9,16 +9,13 @@
 * :mod:`.v1` — the defaults of the v1 benchmark;
 * :mod:`.v2` — :class:`TLPEnvV2`, the v2 task (with :mod:`.fatigue`, :mod:`.sensors`);
 * :mod:`.entry` — the entry points of the registered ids;
-* :mod:`.ids` — the ids and their default horizons; :mod:`.registration` registers them;
+* :mod:`.ids` — the ids, their versions and default horizons; :mod:`.registration`
+  registers them;
 * :mod:`.render` — the ``rgb_array`` frames and the rerun viewer.
 
 The names below load their module at first use (PEP 562), so that :mod:`.registration`
-and :mod:`.ids` import without gymnasium and the physics.
-
-Registered ids (when :mod:`tlp_env` is imported with gymnasium installed):
-``"tlp_env/StationKeeping-v0"`` (tensioner on) and ``"tlp_env/Passive-v0"`` (locked); the
-v1 benchmark ``"tlp_env/StationKeeping-v1"`` and ``"tlp_env/Passive-v1"`` (:mod:`.v1`); v2
-``"tlp_env/StationKeeping-v2"`` and ``"tlp_env/Passive-v2"`` (:mod:`.v2`).
+and :mod:`.ids` import without gymnasium and the physics. The registered ids (when
+:mod:`tlp_env` is imported with gymnasium installed) are listed in :mod:`.registration`.
 """
 
 from __future__ import annotations

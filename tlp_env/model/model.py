@@ -1,9 +1,7 @@
 """The model and its integration state: :class:`Model` (what the kernels read, built by
 :func:`tlp_env.model.build.build_model`) and :class:`SimState` (the mutable state the
-kernels advance), the tensioner's limits (:class:`Actuator`) and the load cases.
-
-This is the single copy of the physics set-up: :func:`tlp_env.simulate`, the Gymnasium
-environment and the campaigns all go through :func:`build_model` and :class:`SimState`.
+kernels advance: the one state that :func:`tlp_env.simulate`, the environment and the
+campaigns step), the tensioner's limits (:class:`Actuator`) and the load cases.
 """
 
 from __future__ import annotations
