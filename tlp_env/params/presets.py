@@ -51,6 +51,16 @@ def tendon_group_pitch_stiffness(tendon: TendonParams,
     return axial * (spacing / 2.0) ** 2
 
 
+def _paper_config(tendon: TendonParams, hull: HullParams, depth: float,
+                  numerics: dict[str, object]) -> TLPConfig:
+    """``tendon`` and ``hull`` in ``depth`` [m] of sea water (1025 kg/m^3, g = 9.81 m/s^2)
+    with the paper's Morison coefficients (C_D = 1, C_M = 2) and the ``numerics`` overrides
+    of the :class:`~tlp_env.params.config.NumericsParams` defaults."""
+    return TLPConfig(tendon=tendon, hull=hull, site=SiteParams(depth=depth, water_density=1025.0),
+                     hydro=HydroParams(cd=1.0, cm=2.0),
+                     numerics=NumericsParams(**numerics))  # type: ignore[arg-type]
+
+
 def _issc_hull(pitch_stiffness: float) -> HullParams:
     return HullParams(
         length=67.5,
@@ -83,13 +93,8 @@ def quarter_issc(**numerics: object) -> TLPConfig:
         length=415.0, outer_diameter=0.8, inner_diameter=0.3464, density=7800.0,
         youngs_modulus=204e9,
     )
-    return TLPConfig(
-        tendon=tendon,
-        hull=_issc_hull(tendon_group_pitch_stiffness(tendon)),
-        site=SiteParams(depth=450.0, water_density=1025.0),
-        hydro=HydroParams(cd=1.0, cm=2.0),
-        numerics=NumericsParams(**numerics),  # type: ignore[arg-type]
-    )
+    return _paper_config(tendon, _issc_hull(tendon_group_pitch_stiffness(tendon)), 450.0,
+                         numerics)
 
 
 def tall_tlp(**numerics: object) -> TLPConfig:
@@ -106,18 +111,11 @@ def tall_tlp(**numerics: object) -> TLPConfig:
     **numerics
         Overrides of :class:`~tlp_env.params.config.NumericsParams` fields.
     """
-    issc = quarter_issc()
     tendon = TendonParams(
         length=1415.0, outer_diameter=0.9, inner_diameter=0.84, density=7800.0,
         youngs_modulus=204e9,
     )
-    return TLPConfig(
-        tendon=tendon,
-        hull=issc.hull,
-        site=SiteParams(depth=1450.0, water_density=1025.0),
-        hydro=HydroParams(cd=1.0, cm=2.0),
-        numerics=NumericsParams(**numerics),  # type: ignore[arg-type]
-    )
+    return _paper_config(tendon, quarter_issc().hull, 1450.0, numerics)
 
 
 def _mass_ratio_case(ratio: float, numerics: dict[str, object]) -> TLPConfig:
@@ -154,13 +152,7 @@ def _mass_ratio_case(ratio: float, numerics: dict[str, object]) -> TLPConfig:
         cg_height=hull_length / 2.0,
         pitch_stiffness=pitch_stiffness,
     )
-    return TLPConfig(
-        tendon=tendon,
-        hull=hull,
-        site=SiteParams(depth=depth, water_density=rho, gravity=g),
-        hydro=HydroParams(cd=1.0, cm=2.0),
-        numerics=NumericsParams(**numerics),  # type: ignore[arg-type]
-    )
+    return _paper_config(tendon, hull, depth, numerics)  # the site of rho and g above
 
 
 def light_hull(**numerics: object) -> TLPConfig:
