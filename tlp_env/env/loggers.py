@@ -21,14 +21,12 @@ from .reward import REWARD_TERMS
 
 __all__ = ["CONTROL_KEYS", "LoggerInterface"]
 
-#: The physics quantities of the telemetry and of ``info``.
+#: The physics quantities of the telemetry.
 _TELEMETRY = quantities.TELEMETRY
 _TELEMETRY_SOURCES = np.ascontiguousarray(
     quantities.SOURCES[[quantities.INDEX[q.name] for q in _TELEMETRY]])
 _TELEMETRY_SOURCES.setflags(write=False)  # as SOURCES: one compiled read_state
 _TELEMETRY_BOOL = tuple(i for i, q in enumerate(_TELEMETRY) if q.kind == "bool")
-_INFO = tuple(q.name for q in quantities.QUANTITIES if q.info)
-_INFO_INDEX = np.array([quantities.INDEX[n] for n in _INFO], dtype=np.intp)
 #: The entries of the telemetry that are not read from the physics state.
 CONTROL_KEYS = ("action", "reward", *REWARD_TERMS, "cost", "failure", "episode_min_tension",
                 "episode_max_tension")
@@ -72,9 +70,7 @@ class LoggerInterface:
         (``str``). The physics quantities are read by the compiled
         :func:`~tlp_env.physics.quantities.read_state`; the rest are
         :meth:`telemetry_controls`."""
-        state = self._state
-        if state is None:
-            raise gym.error.ResetNeeded("call reset() before telemetry()")
+        state = self._require_state("telemetry")
         out = self._tel_values
         quantities.read_state(state.z, state.zv, state.st, state.dg, state.model.fp,
                               self._n, _TELEMETRY_SOURCES, out, 0)
@@ -91,21 +87,10 @@ class LoggerInterface:
                 self._ep_min_tension, self._ep_max_tension)
 
     def tendon_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """New arrays ``(tendon_x, tendon_y, tendon_velocity)`` of :meth:`telemetry`: node
-        heights above the anchor and lateral displacements [m], lateral velocities [m/s],
-        anchor first."""
-        state = self._state
-        if state is None:
-            raise gym.error.ResetNeeded("call reset() before telemetry()")
-        n = self._n
-        x, y, v = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
-        x[0] = y[0] = v[0] = 0.0  # the anchor
-        # as SimState.snapshot(): the node heights are the sums of the segments' heights
-        # (np.cumsum is np.add.accumulate, with more call overhead)
-        np.add.accumulate(state.segment_heights[1:], out=x[1:])
-        y[1:] = state.z[:n]
-        v[1:] = state.zv[:n]
-        return x, y, v
+        """New arrays ``(tendon_x, tendon_y, tendon_velocity)`` of :meth:`telemetry`
+        (:meth:`~tlp_env.model.model.SimState.tendon_arrays`): node heights above the anchor
+        and lateral displacements [m], lateral velocities [m/s], anchor first."""
+        return self._require_state("telemetry").tendon_arrays()
 
     def tendon_sources(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The physics arrays behind :meth:`tendon_arrays`, for compiled loggers: segment
@@ -114,9 +99,7 @@ class LoggerInterface:
         :meth:`reset`). With ``n = len(h) - 1``:
         ``tendon_x = [0, cumsum(h[1:])]``, ``tendon_y = [0, z[:n]]``, ``tendon_velocity =
         [0, w[:n]]``."""
-        state = self._state
-        if state is None:
-            raise gym.error.ResetNeeded("call reset() before telemetry()")
+        state = self._require_state("telemetry")
         return state.segment_heights, state.z, state.zv
 
     def env_kwargs(self) -> dict[str, Any]:

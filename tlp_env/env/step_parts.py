@@ -6,8 +6,10 @@ states, and the reading of the physics state into the observation and ``info``.
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from ..model.build import build_model
@@ -33,6 +35,12 @@ class StepParts:
 
     REWARD_KEYS: tuple[str, ...]
 
+    def _require_state(self, method: str) -> SimState:
+        """The episode's physics state (``ResetNeeded`` naming ``method`` before a reset)."""
+        if self._state is None:
+            raise gym.error.ResetNeeded(f"call reset() before {method}()")
+        return self._state
+
     def _make_observer(self, settings: EnvSettings) -> Observer:
         """The observer of the task's observation table (a subclass may read others)."""
         return Observer(settings, observation_table(settings.task))
@@ -54,15 +62,21 @@ class StepParts:
         return w_alive + r_offset + r_tension + r_effort + r_failure
 
     def _model_for(self, sea: SeaState) -> Model:
-        """The physics model of ``sea`` (an LRU cache: pinned sea states skip the static
-        solve; models are read-only for the kernels)."""
-        model = self._models.get(sea)
+        """The physics model of ``sea`` (:meth:`_cached_model`)."""
+        return self._cached_model(sea, sea, {})
+
+    def _cached_model(self, key: Hashable, sea: SeaState, changes: dict[str, Any]) -> Model:
+        """The model of ``sea`` on ``self.config`` with the dotted ``changes`` (an LRU cache
+        under ``key``: pinned sea states skip the static solve; models are read-only for the
+        kernels)."""
+        model = self._models.get(key)
         if model is not None:
-            self._models.move_to_end(sea)
+            self._models.move_to_end(key)
             return model
-        model = build_model(self.config, sea, tendon_loads=self.tendon_loads,
+        config = self.config.replace(**changes) if changes else self.config
+        model = build_model(config, sea, tendon_loads=self.tendon_loads,
                             sync_dt=self.control_dt, actuator=self.tensioner)
-        self._models[sea] = model
+        self._models[key] = model
         if len(self._models) > MODEL_CACHE_SIZE:
             self._models.popitem(last=False)
         return model
