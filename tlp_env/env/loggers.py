@@ -92,16 +92,6 @@ class LoggerInterface:
         and lateral displacements [m], lateral velocities [m/s], anchor first."""
         return self._require_state("telemetry").tendon_arrays()
 
-    def tendon_sources(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The physics arrays behind :meth:`tendon_arrays`, for compiled loggers: segment
-        heights ``h``, coordinates ``z`` and their rates ``w`` (the state's own arrays:
-        read them, do not write; updated in place by every step, new ones after
-        :meth:`reset`). With ``n = len(h) - 1``:
-        ``tendon_x = [0, cumsum(h[1:])]``, ``tendon_y = [0, z[:n]]``, ``tendon_velocity =
-        [0, w[:n]]``."""
-        state = self._require_state("telemetry")
-        return state.segment_heights, state.z, state.zv
-
     def env_kwargs(self) -> dict[str, Any]:
         """JSON-safe keyword arguments that rebuild this env with ``config`` (see
         :meth:`episode_metadata`)."""
