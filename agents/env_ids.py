@@ -13,34 +13,26 @@ The passive ids lock the tensioner: nothing to train or evaluate an agent on, so
 gymnasium warn that it is "out of date" (a ``DeprecationWarning``): they stay registered
 and their published results reproduce, but new work belongs on v2.
 
-This module imports only :mod:`tlp_env.env.settings`'s constants and the validation error.
+This module imports only :mod:`tlp_env.env.ids` (the ids' table) and the validation error.
 """
 
 from __future__ import annotations
 
 from tlp_env.base.validation import ValidationError
-from tlp_env.env import (
-    ENV_ID_PASSIVE,
-    ENV_ID_PASSIVE_V1,
-    ENV_ID_PASSIVE_V2,
-    ENV_ID_STATION_KEEPING,
-    ENV_ID_STATION_KEEPING_V1,
-    ENV_ID_STATION_KEEPING_V2,
-)
+from tlp_env.env.ids import ENV_ID_STATION_KEEPING_V2, VERSIONS
 
 __all__ = ["ACTIVE_IDS", "DEFAULT_ENV_ID", "check_env_id", "has_regimes", "is_v1",
            "passive_id", "version_of"]
 
+#: Station-keeping id -> its version, newest first (from :data:`tlp_env.env.ids.VERSIONS`).
+_VERSION_OF = {i: v for i, (v, acts) in reversed(VERSIONS.items()) if acts}
+#: Station-keeping id -> the passive id of its version.
+_PASSIVE_OF = {i: next(p for p, (w, acts) in VERSIONS.items() if w == v and not acts)
+               for i, v in _VERSION_OF.items()}
+ACTIVE_IDS = tuple(_VERSION_OF)
+"""The ids an agent acts in (``--env`` choices), the default first."""
 DEFAULT_ENV_ID = ENV_ID_STATION_KEEPING_V2
 """``--env`` when neither the flag nor a model says otherwise (v2)."""
-
-_PASSIVE_OF = {ENV_ID_STATION_KEEPING_V2: ENV_ID_PASSIVE_V2,
-               ENV_ID_STATION_KEEPING_V1: ENV_ID_PASSIVE_V1,
-               ENV_ID_STATION_KEEPING: ENV_ID_PASSIVE}
-ACTIVE_IDS = tuple(_PASSIVE_OF)
-"""The ids an agent acts in (``--env`` choices), the default first."""
-_VERSION_OF = {ENV_ID_STATION_KEEPING_V2: "v2", ENV_ID_STATION_KEEPING_V1: "v1",
-               ENV_ID_STATION_KEEPING: "v0"}
 
 
 def passive_id(env_id: str) -> str:
@@ -50,7 +42,7 @@ def passive_id(env_id: str) -> str:
 
 def is_v1(env_id: str) -> bool:
     """Whether ``env_id`` is the v1 benchmark."""
-    return env_id == ENV_ID_STATION_KEEPING_V1
+    return _VERSION_OF.get(env_id) == "v1"
 
 
 def version_of(env_id: str) -> str:
