@@ -1,4 +1,4 @@
-"""Tests of ``tlp_env.sea.gusts``: NPD and API wind spectra, profiles and random-phase gusts.
+"""Tests of ``tlp_env.sea.gusts`` and ``.wind_spectra``: NPD and API spectra, profiles, gusts.
 
 References are written here from the standards' formulas (ISO 19901-1 / DNV-RP-C205
 sec. 2.3 for NPD, API RP 2A for API) and integrated with ``scipy.integrate.quad``; the
@@ -17,6 +17,7 @@ from scipy.special import beta
 
 from tlp_env.sea import SeaState, wave_components
 from tlp_env.sea import gusts as G
+from tlp_env.sea import wind_spectra as W
 
 RECORD = 36_000.0  # 10 h record [s]
 DT = 0.5  # sampling interval [s]: Nyquist 1 Hz, twice the highest gust frequency (0.5 Hz)
@@ -70,16 +71,16 @@ def test_npd_relations_closed_form():
     """Profile, intensity, averaging factor and spectrum against the written formulas."""
     u0, z = 20.0, 35.0
     c = 0.0573 * math.sqrt(1 + 0.148 * u0)
-    assert G.npd_mean_profile(u0, z) == pytest.approx(u0 * (1 + c * math.log(3.5)), rel=1e-14)
-    assert G.npd_turbulence_intensity(u0, 10.0) == pytest.approx(0.06 * (1 + 0.043 * 20))
+    assert W.npd_mean_profile(u0, z) == pytest.approx(u0 * (1 + c * math.log(3.5)), rel=1e-14)
+    assert W.npd_turbulence_intensity(u0, 10.0) == pytest.approx(0.06 * (1 + 0.043 * 20))
     iu = 0.06 * (1 + 0.043 * u0) * 3.5**-0.22
-    assert G.npd_turbulence_intensity(u0, z) == pytest.approx(iu, rel=1e-14)
-    assert G.npd_averaging_factor(u0, z, 600.0) == pytest.approx(
+    assert W.npd_turbulence_intensity(u0, z) == pytest.approx(iu, rel=1e-14)
+    assert W.npd_averaging_factor(u0, z, 600.0) == pytest.approx(
         1 - 0.41 * iu * math.log(600 / 3600), rel=1e-14)
-    assert G.npd_averaging_factor(u0, z, 3600.0) == 1.0
+    assert W.npd_averaging_factor(u0, z, 3600.0) == 1.0
     for f in (1e-4, 3e-3, 0.05, 0.7):
-        assert G.npd_spectrum(f, u0, z) == pytest.approx(npd_ref(f, u0, z), rel=1e-13)
-        assert G.api_spectrum(f, 20.0 * 3.5**0.125, z) == pytest.approx(api_ref(f, 20.0, z),
+        assert W.npd_spectrum(f, u0, z) == pytest.approx(npd_ref(f, u0, z), rel=1e-13)
+        assert W.api_spectrum(f, 20.0 * 3.5**0.125, z) == pytest.approx(api_ref(f, 20.0, z),
                                                                           rel=1e-13)
     # the whole NPD spectrum integrates to the beta-function closed form used for the gust scale
     n = 0.468
@@ -92,17 +93,17 @@ def test_npd_relations_closed_form():
 def test_api_spectrum_integrates_to_sigma_squared():
     for z in (5.0, 20.0, 60.0):
         uz = 25.0 * (z / 10.0) ** 0.125
-        sigma = float(G.api_turbulence_intensity(z)) * uz
-        total = quad(lambda f, z=z, uz=uz: float(G.api_spectrum(f, uz, z)), 0, np.inf,
+        sigma = float(W.api_turbulence_intensity(z)) * uz
+        total = quad(lambda f, z=z, uz=uz: float(W.api_spectrum(f, uz, z)), 0, np.inf,
                      limit=400)[0]
         assert total == pytest.approx(sigma**2, rel=1e-6)
 
 
 def test_npd_u0_from_reference_inverts_the_profile():
     for speed, h in ((20.0, 10.0), (20.0, 40.0), (-15.0, 3.0), (35.0, 100.0)):
-        u0 = G.npd_u0_from_reference(speed, h)
-        assert G.npd_mean_profile(u0, h) == pytest.approx(speed, rel=1e-13)
-    assert G.npd_u0_from_reference(20.0, 10.0) == 20.0
+        u0 = W.npd_u0_from_reference(speed, h)
+        assert W.npd_mean_profile(u0, h) == pytest.approx(speed, rel=1e-13)
+    assert W.npd_u0_from_reference(20.0, 10.0) == 20.0
 
 
 # --------------------------------------------------------------------------------------------

@@ -63,16 +63,10 @@ from .gusts import (
     GustComponents,
     GustLevels,
     WindProfile,
-    api_spectrum,
-    api_turbulence_intensity,
     gust_components,
     gust_levels,
     gust_spectrum,
     mean_wind_speed,
-    npd_averaging_factor,
-    npd_mean_profile,
-    npd_spectrum,
-    npd_turbulence_intensity,
     point_spectrum,
     profile_mean_speed,
     tail_components,
@@ -98,6 +92,14 @@ from .spectra import (
 )
 from .state import CURRENT_PROFILES, SPECTRA, WIND_SPECTRA, SeaState
 from .wind import wind_velocity
+from .wind_spectra import (
+    api_spectrum,
+    api_turbulence_intensity,
+    npd_averaging_factor,
+    npd_mean_profile,
+    npd_spectrum,
+    npd_turbulence_intensity,
+)
 
 __all__ = [
     "CURRENT_PROFILES",

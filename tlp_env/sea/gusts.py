@@ -1,47 +1,24 @@
 """Gusty wind: NPD (Froya) and API mean profiles and random-phase gusts at each height.
 
-One-point, along-wind turbulence, generated at every height from the standard's spectrum
-at that height. At a height ``z`` above the mean water level over the hull the wind is
+One-point, along-wind (``+y``) turbulence, from the standard's spectrum at each height ``z``
+above the mean water level and with the same phases at every height (fully coherent over the
+hull's height, as the Froya coherence of ISO 19901-1 A.7 / DNV-RP-C205 2.3.2.13 gives at the
+frequencies of the slow surge):
 
     ``U(z, t) = U_mean(z) + u'(z, t)``,  ``u'(z, t) = sum_k a_k(z) cos(2 pi f_k t + phi_k)``,
 
-``a_k(z) = sqrt(2 S(f_k, z) df_k)`` with ``S(f, z)`` the NPD or API spectrum at ``z``
-(:mod:`.wind_spectra`) and the same phases ``phi_k`` at every height: the gusts are fully
-coherent over the hull's height. The Froya coherence (ISO 19901-1 A.7, DNV-RP-C205
-2.3.2.13: ``exp(-A_z / U0)``, ``A_z = 13 f^1.25 dz^0.85 (sqrt(z1 z2)/10)^-0.5``) between 10 m
-and 40 m at 20 m/s is 0.979 at the surge frequency (0.0085 Hz) and 0.92 at 0.025 Hz: at
-the frequencies that drive the slow surge, full coherence over the short vertical span is
-what the standard gives; it is 0.74 at 0.07 Hz and 0.005 at 0.7 Hz (faster gusts are
-overstated). Along ``+y`` with the waves and currents (no lateral components, no spreading).
-
-**Band and tail.** The gust series that loads the hull holds the band
-``[wind_frequency_min, wind_frequency_max]`` (1/3600-0.5 Hz by default): above 0.5 Hz the
-Froya coherence over the hull (vertical 30 m, lateral 40 m) is below 0.01, so those gusts
-average out over the body (its aerodynamic admittance is ~0). The point wind of the
-standard (an anemometer, :func:`wind_speed_at` with ``tail=True``) adds the tail above the
-band, ``TAIL_COMPONENTS`` components on log bins of ``[f_max, TAIL_SPAN f_max]`` with the
-variance above ``TAIL_SPAN f_max`` in the last one, so that its variance is the whole
-spectrum's: the standard deviation (API: ``I(z) U(z)``) and the 3-s gust factor are the
-standard's (the 0.5 Hz band alone holds 76-91 % of the API variance at 10-40 m).
-
-The standards' formulas and their sources: :mod:`.wind_spectra`.
-
-Below ``PROFILE_Z_FLOOR`` (1 m) the profile and the spectrum take their values at 1 m.
-
-Discretisation: ``N = sea.wind_components`` components at the geometric midpoints of ``N``
-log-uniform bins of the band, phases uniform in ``[0, 2 pi)`` from
-``numpy.random.default_rng(numpy.random.SeedSequence(sea.seed, spawn_key=(1,)))`` (the
-band's ``N`` first, then the tail's). For the time integration the amplitudes are taken at
-the heights of a geometric grid of gust levels (:func:`gust_levels`, ratio about 2, through
-the reference height and the topsides) and interpolated linearly in ``ln z`` in between:
-the interpolated spectrum is within 2.3 % of the standard's at every height and frequency
-of the band (NPD 0.7 %), exact at the levels.
+``a_k(z) = sqrt(2 S(f_k, z) df_k)`` [m/s], ``S(f, z)`` [m^2/s^2/Hz] the NPD or API spectrum
+(:mod:`.wind_spectra` gives the formulas and their sources). The gusts that load the hull hold
+the band ``[wind_frequency_min, wind_frequency_max]``; the standard's point wind
+(:func:`wind_speed_at` with ``tail=True``) adds the tail above it (:func:`tail_components`).
+``docs/sea.md`` ("Gusty wind") gives the coherence, the band and the tail, the discretisation
+and the gust levels of the time integration with their accuracy.
 """
 
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -49,30 +26,18 @@ from numpy.typing import ArrayLike, NDArray
 from .common import scalar_or_array
 from .state import SeaState
 from .wind_spectra import (
-    API_PEAK_COEFFICIENT,
     API_PROFILE_EXPONENT,
-    API_SURFACE_LAYER,
-    NPD_EXPONENT,
     NPD_REFERENCE_HEIGHT,
     api_spectrum,
-    api_turbulence_intensity,
     api_variance_above,
-    npd_averaging_factor,
-    npd_mean_profile,
     npd_spectrum,
-    npd_turbulence_intensity,
     npd_u0_from_reference,
     npd_variance_above,
 )
 
 __all__ = [
-    "API_PEAK_COEFFICIENT",
-    "API_PROFILE_EXPONENT",
-    "API_SURFACE_LAYER",
     "GUST_STREAM",
     "LEVEL_RATIO",
-    "NPD_EXPONENT",
-    "NPD_REFERENCE_HEIGHT",
     "PROFILE_LOG",
     "PROFILE_POWER",
     "PROFILE_Z_FLOOR",
@@ -81,27 +46,19 @@ __all__ = [
     "GustComponents",
     "GustLevels",
     "WindProfile",
-    "api_spectrum",
-    "api_turbulence_intensity",
-    "api_variance_above",
     "gust_components",
     "gust_levels",
     "gust_spectrum",
     "level_components",
     "mean_wind_speed",
-    "npd_averaging_factor",
-    "npd_mean_profile",
-    "npd_spectrum",
-    "npd_turbulence_intensity",
-    "npd_u0_from_reference",
-    "npd_variance_above",
     "point_spectrum",
     "profile_mean_speed",
     "steady_profile",
     "tail_components",
     "variance_above",
     "wind_profile",
-    "wind_speed_at",]
+    "wind_speed_at",
+]
 
 PROFILE_POWER = 0
 """``WindProfile.kind`` of a power law ``U = u_ref (z / z_ref)^shape``."""
@@ -222,13 +179,21 @@ def mean_wind_speed(sea: SeaState, z: ArrayLike) -> float | NDArray[np.float64]:
     return profile_mean_speed(wind_profile(sea), z)
 
 
-
-
 # --------------------------------------------------------------------------------------------
 # the standard's spectrum at a height
 # --------------------------------------------------------------------------------------------
 def _height(z: float) -> float:
     return max(float(z), PROFILE_Z_FLOOR)
+
+
+def _at_height(sea: SeaState, z: float, npd: Any, api: Any, first: Any) -> Any:
+    """``npd(first, U0, z)`` or ``api(first, U(z), z)``, the standard's relation of ``sea``
+    at the height ``z`` [m] floored at :data:`PROFILE_Z_FLOOR` (``U0``, ``U(z)`` [m/s])."""
+    zz = _height(z)
+    p = wind_profile(sea)
+    if sea.wind_spectrum == "npd":
+        return npd(first, p.u_ref, zz)
+    return api(first, float(profile_mean_speed(p, zz)), zz)
 
 
 def point_spectrum(sea: SeaState, f: ArrayLike, z: float) -> float | NDArray[np.float64]:
@@ -250,11 +215,7 @@ def point_spectrum(sea: SeaState, f: ArrayLike, z: float) -> float | NDArray[np.
     f = np.asarray(f, dtype=float)
     if not sea.has_gusts:
         return scalar_or_array(np.zeros(f.shape))
-    zz = _height(z)
-    p = wind_profile(sea)
-    if sea.wind_spectrum == "npd":
-        return npd_spectrum(f, p.u_ref, zz)
-    return api_spectrum(f, float(profile_mean_speed(p, zz)), zz)
+    return _at_height(sea, z, npd_spectrum, api_spectrum, f)
 
 
 def variance_above(sea: SeaState, f: float, z: float) -> float:
@@ -271,11 +232,7 @@ def variance_above(sea: SeaState, f: float, z: float) -> float:
     """
     if not sea.has_gusts:
         return 0.0
-    zz = _height(z)
-    p = wind_profile(sea)
-    if sea.wind_spectrum == "npd":
-        return npd_variance_above(f, p.u_ref, zz)
-    return api_variance_above(f, float(profile_mean_speed(p, zz)), zz)
+    return _at_height(sea, z, npd_variance_above, api_variance_above, f)
 
 
 def gust_spectrum(sea: SeaState, f: ArrayLike) -> float | NDArray[np.float64]:
@@ -373,20 +330,34 @@ def _phases(sea: SeaState, n_tail: int = 0) -> NDArray[np.float64]:
     return rng.uniform(0.0, 2.0 * math.pi, n_tail) if n_tail else band
 
 
-def _heights(sea: SeaState, heights: ArrayLike | None) -> NDArray[np.float64]:
+def _components(sea: SeaState, heights: ArrayLike | None, f_lo: float, f_hi: float, n: int,
+                tail: bool) -> GustComponents:
+    """``n`` components on log bins of ``[f_lo, f_hi]`` [Hz] at ``heights`` [m] (0 at heights
+    ``<= 0``); ``tail``: the last one also carries the variance above ``f_hi`` and the phases
+    are drawn after the band's."""
     z = np.atleast_1d(np.asarray(sea.wind_reference_height if heights is None else heights,
                                  dtype=float))
     if z.ndim != 1 or np.any(~np.isfinite(z)):
         raise ValueError(f"gust heights must be a 1-D array of finite heights [m], got {z!r}")
-    return z
-
-
-def _empty(z: NDArray[np.float64]) -> GustComponents:
-    return GustComponents(np.zeros(0), np.zeros((z.size, 0)), np.zeros(0), z)
+    if not sea.has_gusts:
+        return GustComponents(np.zeros(0), np.zeros((z.size, 0)), np.zeros(0), z)
+    f, df = _log_bins(f_lo, f_hi, n)
+    amp = np.zeros((z.size, f.size))
+    for i, zz in enumerate(z):
+        if zz > 0.0:
+            var = 2.0 * np.asarray(point_spectrum(sea, f, zz)) * df
+            if tail:
+                var[-1] += 2.0 * variance_above(sea, f_hi, zz)
+            amp[i] = np.sqrt(var)
+    return GustComponents(2.0 * math.pi * f, amp, _phases(sea, n if tail else 0), z)
 
 
 def gust_components(sea: SeaState, heights: ArrayLike | None = None) -> GustComponents:
-    """Random-phase components of the gust band at ``heights`` (see the module docstring).
+    """Random-phase components of the gust band at ``heights``.
+
+    ``sea.wind_components`` components at the geometric midpoints of log-uniform bins of
+    ``[wind_frequency_min, wind_frequency_max]``, phases uniform in ``[0, 2 pi)`` from
+    ``default_rng(SeedSequence(sea.seed, spawn_key=(GUST_STREAM,)))``.
 
     Parameters
     ----------
@@ -402,13 +373,8 @@ def gust_components(sea: SeaState, heights: ArrayLike | None = None) -> GustComp
         ``sea.wind_components`` components; none if ``sea.has_gusts`` is False (``"steady"``
         or no wind): then no random numbers are drawn.
     """
-    z = _heights(sea, heights)
-    if not sea.has_gusts:
-        return _empty(z)
-    f, df = _log_bins(sea.wind_frequency_min, sea.wind_frequency_max, sea.wind_components)
-    amp = np.array([np.sqrt(2.0 * np.asarray(point_spectrum(sea, f, zz)) * df) if zz > 0.0
-                    else np.zeros(f.size) for zz in z])
-    return GustComponents(2.0 * math.pi * f, amp, _phases(sea), z)
+    return _components(sea, heights, sea.wind_frequency_min, sea.wind_frequency_max,
+                       sea.wind_components, tail=False)
 
 
 def level_components(sea: SeaState, levels: GustLevels) -> GustComponents:
@@ -450,18 +416,8 @@ def tail_components(sea: SeaState, heights: ArrayLike | None = None) -> GustComp
     -------
     GustComponents
     """
-    z = _heights(sea, heights)
-    if not sea.has_gusts:
-        return _empty(z)
     f_max = sea.wind_frequency_max
-    f, df = _log_bins(f_max, TAIL_SPAN * f_max, TAIL_COMPONENTS)
-    amp = np.zeros((z.size, f.size))
-    for i, zz in enumerate(z):
-        if zz > 0.0:
-            var = 2.0 * np.asarray(point_spectrum(sea, f, zz)) * df
-            var[-1] += 2.0 * variance_above(sea, TAIL_SPAN * f_max, zz)
-            amp[i] = np.sqrt(var)
-    return GustComponents(2.0 * math.pi * f, amp, _phases(sea, TAIL_COMPONENTS), z)
+    return _components(sea, heights, f_max, TAIL_SPAN * f_max, TAIL_COMPONENTS, tail=True)
 
 
 def wind_speed_at(sea: SeaState, z: ArrayLike, t: ArrayLike,
@@ -491,8 +447,8 @@ def wind_speed_at(sea: SeaState, z: ArrayLike, t: ArrayLike,
         return scalar_or_array(u)
     heights, index = np.unique(z, return_inverse=True)
     index = index.reshape(z.shape)
-    for comps in (gust_components(sea, heights),) + ((tail_components(sea, heights),) if tail
-                                                        else ()):
+    parts = [gust_components(sea, heights)] + ([tail_components(sea, heights)] if tail else [])
+    for comps in parts:
         for i in range(heights.size):
             at = index == i
             arg = comps.omega * t[at][:, None] + comps.phase
