@@ -30,6 +30,7 @@ from .wind_spectra import (
     NPD_REFERENCE_HEIGHT,
     api_spectrum,
     api_variance_above,
+    npd_profile_coefficient,
     npd_spectrum,
     npd_u0_from_reference,
     npd_variance_above,
@@ -137,8 +138,8 @@ def wind_profile(sea: SeaState) -> WindProfile:
     zh = max(sea.wind_reference_height, PROFILE_Z_FLOOR)
     if sea.wind_spectrum == "npd":
         u0 = npd_u0_from_reference(sea.wind_speed, zh)
-        c = 5.73e-2 * math.sqrt(1.0 + 0.148 * abs(u0))
-        return WindProfile(PROFILE_LOG, u0, NPD_REFERENCE_HEIGHT, c, PROFILE_Z_FLOOR)
+        return WindProfile(PROFILE_LOG, u0, NPD_REFERENCE_HEIGHT, npd_profile_coefficient(u0),
+                           PROFILE_Z_FLOOR)
     u10 = sea.wind_speed * (NPD_REFERENCE_HEIGHT / zh) ** API_PROFILE_EXPONENT
     return WindProfile(PROFILE_POWER, u10, NPD_REFERENCE_HEIGHT, API_PROFILE_EXPONENT,
                        PROFILE_Z_FLOOR)

@@ -1,36 +1,16 @@
 """The wind standards' relations as plain formulas: NPD (Froya) and API RP 2A.
 
 Mean profiles, turbulence intensities, the one-point along-wind gust spectra and the
-variance of a spectrum above a frequency (the part a band-limited gust series leaves out).
+variance of a spectrum above a frequency (the part a band-limited gust series leaves out);
+each function gives its formula. Sources:
 
-Sources
--------
 * NPD / Froya: ISO 19901-1:2015 sec. 7 and A.7; DNV-RP-C205 (2021) sec. 2.3.2.11-2.3.2.12
-  (the constants were checked against two independent open implementations: OpenFAST
-  TurbSim ``TS_Profiles`` for the profile and ``ndspec`` for the spectrum and the
-  turbulence-intensity / averaging-time relation):
+  (constants checked against OpenFAST TurbSim ``TS_Profiles`` and ``ndspec``).
+* API: API RP 2A-WSD (20th ed., 1993) sec. 2.3.2 (the spectrum's form checked through its
+  normalisation ``int S df = sigma^2``; the standard's text was not available here).
 
-  - mean profile (1-hour mean): ``U(z) = U0 [1 + C ln(z/10)]``,
-    ``C = 5.73e-2 sqrt(1 + 0.148 U0)``, ``U0`` [m/s] the 1-hour mean at 10 m;
-  - turbulence intensity: ``I_u(z) = 0.06 (1 + 0.043 U0) (z/10)^-0.22``;
-  - averaging time ``T < T0 = 3600 s``: ``U(T, z) = U(z) [1 - 0.41 I_u(z) ln(T/T0)]``;
-  - spectrum [m^2/s^2/Hz]: ``S(f) = 320 (U0/10)^2 (z/10)^0.45 / (1 + f~^n)^(5/(3n))``,
-    ``f~ = 172 f (z/10)^(2/3) (U0/10)^-0.75``, ``n = 0.468``.
-
-  The spectrum's variance (``320 (U0/10)^2.75 (z/10)^(-13/60) B_n / 172``,
-  ``B_n = (1/n) B(1/n, 2/(3n))``) is larger than ``(I_u U0)^2`` of the intensity relation
-  (at 10 m, 20 m/s: ``sigma / U0`` = 0.133 for the whole spectrum, 0.121 in the default
-  band, against ``I_u`` = 0.112): the two relations of the standard are not mutually
-  consistent. The gusts follow the spectrum as published (as OrcaFlex and SIMA do).
-* API: API RP 2A-WSD (20th ed., 1993) sec. 2.3.2 (spectrum form checked against its
-  normalisation, ``int S df = sigma^2``; the text of the standard was not available here):
-
-  - mean profile (1-hour): ``U(z) = U10 (z/10)^0.125``;
-  - turbulence intensity: ``I(z) = 0.15 (z/z_s)^-0.125`` for ``z <= z_s``,
-    ``0.15 (z/z_s)^-0.275`` above, ``z_s = 20 m``; ``sigma(z) = I(z) U(z)``;
-  - spectrum: ``S(f) = sigma^2 / f_p / (1 + 1.5 f / f_p)^(5/3)``, ``f_p = a U(z) / z``,
-    ``a = 0.025`` (the standard's value when no site data exist; range 0.01-0.1).
-
+``docs/sea.md`` ("Gusty wind") lists the relations and shows that the NPD spectrum and the
+NPD turbulence intensity disagree (the gusts follow the spectrum, as OrcaFlex and SIMA do).
 Numpy, scipy and the standard library only.
 """
 
@@ -56,6 +36,7 @@ __all__ = [
     "api_variance_above",
     "npd_averaging_factor",
     "npd_mean_profile",
+    "npd_profile_coefficient",
     "npd_spectrum",
     "npd_turbulence_intensity",
     "npd_u0_from_reference",
@@ -83,6 +64,11 @@ _T0 = 3600.0  # reference averaging time of the NPD relations [s]
 # --------------------------------------------------------------------------------------------
 # the standards' relations (plain formulas)
 # --------------------------------------------------------------------------------------------
+def npd_profile_coefficient(u0: float) -> float:
+    """The ``C = 5.73e-2 sqrt(1 + 0.148 |U0|)`` [-] of the NPD profile, ``U0`` [m/s] at 10 m."""
+    return 5.73e-2 * math.sqrt(1.0 + 0.148 * abs(u0))
+
+
 def npd_mean_profile(u0: float, z: ArrayLike) -> float | NDArray[np.float64]:
     """NPD 1-hour mean wind speed ``U(z) = U0 [1 + C ln(z/10)]`` (ISO 19901-1, DNV-RP-C205).
 
@@ -99,7 +85,7 @@ def npd_mean_profile(u0: float, z: ArrayLike) -> float | NDArray[np.float64]:
         ``U(z)`` [m/s], ``C = 5.73e-2 sqrt(1 + 0.148 |U0|)``.
     """
     z = np.asarray(z, dtype=float)
-    c = 5.73e-2 * math.sqrt(1.0 + 0.148 * abs(u0))
+    c = npd_profile_coefficient(u0)
     return scalar_or_array(u0 * (1.0 + c * np.log(z / NPD_REFERENCE_HEIGHT)))
 
 
@@ -242,8 +228,6 @@ def api_spectrum(f: ArrayLike, u_z: float, z: float) -> float | NDArray[np.float
     sigma = float(api_turbulence_intensity(z)) * u
     fp = API_PEAK_COEFFICIENT * u / z
     return scalar_or_array(sigma**2 / fp / (1.0 + 1.5 * f / fp) ** (5.0 / 3.0))
-
-
 
 
 def npd_variance_above(f: float, u0: float, z: float) -> float:
