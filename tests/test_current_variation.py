@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from tlp_env.sea import SeaState, current_velocity
+from tlp_env.sea import SeaState, current_profile_parts, current_velocity
 from tlp_env.sea import current_variation as CV
 
 SIGMA, TAU = 0.2, 100.0  # [m/s], [s]
@@ -100,13 +100,20 @@ def test_defaults_constant_current_no_randomness(monkeypatch):
                                   current_velocity(sea, x, 415.0))
 
 
-def test_profile_parts_reproduce_eq_102_bit_for_bit():
-    for profile in ("power", "uniform"):
+def test_profile_parts_are_the_terms_of_eq_102():
+    d, x = 415.0, np.linspace(0.0, 500.0, 41)
+    xi = np.minimum(x / d, 1.0)  # eq 102 below the surface, the surface value above it
+    terms = {"power": (xi ** (1 / 7), xi * 0.13),
+             "uniform": (np.ones(x.size), np.full(x.size, 0.13))}
+    for profile, (tidal_ref, wind_ref) in terms.items():
         sea = SeaState(current_tidal=-1.1, current_wind=0.13, current_profile=profile)
-        x = np.linspace(0.0, 500.0, 41)
-        factor, wind = CV.current_profile_parts(sea, x, 415.0)
+        factor, wind = current_profile_parts(sea, x, d)
+        # closed form against the same closed form: rounding only (1e-15)
+        np.testing.assert_allclose(factor, tidal_ref, rtol=1e-15, atol=0.0)
+        np.testing.assert_allclose(wind, wind_ref, rtol=1e-15, atol=0.0)
+        # the kernel's split gives the steady profile bit for bit (same process)
         np.testing.assert_array_equal(factor * sea.current_tidal + wind,
-                                      current_velocity(sea, x, 415.0))
+                                      current_velocity(sea, x, d))
 
 
 def test_ramp_half_cosine():

@@ -45,12 +45,11 @@ from __future__ import annotations
 
 from .common import G_DEFAULT
 from .components import WaveComponents, wave_components
-from .current import current_velocity
+from .current import current_profile_parts, current_velocity
 from .current_variation import (
     CurrentRamp,
     CurrentVariation,
     check_ramp_within,
-    current_profile_parts,
     current_ramp,
     current_velocity_at,
     knot_interval,

@@ -1,4 +1,4 @@
-"""Steady current profile over the water column (eq 102).
+"""Current profile over the water column (eq 102) and its split into tidal and wind parts.
 
 Adrezin & Benaroya (1999), eq 102. Numpy and the standard library only.
 """
@@ -11,7 +11,19 @@ from numpy.typing import ArrayLike, NDArray
 from .common import check_depth, scalar_or_array
 from .state import SeaState
 
-__all__ = ["current_velocity"]
+__all__ = ["current_profile_parts", "current_velocity"]
+
+
+def _profile_parts(sea: SeaState, x: ArrayLike, depth: float,
+                   caller: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    d = float(check_depth(depth))
+    x = np.asarray(x, dtype=float)
+    if np.any(~(x >= 0.0)):
+        raise ValueError(f"{caller}: x (height above the seabed) must be >= 0 m")
+    if sea.current_profile == "uniform":
+        return np.ones(x.shape), np.full(x.shape, sea.current_wind)
+    xi = np.minimum(x / d, 1.0)
+    return xi ** (1.0 / 7.0), xi * sea.current_wind
 
 
 def current_velocity(sea: SeaState, x: ArrayLike, depth: float) -> float | NDArray[np.float64]:
@@ -41,13 +53,31 @@ def current_velocity(sea: SeaState, x: ArrayLike, depth: float) -> float | NDArr
     ValueError
         If any ``x`` is negative or NaN, or ``depth`` is invalid.
     """
-    d = float(check_depth(depth))
-    x = np.asarray(x, dtype=float)
-    if np.any(~(x >= 0.0)):
-        raise ValueError("current_velocity: x (height above the seabed) must be >= 0 m")
-    if sea.current_profile == "uniform":
-        u = np.full(x.shape, sea.current_tidal + sea.current_wind)
-    else:
-        xi = np.minimum(x / d, 1.0)
-        u = xi ** (1.0 / 7.0) * sea.current_tidal + xi * sea.current_wind
-    return scalar_or_array(u)
+    factor, wind = _profile_parts(sea, x, depth, "current_velocity")
+    return scalar_or_array(factor * sea.current_tidal + wind)
+
+
+def current_profile_parts(sea: SeaState, x: ArrayLike,
+                          depth: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The two parts of eq 102 such that ``u_c(x, t) = tidal_factor u_t(t) + wind_part``.
+
+    ``"power"``: ``tidal_factor = (x/d)^(1/7)``, ``wind_part = (x/d) u_w`` (``x > d`` as at
+    the surface); ``"uniform"``: 1 and ``u_w``. With ``u_t = current_tidal`` this is
+    :func:`current_velocity` (which is computed from it). The time-varying ``u_t(t)``:
+    :mod:`tlp_env.sea.current_variation`.
+
+    Parameters
+    ----------
+    sea : SeaState
+        The sea state.
+    x : float or array_like
+        Height above the seabed [m], ``>= 0``.
+    depth : float
+        Water depth ``d`` [m], finite and ``> 0``.
+
+    Returns
+    -------
+    tidal_factor, wind_part : ndarray
+        [-] and [m/s], the shape of ``x``.
+    """
+    return _profile_parts(sea, x, depth, "current_profile_parts")

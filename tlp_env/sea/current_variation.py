@@ -1,38 +1,16 @@
 """Slowly varying tidal current: Ornstein-Uhlenbeck variation plus an eddy onset/decay ramp.
 
-The surface tidal current of eq 102 becomes a function of time,
-
-    ``u_t(t) = r(t) + x(t)``,
-
-* ``r(t)``: deterministic half-cosine ramp from ``current_tidal`` to ``current_ramp_to``
-  between ``t_s = current_ramp_start`` and ``t_s + current_ramp_duration``
-  (``r = current_tidal`` before, ``current_ramp_to`` after; a step if the duration is 0;
-  constant ``current_tidal`` if ``current_ramp_to`` is None);
-* ``x(t)``: first-order Gauss-Markov (Ornstein-Uhlenbeck) process of standard deviation
-  ``sigma = current_std`` and correlation time ``tau = current_timescale``, autocorrelation
-  ``exp(-|lag| / tau)``, started from its stationary distribution ``N(0, sigma^2)`` at
-  ``t = 0``.
-
-The profile of eq 102 follows the surface speed: ``u_c(x, t) = (x/d)^(1/7) u_t(t) + (x/d) u_w``
-(``"uniform"``: ``u_t(t) + u_w``); the wind-driven part stays constant
-(:func:`current_profile_parts`). The current keeps the direction of the waves (signed along
-``+y``); no veering with depth.
-
-Generation (kernel-friendly, any run length)
---------------------------------------------
-``x`` is known exactly on knots ``t_k = k D`` by the exact OU recursion
-``x_{k+1} = x_k e^{-D/tau} + sigma sqrt(1 - e^{-2D/tau}) xi_{k+1}``, ``x_0 = sigma xi_0``,
-and linearly interpolated between knots. ``D = min(tau / 50, 1 s)``: the interpolated path
-then keeps, on average over an interval, ``1 - (1 - e^{-D/tau}) / 3`` of the variance, i.e.
-loses at most ``D / (3 tau)`` = 0.7 % (1 % at mid-interval), and resolves the process up to
-``1 / (2 D)``, above which the OU spectrum holds ``(2 / pi) arctan(D / (pi tau))`` < 0.5 %
-of its variance; the 1 s cap keeps
-the current smooth on the time scales of the hull (surge about 100 s, tendon 9 s) for long
-correlation times at a cost of one knot per simulated second. The standard normals
-``xi_k`` come in blocks of :data:`BLOCK_KNOTS`; block ``b`` from
-``numpy.random.default_rng(numpy.random.SeedSequence(seed, spawn_key=(2, b)))``, so the
-knots of ``[0, T]`` are the same whatever ``T``, in whatever order or chunks they are asked
-for. Numpy and the standard library only.
+The surface tidal current of eq 102 becomes ``u_t(t) = r(t) + x(t)`` [m/s], signed along
+``+y``: ``r(t)`` a half-cosine ramp from ``current_tidal`` to ``current_ramp_to``
+(:class:`CurrentRamp`), ``x(t)`` a first-order Gauss-Markov (Ornstein-Uhlenbeck) process of
+standard deviation ``current_std`` and correlation time ``current_timescale``, started from
+its stationary distribution at ``t = 0``. The profile of eq 102 follows it, the wind-driven
+part stays (:func:`~tlp_env.sea.current.current_profile_parts`). ``x`` is generated exactly
+on knots ``k D`` and interpolated linearly in between (:class:`CurrentVariation`); its random
+numbers come in blocks of :data:`BLOCK_KNOTS` knots from ``SeedSequence(seed, spawn_key=(2,
+block))``, so that the knots of ``[0, T]`` do not depend on ``T`` or on the order they are
+asked for. ``docs/sea.md`` ("Slowly varying current") gives the accuracy of the knots.
+Numpy and the standard library only.
 """
 
 from __future__ import annotations
@@ -44,7 +22,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..base.validation import ValidationError, check_real
-from .common import check_depth, scalar_or_array
+from .common import scalar_or_array
+from .current import current_profile_parts
 from .state import SeaState
 
 __all__ = [
@@ -56,7 +35,6 @@ __all__ = [
     "CurrentRamp",
     "CurrentVariation",
     "check_ramp_within",
-    "current_profile_parts",
     "current_ramp",
     "current_velocity_at",
     "knot_interval",
@@ -272,38 +250,6 @@ def surface_current(sea: SeaState, t: ArrayLike,
 def surface_current_at_start(sea: SeaState) -> float:
     """``u_t(0)`` [m/s]: the surface tidal current the static start is computed with."""
     return float(surface_current(sea, 0.0))
-
-
-def current_profile_parts(sea: SeaState, x: ArrayLike,
-                          depth: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The two parts of eq 102 such that ``u_c(x, t) = tidal_factor u_t(t) + wind_part``.
-
-    ``"power"``: ``tidal_factor = (x/d)^(1/7)``, ``wind_part = (x/d) u_w`` (``x > d`` as at
-    the surface); ``"uniform"``: 1 and ``u_w``. With ``u_t = current_tidal`` this gives
-    :func:`~tlp_env.sea.current.current_velocity` bit for bit.
-
-    Parameters
-    ----------
-    sea : SeaState
-        The sea state.
-    x : float or array_like
-        Height above the seabed [m], ``>= 0``.
-    depth : float
-        Water depth ``d`` [m], finite and ``> 0``.
-
-    Returns
-    -------
-    tidal_factor, wind_part : ndarray
-        [-] and [m/s], the shape of ``x``.
-    """
-    d = float(check_depth(depth))
-    x = np.asarray(x, dtype=float)
-    if np.any(~(x >= 0.0)):
-        raise ValueError("current_profile_parts: x (height above the seabed) must be >= 0 m")
-    if sea.current_profile == "uniform":
-        return np.ones(x.shape), np.full(x.shape, sea.current_wind)
-    xi = np.minimum(x / d, 1.0)
-    return xi ** (1.0 / 7.0), xi * sea.current_wind
 
 
 def current_velocity_at(sea: SeaState, x: ArrayLike, depth: float, t: ArrayLike,
