@@ -2,30 +2,10 @@
 
 Adrezin & Benaroya (1999), sections 7-9 (eqs 92-102). Every field is checked with
 :mod:`tlp_env.base.validation`, so that a bad value gives a ``ValueError`` naming the field and its
-allowed range. Standard library and numpy only.
-
-Physical bounds (issue 11)
---------------------------
-Besides sign and finiteness, the wave fields have upper (and small lower) bounds. They refuse
-values that describe no sea on Earth and that would otherwise overflow in the spectrum
-(``hs**2``, ``omega_p**4``, ``cutoff**4``) or in the dispersion relation:
-
-* ``hs``: 0 (calm) or in ``[HS_MIN, HS_MAX] = [0.001, 30] m``. The largest significant wave
-  height measured is about 19 m (WMO record, North Atlantic buoy, 2013) and 100-year design
-  values of the harshest sites are 15-20 m, so 30 m leaves a wide margin. Below 1 mm the
-  one-parameter PM peak period ``5.003 sqrt(Hs)`` is below 0.16 s, in the capillary range
-  where gravity-wave spectra do not apply (and ``3.11 / hs^2`` overflows for ``hs < 1e-154``).
-  :class:`~tlp_env.sea.distribution.SeaStateDistribution` clips its draws to the same 1 mm.
-* ``tp``: in ``[TP_MIN, TP_MAX] = [0.05, 40] s``. The longest ocean swells observed have peak
-  periods of 25-30 s; 40 s leaves a margin. 0.05 s is half the period of the shortest pure
-  gravity wave (about 0.1 s, wavelength 1.7 cm, where surface tension takes over), low
-  enough for any steepness-limited draw of the sea-state distribution.
-* ``cutoff``: in ``(omega_p, CUTOFF_MAX_RATIO omega_p]`` with ``CUTOFF_MAX_RATIO = 10``. The
-  PM spectrum holds ``1 - exp(-1.25 / r^4)`` of its energy above ``r omega_p``: 1.5 % above
-  ``3 omega_p``, 0.0125 % above ``10 omega_p``; components beyond it carry nothing of
-  consequence, are 100 times shorter than the peak waves (outside Morison's range for any
-  hull) and would only shrink the integrator's kinematics time step. Without waves and
-  without ``tp`` (``omega_p`` undefined) the bound is ``10 x 2 pi / TP_MIN`` = 1256.6 rad/s.
+allowed range. Besides sign and finiteness the wave fields have physical bounds (issue 11:
+``hs``, ``tp``, ``cutoff``; the constants below) that refuse values describing no sea on Earth
+and that would overflow in the spectrum or the dispersion relation; ``docs/sea.md``
+("Physical bounds of the wave fields") gives their reasons. Standard library and numpy only.
 """
 
 from __future__ import annotations
@@ -81,19 +61,20 @@ MAX_COMPONENTS = 10_000
 """Largest number of wave components ``SeaState.n_components`` [-]."""
 
 HS_MIN = 1e-3
-"""Smallest non-zero significant wave height [m] (see the module docstring)."""
+"""Smallest non-zero significant wave height [m]: below it the PM peak period is capillary."""
 
 HS_MAX = 30.0
-"""Largest significant wave height [m] (see the module docstring)."""
+"""Largest significant wave height [m] (the largest measured is about 19 m)."""
 
 TP_MIN = 0.05
-"""Smallest peak period [s] (see the module docstring)."""
+"""Smallest peak period [s]: half that of the shortest gravity wave (about 0.1 s)."""
 
 TP_MAX = 40.0
-"""Largest peak period [s] (see the module docstring)."""
+"""Largest peak period [s] (the longest ocean swells: 25-30 s)."""
 
 CUTOFF_MAX_RATIO = 10.0
-"""Largest terminal frequency of the partition, in units of the peak frequency [-]."""
+"""Largest terminal frequency of the partition, in units of the peak frequency [-] (the PM
+spectrum holds 0.0125 % of its energy above ``10 omega_p``)."""
 
 _CUTOFF_MAX = CUTOFF_MAX_RATIO * 2.0 * math.pi / TP_MIN  # [rad/s], when omega_p is undefined
 _SPEED = "a finite speed [m/s]"
