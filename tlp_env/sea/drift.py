@@ -1,29 +1,15 @@
 """Second-order wave drift on the hull in surge: mean and slowly varying (numpy only).
 
-Newman's (1974) approximation from the mean drift coefficients ``D(omega)`` [N/m^2] of the
-hull (the mean surge force in regular waves of amplitude ``a`` is ``D a^2``). For wave
-components ``eta = sum a_i cos(theta_i)``, ``theta_i = k_i y - omega_i t + eps_i``, the
-difference-frequency force with the arithmetic-mean transfer function
-``T_ij = (D_i + D_j) / 2`` is
+Newman's (1974) approximation from the hull's mean drift coefficients ``D(omega)`` [N/m^2]
+(the mean surge force in regular waves of amplitude ``a`` is ``D a^2``), in the O(N) form
 
-    F(t) = sum_ij a_i a_j T_ij cos(theta_i - theta_j)
-         = Re[ (sum_i a_i D_i e^{i theta_i}) conj(sum_j a_j e^{i theta_j}) ],
+    F(t) = Re[ (sum_i a_i D_i e^{i theta_i}) conj(sum_j a_j e^{i theta_j}) ],
 
-an O(N) form that needs no square root of ``D`` (it holds for either sign of ``D``). Its
-mean in regular waves is ``D a^2``, in an irregular sea ``sum_i a_i^2 D_i = 2 int S D dw``,
-and its spectrum ``S_F(mu) = 8 int S(w) S(w + mu) T(w, w + mu)^2 dw`` (Pinkster 1980).
-
-The components stop at the spectrum's cut-off (``SeaState.cutoff_frequency``), where the
-drift coefficient of a surface-piercing column reaches its short-wave plateau; the mean
-drift of the waves above it (22-49 % of the total for the presets' seas) is added as a
-constant, :func:`spectral_tail_drift_force`, so that the mean is ``2 int_0^inf S D dw`` of
-the whole spectrum whatever the cut-off. Its slowly varying part is neglected (docs/drift.md
-gives the number).
-
-The coefficients of the preset hulls are computed once by :mod:`tlp_env.sea.drift_bem`
-(Capytaine BEM, far-field momentum formula) and committed as
-``tlp_env/sea/data/drift_coefficients.json``; this module only reads and interpolates that
-table. ``docs/drift.md`` gives the model, its sources and what it neglects.
+``theta_i = k_i y - omega_i t + eps_i``, plus the constant mean drift of the waves above the
+components' cut-off (:func:`spectral_tail_drift_force`). The coefficients of the preset hulls
+are computed once by :mod:`tlp_env.sea.drift_bem` (Capytaine BEM) and committed as
+``tlp_env/sea/data/drift_coefficients.json``; this module reads and interpolates that table.
+``docs/drift.md`` gives the model ((N1)-(N4)), its sources, checks and what it neglects.
 """
 
 from __future__ import annotations
@@ -46,6 +32,7 @@ __all__ = [
     "DriftCoefficients",
     "DriftTable",
     "component_drift_coefficients",
+    "config_geometry",
     "drift_force",
     "drift_table",
     "load_drift_tables",
@@ -147,7 +134,8 @@ def load_drift_tables(path: str | Path | None = None) -> tuple[DriftTable, ...]:
     return tuple(tables)
 
 
-def _config_geometry(config: Any) -> dict[str, float]:
+def config_geometry(config: Any) -> dict[str, float]:
+    """The fields of a ``TLPConfig`` a table entry is matched on (units of ``DriftTable``)."""
     hull = config.hull
     return {
         "outer_diameter": hull.outer_diameter,
@@ -175,7 +163,7 @@ def drift_table(config: Any, path: str | Path | None = None) -> DriftTable:
     ValueError
         If no entry matches (the message gives the hull and how to make its coefficients).
     """
-    geometry = _config_geometry(config)
+    geometry = config_geometry(config)
     for table in load_drift_tables(path):
         if table.matches(geometry):
             return table

@@ -4,25 +4,12 @@ Run ``python -m tlp_env.sea.drift_bem`` (needs the ``bem`` extra: ``pip install 
 i.e. Capytaine >= 3.0) to recompute ``tlp_env/sea/data/drift_coefficients.json``; the runtime
 module :mod:`tlp_env.sea.drift` reads that table with numpy only.
 
-Method (docs/drift.md): Capytaine's linear potential-flow BEM solves the diffraction problem
-and the radiation problems of the hull free in surge and pitch about the keel pin (deep
-water, unit wave amplitude, waves along +x). The motion RAO comes from the hull's mass
-matrix about the pin, the tendon's pendulum stiffness in surge and the linearised pitch
-restoring of the configuration (``TLPConfig.pitch_restoring``). The mean surge drift is the
-far-field formula (Maruo 1960, Newman 1967) in Capytaine's Kochin function ``H(theta)`` of
-the total (diffracted + radiated) source distribution, in its energy form (the body loses
-no energy, so the incident-scattered cross term follows from ``int |H|^2``)
-
-    D = (2 pi rho k^2 / C) int_0^{2 pi} |H|^2 (1 - cos theta) dtheta,
-
-``C = tanh kh + kh / cosh^2 kh`` (``C = 1`` in deep water). The momentum form
-``-(2 pi rho omega / tanh kh) Re H(0) - (2 pi rho k^2 / C) int |H|^2 cos theta`` is stored
-as a check; in deep water it is Capytaine's ``far_field_mean_drift_force``, but for the
-freely surging hull in long waves it is the small difference of two large terms (negative
-values that change sign under mesh refinement). In finite depth Capytaine 3.0.0 writes
-``k^2 tanh^2 kh`` for ``k^2`` and ``1`` for ``tanh kh``, which the bottom-mounted-cylinder
-test (tests/test_drift.py) shows to be wrong.
-Irregular frequencies are removed with an interior lid at the water line.
+Method (``docs/drift.md``, "Where the coefficients come from"): Capytaine's linear
+potential-flow BEM, deep water, the hull free in surge and pitch about the keel pin (RAO from
+its mass matrix, the tendon's pendulum stiffness and ``TLPConfig.pitch_restoring``), an
+interior lid against irregular frequencies, and the far-field formula (Maruo 1960, Newman
+1967) on the Kochin function in its energy form (:func:`far_field_surge_drift`; the momentum
+form is stored as a check).
 """
 
 from __future__ import annotations
@@ -37,6 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..base.files import atomic_write
+from .drift import TABLE_PATH, config_geometry
+
 __all__ = [
     "DEFAULT_OMEGAS",
     "PONTOON_WIDTH",
@@ -48,9 +38,6 @@ __all__ = [
     "main",
     "table_entry",
 ]
-
-#: Where the committed table lives.
-TABLE_PATH = Path(__file__).resolve().parent / "data" / "drift_coefficients.json"
 
 #: Default frequency grid [rad/s]: the wave band of the presets.
 DEFAULT_OMEGAS = tuple(np.round(np.arange(0.20, 2.0001, 0.05), 4))
@@ -310,14 +297,6 @@ def hull_drift(config, omegas: Sequence[float], panel: float) -> dict[str, objec
 
 
 # -------------------------------------------------------------------------------- the table
-def _geometry(config) -> dict[str, float]:
-    hull = config.hull
-    return {"outer_diameter": hull.outer_diameter, "draft": config.draft,
-            "pontoon_volume": hull.pontoon_volume,
-            "pontoon_centroid_height": hull.pontoon_centroid_height,
-            "water_density": config.site.water_density}
-
-
 def _preset_hulls() -> list[tuple[str, list[str], object]]:
     """Distinct preset hulls: (entry name, presets sharing it, a configuration)."""
     from ..params import presets
@@ -326,7 +305,7 @@ def _preset_hulls() -> list[tuple[str, list[str], object]]:
     for name in presets.NAMES:
         config = presets.by_name(name)
         for entry in entries:
-            if _geometry(entry[2]) == _geometry(config):
+            if config_geometry(entry[2]) == config_geometry(config):
                 entry[1].append(name)
                 break
         else:
@@ -356,7 +335,7 @@ def table_entry(name: str, presets_: Sequence[str], config, omegas: Sequence[flo
     return {
         "name": name,
         "presets": list(presets_),
-        "geometry": _geometry(config),
+        "geometry": config_geometry(config),
         "hull_mass": hull.mass,
         "cg_height": hull.cg_height,
         "pitch_restoring": config.pitch_restoring,
@@ -388,7 +367,8 @@ def table_entry(name: str, presets_: Sequence[str], config, omegas: Sequence[flo
 
 def _write(table: dict[str, object], path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(table, indent=1) + "\n", encoding="utf-8")
+    with atomic_write(path, "w", encoding="utf-8") as f:
+        f.write(json.dumps(table, indent=1) + "\n")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
