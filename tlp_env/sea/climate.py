@@ -1,40 +1,24 @@
 """Site climate of the v1 station-keeping benchmark: storms, Loop Current eddies, gusts.
 
-:class:`SiteClimate` draws one sea state per episode of ``tlp_env/StationKeeping-v1``. It
-is a *representative* deep-water Gulf of Mexico climate (not measured data of one site):
-the operational sea states of :class:`~tlp_env.sea.distribution.SeaStateDistribution`,
-with the two conditions in which station keeping is hard added as documented regimes,
-each drawn independently per episode:
+:class:`SiteClimate` draws one sea state per episode of ``tlp_env/StationKeeping-v1``: a
+*representative* deep-water Gulf of Mexico climate (not measured data of one site), the
+operational sea states of :class:`~tlp_env.sea.distribution.SeaStateDistribution` with the
+two regimes in which station keeping is hard, each drawn independently per episode:
 
-* **Winter storms** (cold-air outbreaks, "northers"; probability ``storm_probability``):
-  the Gulf's winter fronts give ``Hs`` of 3-6 m with peak periods of 8-11 s and 1-hour
-  winds of 15-22 m/s for a day or two, several times per winter (NOAA NDBC deep-water
-  buoys 42001, 42003, 42040; API RP 2INT-MET (2007) sec. 4 treats them as the "winter
-  storm" population of the Gulf, beside hurricanes and Loop Current events). ``Hs`` is
-  uniform in ``storm_hs``, the 1-hour mean wind at 10 m uniform in ``storm_wind``, and the
-  peak period follows from a deep-water steepness ``2 pi Hs / (g Tp^2)`` uniform in
-  ``storm_steepness`` (1/25-1/17: Tp 8.0-9.7 s at 5 m, young wind seas).
-* **Loop Current and its eddies** (``eddy_*``): warm-core rings shed by the Loop Current
-  drift west across the deep Gulf with surface speeds of 1-2 m/s for weeks (API RP
-  2INT-MET sec. 5: 1.0-1.9 m/s for the 10- to 100-year central-Gulf Loop/eddy current;
-  speeds up to 1.8-2 m/s measured at production sites). Per episode the site is out of an
-  eddy, inside one, or **at its edge**: an onset (the current rises from the background to
-  the eddy speed) or a decay (the reverse), a half-cosine ramp of ``eddy_ramp_duration``
-  starting at a time in ``eddy_ramp_start``. A real eddy front passes a site in hours to a
-  day; the ramp durations of 10-40 min **compress** that change into an episode (labelled
-  as such in docs/env.md: the rate of change is faster than observed, the speeds are not
-  larger). Inside the eddy the current fluctuates (submesoscale eddies, internal tides) as
-  an Ornstein-Uhlenbeck process of standard deviation ``eddy_std`` and correlation time
-  ``eddy_timescale``.
-* **Gusts** always (NPD/Froya spectrum of DNV-RP-C205 sec. 2.3.2.11, ISO 19901-1 A.7, about
-  the drawn 1-hour mean wind), and **wave drift** comes from the platform
-  (``hydro.wave_drift``) of the v1 environment.
+* **winter storms** (fronts, "northers"; NOAA NDBC buoys 42001, 42003, 42040; the "winter
+  storm" population of API RP 2INT-MET (2007) sec. 4): ``Hs``, the 1-hour wind at 10 m and
+  the deep-water steepness ``2 pi Hs / (g Tp^2)`` uniform in their ranges;
+* **Loop Current eddies** (API RP 2INT-MET sec. 5: 1.0-1.9 m/s for the 10- to 100-year
+  central-Gulf current): out of an eddy, inside one, or at its edge, an onset or a decay as a
+  half-cosine ramp (its 10-40 min *compress* the hours to a day an eddy front takes to pass);
+  inside, an Ornstein-Uhlenbeck fluctuation of the current;
+* **gusts** always (NPD/Froya spectrum, DNV-RP-C205 sec. 2.3.2.11, ISO 19901-1 A.7).
 
-The current flows along the waves with probability ``1 - opposing_probability`` (a 2-D
-model: the eddy's direction relative to the seas is either sign). The wind-driven surface
-current is ``wind_current_factor U10`` along the wind (DNV-RP-C205 sec. 4.1.4).
-
-Standard library, numpy and the sea state only.
+The current flows against the waves with probability ``opposing_probability`` (a 2-D model);
+the wind-driven current is ``wind_current_factor U10`` along the wind (DNV-RP-C205 sec.
+4.1.4). ``docs/env.md`` ("The site climate") gives the defaults and their sources; the wave
+drift comes from the platform (``hydro.wave_drift``). Standard library, numpy and the sea
+state only.
 """
 
 from __future__ import annotations
@@ -48,12 +32,12 @@ from typing import Any
 import numpy as np
 
 from ..base.validation import ValidationError, check_int, check_real, fields_from_dict
+from .common import G_DEFAULT as _G
 from .distribution import SeaStateDistribution, jonswap_gamma_dnv
 from .state import SeaState
 
 __all__ = ["EDDY_STATES", "KIND", "SiteClimate", "distribution_from"]
 
-_G = 9.81
 KIND = "site_climate"
 """Value of the ``"kind"`` key of :meth:`SiteClimate.to_dict` (tells it from a
 :class:`~tlp_env.sea.distribution.SeaStateDistribution` dict)."""
@@ -87,7 +71,7 @@ def _range(name: str, value: Any, lo: float, hi: float, unit: str) -> tuple[floa
 
 @dataclass(frozen=True, kw_only=True)
 class SiteClimate:
-    """The v1 site climate (frozen, validated; see the module docstring for the sources).
+    """The v1 site climate (frozen, validated; the module docstring gives the sources).
 
     Attributes
     ----------
@@ -239,7 +223,6 @@ class SiteClimate:
         return cls(**fields_from_dict(cls, fields, "SiteClimate"))
 
 
-
 def distribution_from(value: Any, name: str = "sea_distribution"
                       ) -> SeaStateDistribution | SiteClimate:
     """A distribution of episodes from itself or its dict: a dict with ``"kind":
@@ -259,6 +242,7 @@ def distribution_from(value: Any, name: str = "sea_distribution"
         raise ValidationError(name, f"{name} must be a SeaStateDistribution, a SiteClimate "
                                     f"or a dict of its fields, got {type(value).__name__}")
     return value
+
 
 def _uniform(bounds: tuple[float, float], u: float) -> float:
     lo, hi = bounds

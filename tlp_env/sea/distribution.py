@@ -1,41 +1,22 @@
 """Long-term distribution of sea states at a site: the episodes of :class:`tlp_env.TLPEnv`.
 
-A sea state (waves, current, wind; :class:`~tlp_env.sea.SeaState`) is drawn per episode
-from :class:`SeaStateDistribution`. The default is a *representative* deep-water,
-Gulf-of-Mexico-like operational (non-hurricane) climate, not measured data of one site:
+A sea state (waves, current, wind) is drawn per episode from :class:`SeaStateDistribution`.
+The default is a *representative* deep-water, Gulf-of-Mexico-like operational
+(non-hurricane) climate, chosen (not fitted) to have the broad features of the NOAA NDBC
+buoy climatologies of the deep central Gulf (stations 42001, 42003, 42040):
 
-* **Waves** follow the conditional modelling approach of DNV-RP-C205 (*Environmental
-  conditions and environmental loads*, DNV, sec. 3.6.3): a three-parameter Weibull
-  marginal of the significant wave height and a log-normal peak period given the height,
+* waves: three-parameter Weibull ``Hs`` and log-normal ``Tp`` given ``Hs`` (the conditional
+  model of DNV-RP-C205 sec. 3.6.3), steeper seas than ``max_steepness`` raised to it;
+* spectrum: JONSWAP with the peak factor of DNV-RP-C205 sec. 3.5.5.5 (:func:`jonswap_gamma_dnv`);
+* current: a Loop Current eddy (``eddy_probability``) or the background, along or against
+  the waves, as the power-law part of eq 102; wind-driven part ``wind_current_factor U10``
+  (DNV-RP-C205 sec. 4.1.4);
+* wind along the waves, the fully developed PM speed ``U19.5 = sqrt(g Hs / 0.21)`` reduced
+  to 10 m (1/7.5 power law) times a log-normal factor (``wind_scatter``).
 
-  ``P(Hs <= h) = 1 - exp(-((h - gamma) / alpha)^beta)``,
-  ``ln Tp | Hs ~ Normal(mu, sigma)``, ``mu = a0 + a1 Hs^a2``, ``sigma = b0 + b1 exp(b2 Hs)``.
-
-  The parameters were chosen here (not fitted to a data set) so that the climate has the
-  broad features that NOAA NDBC buoy climatologies report for the deep central Gulf
-  (stations 42001, 42003, 42040): median Hs about 1 m, Hs above 3 m about 1.5 % of the time,
-  peak periods mostly 4-9 s, winter-front seas of 4-6 m with Tp 8-11 s. Hurricane seas
-  (the central Gulf's 100-year Hs is about 16 m) are not in an operational scatter diagram:
-  pin them with ``env.reset(options={"sea_state": ...})`` or widen ``hs_scale``.
-  Peak periods steeper than ``max_steepness`` (deep-water ``Hs / L_p``) are raised to it.
-* **Spectrum**: JONSWAP with DNV-RP-C205's peak factor (sec. 3.5.5.5):
-  ``gamma = 5`` for ``Tp / sqrt(Hs) <= 3.6``, ``exp(5.75 - 1.15 Tp / sqrt(Hs))`` up to 5,
-  and 1 (Pierson-Moskowitz) above.
-* **Current**: the Gulf's Loop Current and its eddies give surface speeds of 0.5-2 m/s at
-  deep-water sites for weeks at a time; otherwise the background current is weak. The
-  surface current is a mixture: with probability ``eddy_probability`` uniform in
-  ``eddy_speed``, otherwise uniform in ``background_speed``, along or against the waves
-  with probability ``1 - opposing_probability`` / ``opposing_probability``. It is the
-  power-law (``current_tidal``, 1/7 profile) part of eq 102. The wind-driven part is
-  ``current_wind = wind_current_factor * U10`` (DNV-RP-C205 sec. 4.1.4: ``k = 0.015-0.03``),
-  along the wind; the split between the two is the "profile split".
-* **Wind** blows along the waves with the fully developed Pierson-Moskowitz speed of the
-  sea, ``U19.5 = sqrt(g Hs / 0.21)`` (reduced to 10 m with the 1/7.5 power law), times a
-  log-normal factor of log-standard deviation ``wind_scatter`` (growing or decaying seas).
-
-Replace the defaults with your site's parameters for engineering work.
-
-This module imports only numpy and the standard library.
+``docs/env.md`` ("The site distribution") gives the formulas, the default parameters and the
+scatter diagram. Replace the defaults with your site's for engineering work. This module
+imports only numpy and the standard library.
 """
 
 from __future__ import annotations
@@ -48,12 +29,12 @@ from typing import Any
 
 import numpy as np
 
-from ..base.validation import fields_from_dict
-from .state import SeaState
+from ..base.validation import check_choice, check_int, check_real, fields_from_dict
+from .common import G_DEFAULT as _G
+from .state import CURRENT_PROFILES, SeaState
 
 __all__ = ["SeaStateDistribution", "jonswap_gamma_dnv"]
 
-_G = 9.81
 _U10_PER_U195 = (10.0 / 19.5) ** (1.0 / 7.5)
 _TP_MAX = 25.0  # upper clip of the peak period [s]
 
@@ -103,7 +84,7 @@ def _triple(name: str, value: Any) -> tuple[float, float, float]:
 class SeaStateDistribution:
     """Joint distribution of waves, current and wind at a site (frozen, validated).
 
-    Defaults: the Gulf-of-Mexico-like operational climate of the module docstring.
+    Defaults: the Gulf-of-Mexico-like operational climate of ``docs/env.md``.
 
     Attributes
     ----------
@@ -155,36 +136,28 @@ class SeaStateDistribution:
     n_components: int = 100
 
     def __post_init__(self) -> None:
-        def real(name: str, ok: Any, rule: str) -> None:
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
-                    or not ok(float(v)):
-                raise ValueError(f"SeaStateDistribution.{name} must be {rule}, got {v!r}")
-            object.__setattr__(self, name, float(v))
+        def real(name: str, **bounds: Any) -> None:
+            object.__setattr__(self, name, check_real(f"SeaStateDistribution.{name}",
+                                                      getattr(self, name), **bounds))
 
-        real("hs_scale", lambda v: v > 0.0, "> 0 m")
-        real("hs_shape", lambda v: v > 0.0, "> 0")
-        real("hs_location", lambda v: v >= 0.0, ">= 0 m")
-        real("hs_max", lambda v: v > self.hs_location, f"> hs_location ({self.hs_location} m)")
-        real("max_steepness", lambda v: 0.0 < v <= 0.2, "in (0, 0.2]")
+        real("hs_scale", gt=0.0, unit="m")
+        real("hs_shape", gt=0.0)
+        real("hs_location", ge=0.0, unit="m")
+        real("hs_max", gt=self.hs_location, rule=f"> hs_location ({self.hs_location} m)")
+        real("max_steepness", gt=0.0, le=0.2)
         for name in ("eddy_probability", "opposing_probability"):
-            real(name, lambda v: 0.0 <= v <= 1.0, "a probability in [0, 1]")
-        real("wind_scatter", lambda v: v >= 0.0, ">= 0")
-        real("wind_current_factor", lambda v: v >= 0.0, ">= 0")
-        if self.gamma is not None:
-            real("gamma", lambda v: 1.0 <= v <= 10.0, "in [1, 10] or None")
+            real(name, ge=0.0, le=1.0, rule="a probability in [0, 1]")
+        real("wind_scatter", ge=0.0)
+        real("wind_current_factor", ge=0.0)
+        real("gamma", ge=1.0, le=10.0, allow_none=True)
         object.__setattr__(self, "tp_mu", _triple("tp_mu", self.tp_mu))
         object.__setattr__(self, "tp_sigma", _triple("tp_sigma", self.tp_sigma))
         for name in ("eddy_speed", "background_speed"):
             object.__setattr__(self, name, _pair(name, getattr(self, name)))
-        if self.current_profile not in ("power", "uniform"):
-            raise ValueError("SeaStateDistribution.current_profile must be 'power' or "
-                             f"'uniform', got {self.current_profile!r}")
-        n = self.n_components
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= 10_000:
-            raise ValueError(f"SeaStateDistribution.n_components must be an int in "
-                             f"[1, 10000], got {n!r}")
-        object.__setattr__(self, "n_components", int(n))
+        check_choice("SeaStateDistribution.current_profile", self.current_profile,
+                     CURRENT_PROFILES)
+        object.__setattr__(self, "n_components", check_int(
+            "SeaStateDistribution.n_components", self.n_components, lo=1, hi=10_000))
         b0, b1, b2 = self.tp_sigma
         for h in (self.hs_location, self.hs_max):
             if b0 + b1 * math.exp(b2 * h) <= 0.0:
