@@ -12,33 +12,8 @@ Conventions
   ``eta(y, t) = sum_n a_n cos(k_n y - omega_n t + eps_n)`` (eq 92 summed over components).
 * Currents and wind are signed speeds along ``+y`` (collinear with the waves).
 
-Modules
--------
-``state``
-    :class:`SeaState`, frozen and validated description of waves, current and wind.
-``dispersion``
-    Exact linear dispersion relation ``omega^2 = g k tanh(k d)`` (eq 98).
-``spectra``
-    One-sided Pierson-Moskowitz (one- and two-parameter) and JONSWAP spectra.
-``components``
-    Borgman equal-energy partition of the spectrum into ``N`` cosines (eqs 96-97, corrected).
-``kinematics``
-    Vectorised numpy reference implementation of linear (Airy) wave kinematics (eqs 99-100)
-    with optional Wheeler stretching.
-``current``, ``wind``
-    Current profile (eq 102) and mean wind profile (eq 101).
-``gusts``
-    NPD (Froya) and API wind spectra, their mean profiles, random-phase gusts (issue 9).
-``current_variation``
-    Ornstein-Uhlenbeck variation and eddy ramp of the surface tidal current (issue 9).
-``drift``, ``drift_bem``
-    Mean wave drift coefficients: the committed table ``data/drift_coefficients.json`` and
-    its interpolation; ``python -m tlp_env.sea.drift_bem`` recomputes it (Capytaine).
-``distribution``, ``climate``
-    Distributions of sea states: the operational :class:`~.distribution.SeaStateDistribution`
-    and the site climate :class:`~.climate.SiteClimate` (storms, eddies).
-
-The model text (equations, sources, what is neglected) is in ``docs/sea.md``.
+``docs/sea.md`` ("Package layout") lists the modules. The model text (equations, sources, what
+is neglected) is there too.
 """
 
 from __future__ import annotations
@@ -109,38 +84,29 @@ __all__ = [
     "PM_B_COEFFICIENT",
     "SPECTRA",
     "STRETCHING_METHODS",
-    "SeaState",
-    "WaveComponents",
-    "WaveKinematics",
-    "current_velocity",
-    "depth_factors",
-    "dispersion",
-    "elevation",
-    "kinematics",
-    "pressure_factor",
-    "spectral_density",
-    "spectral_moment0",
-    "wave_components",
-    "wind_velocity",
-]
-
-# issue 9 additions (not re-exported by the ``tlp_env.sea`` compatibility module)
-__all__ += [
     "WIND_SPECTRA",
     "CurrentRamp",
     "CurrentVariation",
     "GustComponents",
     "GustLevels",
+    "SeaState",
+    "WaveComponents",
+    "WaveKinematics",
     "WindProfile",
     "api_spectrum",
     "api_turbulence_intensity",
     "check_ramp_within",
     "current_profile_parts",
     "current_ramp",
+    "current_velocity",
     "current_velocity_at",
+    "depth_factors",
+    "dispersion",
+    "elevation",
     "gust_components",
     "gust_levels",
     "gust_spectrum",
+    "kinematics",
     "knot_interval",
     "mean_wind_speed",
     "npd_averaging_factor",
@@ -148,12 +114,17 @@ __all__ += [
     "npd_spectrum",
     "npd_turbulence_intensity",
     "point_spectrum",
+    "pressure_factor",
     "profile_mean_speed",
     "ramp_value",
+    "spectral_density",
+    "spectral_moment0",
     "surface_current",
     "surface_current_at_start",
     "tail_components",
     "variance_above",
+    "wave_components",
     "wind_profile",
     "wind_speed_at",
+    "wind_velocity",
 ]
