@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING, Any, NoReturn
 
 import numpy as np
 
-from tlp_env.base.files import atomic_path, refuse_input_as_output
+from tlp_env.base.files import refuse_input_as_output
 from tlp_env.base.paths import check_output_file
 
 from .figure_io import pyplot, save_png
@@ -100,11 +100,7 @@ def plot_distributions(samples: Mapping[str, Sequence[tuple[np.ndarray, np.ndarr
         ax.set_title((title + "\n" if title else "") + "all control steps: median, 1-99 %, max",
                      fontsize=9)
         fig.tight_layout()
-        path = out / fname
-        with atomic_path(path, suffix=".png") as tmp:  # the one writer (tlp_env.base.files)
-            fig.savefig(tmp, dpi=110, format="png")
-        plt.close(fig)
-        paths.append(path)
+        paths.append(save_png(plt, fig, out / fname))
     return paths
 
 
