@@ -258,14 +258,12 @@ PROG = "python -m agents.plots"
 
 
 class _Parser(argparse.ArgumentParser):
-    """An argument parser whose mistakes are one line and status 2."""
+    """An argument parser whose mistakes are a ``ValueError``: one line and status 2 in
+    :func:`main`, like the other bad inputs (``tlp_env.cli.errors.UsageError`` is the
+    layer above ``agents``: not importable here)."""
 
     def error(self, message: str) -> NoReturn:
-        raise _UsageError(message)
-
-
-class _UsageError(Exception):
-    pass
+        raise ValueError(message)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -368,7 +366,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except WriteError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 4
-    except (_UsageError, ValueError) as exc:
+    except ValueError as exc:
         print(f"{PROG}: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
         return 2
     return 0
