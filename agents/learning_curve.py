@@ -28,6 +28,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from tlp_env.base.validation import check_real
+
 from .sea_states import VALIDATION_SEED_START
 
 if TYPE_CHECKING:
@@ -230,14 +232,6 @@ def _same_episodes(runs: Sequence[RunCurve]) -> None:
                                  "one figure takes runs on the same validation episodes")
 
 
-def _index(timesteps: np.ndarray) -> dict[float, int]:
-    """Timestep -> the index of its (first) evaluation."""
-    out: dict[float, int] = {}
-    for i, s in enumerate(timesteps.tolist()):
-        out.setdefault(s, i)
-    return out
-
-
 def curve_groups(runs: Sequence[RunCurve], confidence: float = BAND_CONFIDENCE
                  ) -> list[CurveGroup]:
     """Group runs by ``(algo, residual, lagrangian)`` (first-seen order) and compute each
@@ -263,14 +257,16 @@ def curve_groups(runs: Sequence[RunCurve], confidence: float = BAND_CONFIDENCE
                                  "over seeds takes each seed once")
             seen[run.seed] = run
         members = sorted(members, key=lambda r: r.seed)
-        common = members[0].timesteps
+        common = np.unique(members[0].timesteps)
         for run in members[1:]:
             common = np.intersect1d(common, run.timesteps)
         if common.size == 0:
             raise ValueError(f"the runs of {members[0].group[0]} share no evaluation "
                              "timestep (different --eval-freq or --n-envs)")
-        means = np.array([run.mean[[_index(run.timesteps)[s] for s in common.tolist()]]
-                          for run in members])  # (seeds, k)
+        # (seeds, k): each run at the first of its evaluations at each common timestep
+        means = np.array([run.mean[np.intersect1d(run.timesteps, common,
+                                                  return_indices=True)[1]]
+                          for run in members])
         mean, low, high = seed_band(means, confidence)
         groups.append(CurveGroup(runs=tuple(members), timesteps=common, mean=mean,
                                  low=low, high=high))
@@ -314,11 +310,6 @@ def read_references(path: str | Path) -> dict[str, float]:
     if not isinstance(data, dict) or not data:
         raise ValueError(f"--references {str(p)!r} must be a JSON object {{name: mean return "
                          "per episode}} (or a run.json with validation_references)")
-    out = {}
-    for name, value in data.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value):
-            raise ValueError(f"--references {str(p)!r}: {name!r} must be a finite number "
-                             f"(mean return per episode), got {value!r}")
-        out[str(name)] = float(value)
-    return out
+    return {str(name): check_real(f"--references {str(p)!r}: {name!r}", value,
+                                  rule="a finite number (mean return per episode)")
+            for name, value in data.items()}
