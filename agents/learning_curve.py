@@ -1,20 +1,12 @@
-"""Learning curves of ``tlp train`` runs: the references' validation returns and the groups
-of training seeds with their band (the data of :func:`agents.plots.plot_learning_curves`;
-the figures are :mod:`agents.plots`).
+"""Learning curves of ``tlp train`` runs, the data of :func:`agents.plots.plot_learning_curves`
+(``docs/agents.md``, v1 "Training", "Several training seeds").
 
-A run directory of ``tlp train`` holds ``run.json`` (its ``config``: algorithm, seed, env id
-and kwargs, ``eval_episodes``; ``validation_seeds``; on v1/v2 ``validation_references``) and
-``eval/evaluations.npz`` (SB3's ``EvalCallback``: ``timesteps`` [environment steps] and
-``results``, the return of every validation episode at every evaluation).
-
-Runs are grouped by ``(algo, residual, lagrangian)`` of their config; the runs of a group
-are its training seeds. Every run of one figure must have been evaluated on the same
-validation episodes (env id, env kwargs, validation seeds): the references are drawn once,
-for all of them. At each evaluation every seed's value is the mean return over the
-validation episodes; the band is the **95 % Student-t interval of the mean over seeds**,
-``mean +/- t_{0.975, n-1} s / sqrt(n)`` (``s`` the standard deviation of the per-seed
-means, ddof 1). The validation episodes are the same for every seed, so the band measures
-the spread between trainings, not between sea states. One seed: no band.
+A run directory holds ``run.json`` (``config``, ``validation_seeds``, on v1/v2
+``validation_references``) and ``eval/evaluations.npz`` (SB3's ``EvalCallback``:
+``timesteps`` [environment steps], ``results`` the return of every validation episode at
+every evaluation). Runs are grouped by ``(algo, residual, lagrangian)``; a group's band is
+the 95 % Student-t interval of the mean over its seeds, ``mean +/- t_{0.975, n-1} s /
+sqrt(n)`` (``s`` of the per-seed mean returns, ddof 1; no band with one seed).
 """
 
 from __future__ import annotations

@@ -1,27 +1,18 @@
-"""Figures of the evaluations and trainings (matplotlib, Agg backend; imported when called).
+"""Figures of the evaluations and trainings (matplotlib on Agg, imported when called; each
+PNG written by :func:`agents.figure_io.save_png`). ``docs/agents.md`` shows each figure.
 
-* :func:`plot_distributions`: per policy, the distribution over all steps of ``|surge|``
-  and of the top tension (violins with the median and the 1 / 99 % quantiles), one PNG
-  each: ``offset_distribution.png``, ``tension_distribution.png``.
-* :func:`plot_learning_curve`: the validation return of ``tlp train``'s evaluations
-  (``eval/evaluations.npz``) against the timesteps, with horizontal lines for passive and
-  the best classical controller on the same validation sea states:
-  ``learning_curve.png``.
-* :func:`plot_learning_curves`: several training runs (seeds) of one or more algorithms:
-  per group of seeds the mean validation return with its 95 % t-interval over seeds
-  (:mod:`agents.learning_curve`), each seed as a thin line, the references as lines.
-* :func:`plot_scorecard` (:mod:`agents.scorecard_figure`): the scorecard of ``tlp evaluate
-  --json`` (:mod:`agents.scorecard`):
-  per regime the normalised score of each policy with its 95 % interval, the paired
-  difference from the best deployable controller and the cost against its limit.
+* :func:`plot_distributions`: per policy the ``|surge|`` and top-tension distributions over
+  all steps (``tlp evaluate --plots``: ``offset_distribution.png``, ``tension_distribution.png``);
+* :func:`plot_learning_curve`, :func:`write_learning_curve`: ``tlp train``'s
+  ``learning_curve.png`` (one run against passive and the best classical controller);
+* :func:`plot_learning_curves`: several runs (seeds) with the band over seeds
+  (:mod:`agents.learning_curve`);
+* :func:`plot_scorecard` (:mod:`agents.scorecard_figure`): ``tlp evaluate --json``'s scorecard.
 
-``python -m agents.plots curves RUN_DIR [RUN_DIR ...] --out F.png`` and
-``python -m agents.plots scorecard CARD.json --out F.png`` make the last two
-(:func:`main`: every input and ``--out`` are checked before the work, which for
-``curves`` may include minutes of reference episodes; a mistake is one line
-``python -m agents.plots: error: ...`` and status 2; only ``--out`` is written, an existing
-one refused without ``--force``). :func:`write_learning_curve` is ``tlp train``'s
-single-run ``learning_curve.png``.
+:func:`main` is ``python -m agents.plots {curves,scorecard} ... --out F.png [--force]``:
+every input and ``--out`` are checked before the work; a mistake is one line
+``python -m agents.plots: error: ...`` and status 2; only ``--out`` is written (an
+existing one refused without ``--force``).
 """
 
 from __future__ import annotations
@@ -70,7 +61,8 @@ def plot_distributions(samples: Mapping[str, Sequence[tuple[np.ndarray, np.ndarr
                        out_dir: str | os.PathLike[str], *, watch_circle: float | None = None,
                        tension_still: float | None = None, title: str = "",
                        labels: Mapping[str, str] | None = None) -> list[Path]:
-    """Write the two distribution figures to ``out_dir`` (created) and return their paths.
+    """Write the two distribution figures to ``out_dir`` (created) and return their paths:
+    per policy a violin with its median, the 1-99 % quantiles as a line and the maximum.
 
     :param samples: policy -> per-episode ``(|surge| [m], T_top [N])`` arrays
         (:func:`agents.evaluate.compare`'s ``samples``).
