@@ -111,7 +111,7 @@ def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
     plt = pyplot()
     fig, (ax, ax_d) = plt.subplots(2, 1, figsize=(7.0, 5.6), sharex=True,
                                    gridspec_kw={"height_ratios": (3, 2)})
-    best = max(references.items(), key=lambda kv: kv[1]) if references else None
+    best = max(references, key=references.__getitem__, default=None)
     steps = mean = None
     if evaluations is not None and Path(evaluations).is_file():
         with np.load(evaluations) as data:
@@ -127,11 +127,11 @@ def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
     if best is not None:
-        k_best = list(references).index(best[0]) + 1
-        ax_d.axhline(0.0, color=f"C{k_best}", ls="--", lw=1.2, label=best[0])
+        k_best = list(references).index(best) + 1
+        ax_d.axhline(0.0, color=f"C{k_best}", ls="--", lw=1.2, label=best)
         if mean is not None:
-            ax_d.plot(steps, mean - best[1], marker="o", ms=3, color="C0",
-                      label=f"agent - {best[0]}")
+            ax_d.plot(steps, mean - references[best], marker="o", ms=3, color="C0",
+                      label=f"agent - {best}")
         ax_d.legend(fontsize=8, loc="lower right")
     ax_d.set_ylabel("return - best reference")
     ax_d.set_xlabel("timesteps")
@@ -143,6 +143,12 @@ def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
 
 
 # ---------------------------------------------------------------------------- seeds
+def _best_classical(references: Mapping[str, float]) -> str | None:
+    """The highest reference other than passive (the first of a tie), or None."""
+    return max((k for k in references if k != "passive"), key=references.__getitem__,
+               default=None)
+
+
 def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str]],
                          references: Mapping[str, float] | None,
                          out: str | os.PathLike[str], *, title: str = "") -> Path:
@@ -183,8 +189,7 @@ def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str]],
 def curves_figure(plt: Any, groups: Sequence[Any], references: Mapping[str, float],
                   title: str) -> Any:
     """The figure of :func:`plot_learning_curves` (returned open, for tests to read)."""
-    others = {k: v for k, v in references.items() if k != "passive"}
-    best = max(others.items(), key=lambda kv: kv[1]) if others else None
+    best = _best_classical(references)
     rows = 2 if best is not None else 1
     fig, axes = plt.subplots(rows, 1, figsize=(7.5, 3.4 + 2.4 * rows), sharex=True,
                              squeeze=False, gridspec_kw={"height_ratios": (3, 2)[:rows]})
@@ -206,16 +211,16 @@ def curves_figure(plt: Any, groups: Sequence[Any], references: Mapping[str, floa
     ax.legend(fontsize=7, loc="lower right")
     ax.set_title(title, fontsize=8)
     if best is not None:
-        ax_d = axes[1, 0]
-        k_best = len(groups) + list(references).index(best[0])
-        ax_d.axhline(0.0, color=f"C{k_best}", ls="--", lw=1.1, label=best[0])
+        ax_d, gap = axes[1, 0], references[best]
+        k_best = len(groups) + list(references).index(best)
+        ax_d.axhline(0.0, color=f"C{k_best}", ls="--", lw=1.1, label=best)
         for k, group in enumerate(groups):
-            ax_d.plot(group.timesteps, group.mean - best[1], color=f"C{k}", lw=2.0,
-                      marker="o", ms=3, label=f"{group.name} - {best[0]}")
+            ax_d.plot(group.timesteps, group.mean - gap, color=f"C{k}", lw=2.0,
+                      marker="o", ms=3, label=f"{group.name} - {best}")
             if group.low is not None:
-                ax_d.fill_between(group.timesteps, group.low - best[1], group.high - best[1],
+                ax_d.fill_between(group.timesteps, group.low - gap, group.high - gap,
                                   color=f"C{k}", alpha=0.2, lw=0)
-        ax_d.set_ylabel(f"return - {best[0]}")
+        ax_d.set_ylabel(f"return - {best}")
         ax_d.grid(alpha=0.3)
         ax_d.legend(fontsize=7, loc="lower right")
     axes[-1, 0].set_xlabel("agent steps (tlp train's timesteps: control steps, or "
@@ -230,10 +235,9 @@ def write_learning_curve(config: TrainConfig, out: Path, references: dict[str, f
     from .learning_curve import CURVE_FILE, EVALUATIONS
 
     lines = {"passive": references["passive"]} if "passive" in references else {}
-    others = {k: v for k, v in references.items() if k != "passive"}
-    if others:
-        best = max(others, key=others.__getitem__)
-        lines[f"best classical ({best})"] = others[best]
+    best = _best_classical(references)
+    if best is not None:
+        lines[f"best classical ({best})"] = references[best]
     what = f" + residual on {config.residual}" if config.residual else ""
     try:
         plot_learning_curve(out / EVALUATIONS, lines, out / CURVE_FILE,
