@@ -35,6 +35,7 @@ from .scorecard_figure import plot_scorecard, read_card, scorecard_figure
 
 if TYPE_CHECKING:
     from .config import TrainConfig
+    from .learning_curve import RunCurve
 
 __all__ = ["OFFSET_PNG", "TENSION_PNG", "curves_figure", "main", "plot_distributions",
            "plot_learning_curve", "plot_learning_curves", "plot_scorecard", "read_card",
@@ -149,7 +150,7 @@ def _best_classical(references: Mapping[str, float]) -> str | None:
                default=None)
 
 
-def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str]],
+def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str] | RunCurve],
                          references: Mapping[str, float] | None,
                          out: str | os.PathLike[str], *, title: str = "") -> Path:
     """Write the learning curves of several training runs (seeds) to ``out`` (a PNG).
@@ -163,7 +164,8 @@ def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str]],
     few per episode, invisible on the scale of the spread between sea states).
 
     :param run_dirs: run directories of ``tlp train`` (``run.json``,
-        ``eval/evaluations.npz``), all validated on the same episodes.
+        ``eval/evaluations.npz``) or their :func:`~agents.learning_curve.read_run`, all
+        validated on the same episodes.
     :param references: name -> mean return per validation episode (e.g. passive,
         baseline, damping, lqg on the same sea states); None: the runs'
         ``validation_references`` if they all have them, else no lines.
@@ -172,9 +174,9 @@ def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str]],
     :raises ValueError: one line: a run that cannot be read, runs on different validation
         episodes, a seed twice in a group (:func:`agents.learning_curve.curve_groups`).
     """
-    from .learning_curve import curve_groups, read_run, run_references
+    from .learning_curve import RunCurve, curve_groups, read_run, run_references
 
-    runs = [read_run(d) for d in run_dirs]
+    runs = [d if isinstance(d, RunCurve) else read_run(d) for d in run_dirs]
     groups = curve_groups(runs)
     refs = dict(references) if references is not None else run_references(runs) or {}
     first = runs[0]
@@ -335,7 +337,7 @@ def _curves(args: argparse.Namespace) -> None:
         references = reference_returns(first.env_id, first.env_kwargs, first.episodes,
                                        progress=True, workers=args.workers or
                                        default_workers(), label=f"{PROG} curves")
-    plot_learning_curves(args.runs, references, out, title=args.title)
+    plot_learning_curves(runs, references, out, title=args.title)
     for g in groups:
         band = ("" if g.low is None else
                 f" (95 % t-interval {g.low[-1]:.1f} .. {g.high[-1]:.1f})")
