@@ -119,9 +119,8 @@ def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
             steps, returns = data["timesteps"], np.asarray(data["results"], dtype=float)
         if steps.size:
             mean = returns.mean(axis=1)
-            n = returns.shape[1]
             ax.plot(steps, mean, marker="o", ms=3, color="C0",
-                    label=f"agent (validation, mean of {n})")
+                    label=f"agent (validation, mean of {returns.shape[1]})")
     for k, (name, value) in enumerate(references.items()):
         ax.axhline(value, color=f"C{k + 1}", ls="--", lw=1.2, label=f"{name}: {value:.1f}")
     ax.set_ylabel("return per validation episode")
@@ -153,15 +152,10 @@ def _best_classical(references: Mapping[str, float]) -> str | None:
 def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str] | RunCurve],
                          references: Mapping[str, float] | None,
                          out: str | os.PathLike[str], *, title: str = "") -> Path:
-    """Write the learning curves of several training runs (seeds) to ``out`` (a PNG).
-
-    Runs are grouped by ``(algo, residual, lagrangian)``
-    (:func:`agents.learning_curve.curve_groups`); per group: the mean over seeds of the
-    mean validation return per episode against the environment steps, its 95 % Student-t
-    interval over seeds as a band (none with one seed: the legend says so) and every seed
-    as a thin line. The references are horizontal lines; below, each group's mean (and
-    band) minus the best reference other than passive (the differences that matter are a
-    few per episode, invisible on the scale of the spread between sea states).
+    """Write the learning curves of several training runs (seeds) to ``out`` (a PNG): per
+    group of :func:`agents.learning_curve.curve_groups` its mean, band and seeds, the
+    references as lines; below, the groups minus the best reference other than passive
+    (``docs/agents.md``, v1 "Training", "Several training seeds").
 
     :param run_dirs: run directories of ``tlp train`` (``run.json``,
         ``eval/evaluations.npz``) or their :func:`~agents.learning_curve.read_run`, all

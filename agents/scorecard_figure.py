@@ -46,15 +46,11 @@ def read_card(card: str | os.PathLike[str] | Mapping[str, Any]
 
 def plot_scorecard(card: str | os.PathLike[str] | Mapping[str, Any],
                    out: str | os.PathLike[str]) -> Path:
-    """Write the scorecard as a figure to ``out`` (a PNG).
-
-    Top: per regime (then all episodes, then the site-weighted score) the normalised score
-    of every policy (passive 0, the top reference 1, both drawn as lines) with its paired
-    stratified bootstrap 95 % interval as error bars, on a symlog axis (linear in [-1, 1],
-    logarithmic beyond: a controller that chatters scores -50 where the others lie in
-    [0, 1]). Below left: the paired difference of the mean return per episode from the
-    best deployable controller, with its interval; below right: the mean cost per episode
-    [s] with its interval, the limit as a line, and the episodes over it.
+    """Write the scorecard as a figure to ``out`` (a PNG): per regime, all episodes and
+    site-weighted, each policy's normalised score with its interval (symlog axis); below,
+    the paired difference from the best deployable controller [return per episode] and
+    the cost [s per episode] against its limit (``docs/agents.md``, "Evaluation", "The
+    scorecard as a figure").
 
     :param card: ``tlp evaluate --json``'s file (``{policies, scorecard, metadata}``) or
         that dict.
