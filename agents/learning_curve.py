@@ -22,7 +22,7 @@ import numpy as np
 
 from tlp_env.base.validation import check_real
 
-from .sea_states import VALIDATION_SEED_START
+from .constants import VALIDATION_SEED_START
 
 if TYPE_CHECKING:
     from .config import TrainConfig

@@ -31,11 +31,21 @@ from tlp_env.base.files import refuse_input_as_output
 from tlp_env.base.paths import check_output_file
 
 from .figure_io import pyplot, save_png
+from .learning_curve import (
+    CURVE_FILE,
+    EVALUATIONS,
+    RUN_FILE,
+    RunCurve,
+    curve_groups,
+    read_references,
+    read_run,
+    reference_returns,
+    run_references,
+)
 from .scorecard_figure import plot_scorecard, read_card, scorecard_figure
 
 if TYPE_CHECKING:
     from .config import TrainConfig
-    from .learning_curve import RunCurve
 
 __all__ = ["OFFSET_PNG", "TENSION_PNG", "curves_figure", "main", "plot_distributions",
            "plot_learning_curve", "plot_learning_curves", "plot_scorecard", "read_card",
@@ -168,8 +178,6 @@ def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str] | RunCurve],
     :raises ValueError: one line: a run that cannot be read, runs on different validation
         episodes, a seed twice in a group (:func:`agents.learning_curve.curve_groups`).
     """
-    from .learning_curve import RunCurve, curve_groups, read_run, run_references
-
     runs = [d if isinstance(d, RunCurve) else read_run(d) for d in run_dirs]
     groups = curve_groups(runs)
     refs = dict(references) if references is not None else run_references(runs) or {}
@@ -228,8 +236,6 @@ def curves_figure(plt: Any, groups: Sequence[Any], references: Mapping[str, floa
 def write_learning_curve(config: TrainConfig, out: Path, references: dict[str, float]
                          ) -> str | None:
     """Write ``learning_curve.png`` (None if matplotlib is missing: a note on stderr)."""
-    from .learning_curve import CURVE_FILE, EVALUATIONS
-
     lines = {"passive": references["passive"]} if "passive" in references else {}
     best = _best_classical(references)
     if best is not None:
@@ -307,12 +313,10 @@ def _check_out(out: str, force: bool, inputs: dict[str, str]) -> Path:
 
 
 def _curves(args: argparse.Namespace) -> None:
-    from .learning_curve import curve_groups, read_references, read_run, reference_returns
-
     runs = [read_run(d) for d in args.runs]  # every run read and checked before the work
     groups = curve_groups(runs)
     inputs = {f"{r.path / name}": str(r.path / name) for r in runs
-              for name in ("run.json", "eval/evaluations.npz")}
+              for name in (RUN_FILE, EVALUATIONS)}
     if args.references:
         inputs["--references"] = args.references
     out = _check_out(args.out, args.force, inputs)
