@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -20,8 +21,6 @@ def read_card(card: str | os.PathLike[str] | Mapping[str, Any]
     :raises ValueError: one line naming the file: unreadable, not JSON, no ``scorecard``
         with ``policies``, a policy without its ``all`` score.
     """
-    import json
-
     where = "the scorecard"
     if isinstance(card, Mapping):
         data: Any = card
@@ -84,9 +83,8 @@ def scorecard_figure(plt: Any, sc: Mapping[str, Any], meta: Mapping[str, Any]) -
     columns = [*counts, "all"] + (["site"] if any("site" in e for e in policies.values())
                                   else [])
     n_all = next((e["all"].get("n") for e in policies.values() if e["all"].get("n")), None)
-    ticks = [f"{g}\n(n={counts[g]})" if g in counts else
-             (f"all\n(n={n_all})" if g == "all" and n_all else
-              "site-\nweighted" if g == "site" else g) for g in columns]
+    ticks = {"all": f"all\n(n={n_all})" if n_all else "all", "site": "site-\nweighted",
+             **{g: f"{g}\n(n={n})" for g, n in counts.items()}}  # a regime's name first
     fig = plt.figure(figsize=(max(9.0, 1.3 * len(columns) + 2.5), 8.0))
     grid = fig.add_gridspec(2, 2, height_ratios=(3, 2))
     ax = fig.add_subplot(grid[0, :])
@@ -110,7 +108,7 @@ def scorecard_figure(plt: Any, sc: Mapping[str, Any], meta: Mapping[str, Any]) -
             for v in (e[g].get("mean"), *(e[g].get("ci") or ())) if v is not None]
     ax.set_ylim(1.3 * min(min(ends, default=0.0), -1.0) - 0.5,
                 10.0 * max(max(ends, default=1.0), 1.0))  # room above 1 for the legend
-    ax.set_xticks(range(len(columns)), ticks, fontsize=8)
+    ax.set_xticks(range(len(columns)), [ticks[g] for g in columns], fontsize=8)
     for i in range(1, len(columns)):
         ax.axvline(i - 0.5, color="0.85", lw=0.6)
     ax.set_xlim(-0.5, len(columns) - 0.5)
@@ -137,7 +135,7 @@ def scorecard_figure(plt: Any, sc: Mapping[str, Any], meta: Mapping[str, Any]) -
                           xytext=(5, 3), fontsize=7)
         cost = entry.get("cost")
         if _errorbar(ax_c, j, cost, **style[name]):
-            limit = cost.get("limit") if cost.get("limit") is not None else limit
+            limit = limit if cost.get("limit") is None else cost["limit"]
             over = cost.get("episodes_over_limit")
             if over is not None and entry["all"].get("n"):
                 ax_c.annotate(f"{over}/{entry['all']['n']} over", (j, cost["mean"]),
