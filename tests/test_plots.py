@@ -177,6 +177,31 @@ def test_references_of_the_runs_must_agree(tmp_path):
     assert read_references(dirs[0] / "run.json") == REFS
 
 
+def test_tlp_trains_curve_draws_passive_the_best_classical_and_the_agent_minus_it(
+        tmp_path, monkeypatch):
+    from types import SimpleNamespace
+
+    import agents.plots as plots
+
+    figures = []  # the figure, kept open instead of written
+    monkeypatch.setattr(plots, "save_png", lambda _plt, fig, path: figures.append(fig) or path)
+    run = write_run(tmp_path / "run", np.array([[-900.0, -880.0], [-850.0, -830.0]]))
+    config = SimpleNamespace(algo="td3", residual="lqg", env_id=V2, eval_episodes=2)
+    refs = {"passive": -1000.0, "damping": -845.0, "lqg": -845.0, "baseline": -850.0}
+    assert plots.write_learning_curve(config, run, refs) == "learning_curve.png"
+    [fig] = figures
+    ax, ax_d = fig.axes
+    assert ax.get_title() == f"td3 + residual on lqg, {V2}: 2 validation sea states"
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "agent (validation, mean of 2)", "passive: -1000.0",
+        "best classical (damping): -845.0"]  # of a tie the first; baseline is lower
+    assert [t.get_text() for t in ax_d.get_legend().get_texts()] == [
+        "best classical (damping)", "agent - best classical (damping)"]
+    # means -890 and -840 minus -845: exact in binary floating point
+    np.testing.assert_array_equal(ax_d.lines[1].get_ydata(), [-45.0, 5.0])
+    plt.close(fig)
+
+
 # ---------------------------------------------------------------------------- scorecard
 def synthetic_card() -> dict:
     rng = np.random.default_rng(3)
