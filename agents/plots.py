@@ -107,6 +107,12 @@ def plot_distributions(samples: Mapping[str, Sequence[tuple[np.ndarray, np.ndarr
     return paths
 
 
+def _best_classical(references: Mapping[str, float]) -> str | None:
+    """The highest reference other than passive (the first of a tie), or None."""
+    return max((k for k in references if k != "passive"), key=references.__getitem__,
+               default=None)
+
+
 def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
                         references: Mapping[str, float], path: str | os.PathLike[str], *,
                         title: str = "") -> Path:
@@ -153,12 +159,6 @@ def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
 
 
 # ---------------------------------------------------------------------------- seeds
-def _best_classical(references: Mapping[str, float]) -> str | None:
-    """The highest reference other than passive (the first of a tie), or None."""
-    return max((k for k in references if k != "passive"), key=references.__getitem__,
-               default=None)
-
-
 def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str] | RunCurve],
                          references: Mapping[str, float] | None,
                          out: str | os.PathLike[str], *, title: str = "") -> Path:
@@ -235,7 +235,10 @@ def curves_figure(plt: Any, groups: Sequence[Any], references: Mapping[str, floa
 
 def write_learning_curve(config: TrainConfig, out: Path, references: dict[str, float]
                          ) -> str | None:
-    """Write ``learning_curve.png`` (None if matplotlib is missing: a note on stderr)."""
+    """Write ``learning_curve.png`` in the run directory ``out`` from its
+    ``eval/evaluations.npz`` and return its name (None if matplotlib is missing: a note on
+    stderr). ``references``: name -> mean return per validation episode; passive and the
+    best other one are drawn."""
     lines = {"passive": references["passive"]} if "passive" in references else {}
     best = _best_classical(references)
     if best is not None:
