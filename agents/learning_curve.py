@@ -11,7 +11,6 @@ sqrt(n)`` (``s`` of the per-seed mean returns, ddof 1; no band with one seed).
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -23,6 +22,7 @@ import numpy as np
 from tlp_env.base.validation import check_real
 
 from .constants import VALIDATION_SEED_START
+from .figure_io import read_json
 
 if TYPE_CHECKING:
     from .config import TrainConfig
@@ -115,12 +115,9 @@ def read_run(path: str | Path) -> RunCurve:
     run = Path(path)
     if not run.is_dir():
         raise _bad(run, "is not a directory (a run directory of tlp train)")
-    try:
-        record = json.loads((run / RUN_FILE).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise _bad(run, f"has no {RUN_FILE} (not a run directory of tlp train)") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise _bad(run, f"{RUN_FILE} cannot be read: {exc}") from None
+    if not (run / RUN_FILE).exists():
+        raise _bad(run, f"has no {RUN_FILE} (not a run directory of tlp train)")
+    record = read_json(run / RUN_FILE, f"run {str(run)!r}: {RUN_FILE}")
     config = record.get("config") if isinstance(record, dict) else None
     if not isinstance(config, dict) or not isinstance(config.get("algo"), str):
         raise _bad(run, f"{RUN_FILE} has no config with an algo")
@@ -293,10 +290,7 @@ def read_references(path: str | Path) -> dict[str, float]:
         object, a value that is not a finite number.
     """
     p = Path(path)
-    try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"--references {str(p)!r} cannot be read: {exc}") from None
+    data = read_json(p, f"--references {str(p)!r}")
     if isinstance(data, dict) and isinstance(data.get("validation_references"), dict):
         data = data["validation_references"]
     if not isinstance(data, dict) or not data:

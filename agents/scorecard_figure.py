@@ -3,13 +3,12 @@
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from .figure_io import pyplot, save_png
+from .figure_io import pyplot, read_json, save_png
 
 __all__ = ["plot_scorecard", "read_card", "scorecard_figure"]
 
@@ -26,10 +25,7 @@ def read_card(card: str | os.PathLike[str] | Mapping[str, Any]
         data: Any = card
     else:
         where = repr(str(card))
-        try:
-            data = json.loads(Path(card).read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise ValueError(f"{where} cannot be read: {exc}") from None
+        data = read_json(card, where)
     sc = data.get("scorecard") if isinstance(data, Mapping) else None
     policies = sc.get("policies") if isinstance(sc, Mapping) else None
     if not isinstance(policies, Mapping) or not policies:
