@@ -1,25 +1,16 @@
-"""Learning curves of ``tlp train`` runs: the references' validation returns and the groups
-of training seeds with their band (the data of :func:`agents.plots.plot_learning_curves`;
-the figures are :mod:`agents.plots`).
+"""Learning curves of ``tlp train`` runs, the data of :func:`agents.plots.plot_learning_curves`
+(``docs/agents.md``, v1 "Training", "Several training seeds").
 
-A run directory of ``tlp train`` holds ``run.json`` (its ``config``: algorithm, seed, env id
-and kwargs, ``eval_episodes``; ``validation_seeds``; on v1/v2 ``validation_references``) and
-``eval/evaluations.npz`` (SB3's ``EvalCallback``: ``timesteps`` [environment steps] and
-``results``, the return of every validation episode at every evaluation).
-
-Runs are grouped by ``(algo, residual, lagrangian)`` of their config; the runs of a group
-are its training seeds. Every run of one figure must have been evaluated on the same
-validation episodes (env id, env kwargs, validation seeds): the references are drawn once,
-for all of them. At each evaluation every seed's value is the mean return over the
-validation episodes; the band is the **95 % Student-t interval of the mean over seeds**,
-``mean +/- t_{0.975, n-1} s / sqrt(n)`` (``s`` the standard deviation of the per-seed
-means, ddof 1). The validation episodes are the same for every seed, so the band measures
-the spread between trainings, not between sea states. One seed: no band.
+A run directory holds ``run.json`` (``config``, ``validation_seeds``, on v1/v2
+``validation_references``) and ``eval/evaluations.npz`` (SB3's ``EvalCallback``:
+``timesteps`` [environment steps], ``results`` the return of every validation episode at
+every evaluation). Runs are grouped by ``(algo, residual, lagrangian)``; a group's band is
+the 95 % Student-t interval of the mean over its seeds, ``mean +/- t_{0.975, n-1} s /
+sqrt(n)`` (``s`` of the per-seed mean returns, ddof 1; no band with one seed).
 """
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -28,7 +19,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .sea_states import VALIDATION_SEED_START
+from tlp_env.base.validation import check_real
+
+from .constants import VALIDATION_SEED_START
+from .figure_io import read_json
 
 if TYPE_CHECKING:
     from .config import TrainConfig
@@ -121,12 +115,9 @@ def read_run(path: str | Path) -> RunCurve:
     run = Path(path)
     if not run.is_dir():
         raise _bad(run, "is not a directory (a run directory of tlp train)")
-    try:
-        record = json.loads((run / RUN_FILE).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise _bad(run, f"has no {RUN_FILE} (not a run directory of tlp train)") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise _bad(run, f"{RUN_FILE} cannot be read: {exc}") from None
+    if not (run / RUN_FILE).exists():
+        raise _bad(run, f"has no {RUN_FILE} (not a run directory of tlp train)")
+    record = read_json(run / RUN_FILE, f"run {str(run)!r}: {RUN_FILE}")
     config = record.get("config") if isinstance(record, dict) else None
     if not isinstance(config, dict) or not isinstance(config.get("algo"), str):
         raise _bad(run, f"{RUN_FILE} has no config with an algo")
@@ -230,14 +221,6 @@ def _same_episodes(runs: Sequence[RunCurve]) -> None:
                                  "one figure takes runs on the same validation episodes")
 
 
-def _index(timesteps: np.ndarray) -> dict[float, int]:
-    """Timestep -> the index of its (first) evaluation."""
-    out: dict[float, int] = {}
-    for i, s in enumerate(timesteps.tolist()):
-        out.setdefault(s, i)
-    return out
-
-
 def curve_groups(runs: Sequence[RunCurve], confidence: float = BAND_CONFIDENCE
                  ) -> list[CurveGroup]:
     """Group runs by ``(algo, residual, lagrangian)`` (first-seen order) and compute each
@@ -263,14 +246,16 @@ def curve_groups(runs: Sequence[RunCurve], confidence: float = BAND_CONFIDENCE
                                  "over seeds takes each seed once")
             seen[run.seed] = run
         members = sorted(members, key=lambda r: r.seed)
-        common = members[0].timesteps
+        common = np.unique(members[0].timesteps)
         for run in members[1:]:
             common = np.intersect1d(common, run.timesteps)
         if common.size == 0:
             raise ValueError(f"the runs of {members[0].group[0]} share no evaluation "
                              "timestep (different --eval-freq or --n-envs)")
-        means = np.array([run.mean[[_index(run.timesteps)[s] for s in common.tolist()]]
-                          for run in members])  # (seeds, k)
+        # (seeds, k): each run at the first of its evaluations at each common timestep
+        means = np.array([run.mean[np.intersect1d(run.timesteps, common,
+                                                  return_indices=True)[1]]
+                          for run in members])
         mean, low, high = seed_band(means, confidence)
         groups.append(CurveGroup(runs=tuple(members), timesteps=common, mean=mean,
                                  low=low, high=high))
@@ -305,20 +290,12 @@ def read_references(path: str | Path) -> dict[str, float]:
         object, a value that is not a finite number.
     """
     p = Path(path)
-    try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"--references {str(p)!r} cannot be read: {exc}") from None
+    data = read_json(p, f"--references {str(p)!r}")
     if isinstance(data, dict) and isinstance(data.get("validation_references"), dict):
         data = data["validation_references"]
     if not isinstance(data, dict) or not data:
         raise ValueError(f"--references {str(p)!r} must be a JSON object {{name: mean return "
                          "per episode}} (or a run.json with validation_references)")
-    out = {}
-    for name, value in data.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value):
-            raise ValueError(f"--references {str(p)!r}: {name!r} must be a finite number "
-                             f"(mean return per episode), got {value!r}")
-        out[str(name)] = float(value)
-    return out
+    return {str(name): check_real(f"--references {str(p)!r}: {name!r}", value,
+                                  rule="a finite number (mean return per episode)")
+            for name, value in data.items()}

@@ -1,27 +1,18 @@
-"""Figures of the evaluations and trainings (matplotlib, Agg backend; imported when called).
+"""Figures of the evaluations and trainings (matplotlib on Agg, imported when called; each
+PNG written by :func:`agents.figure_io.save_png`). ``docs/agents.md`` shows each figure.
 
-* :func:`plot_distributions`: per policy, the distribution over all steps of ``|surge|``
-  and of the top tension (violins with the median and the 1 / 99 % quantiles), one PNG
-  each: ``offset_distribution.png``, ``tension_distribution.png``.
-* :func:`plot_learning_curve`: the validation return of ``tlp train``'s evaluations
-  (``eval/evaluations.npz``) against the timesteps, with horizontal lines for passive and
-  the best classical controller on the same validation sea states:
-  ``learning_curve.png``.
-* :func:`plot_learning_curves`: several training runs (seeds) of one or more algorithms:
-  per group of seeds the mean validation return with its 95 % t-interval over seeds
-  (:mod:`agents.learning_curve`), each seed as a thin line, the references as lines.
-* :func:`plot_scorecard` (:mod:`agents.scorecard_figure`): the scorecard of ``tlp evaluate
-  --json`` (:mod:`agents.scorecard`):
-  per regime the normalised score of each policy with its 95 % interval, the paired
-  difference from the best deployable controller and the cost against its limit.
+* :func:`plot_distributions`: per policy the ``|surge|`` and top-tension distributions over
+  all steps (``tlp evaluate --plots``: ``offset_distribution.png``, ``tension_distribution.png``);
+* :func:`plot_learning_curve`, :func:`write_learning_curve`: ``tlp train``'s
+  ``learning_curve.png`` (one run against passive and the best classical controller);
+* :func:`plot_learning_curves`: several runs (seeds) with the band over seeds
+  (:mod:`agents.learning_curve`);
+* :func:`plot_scorecard` (:mod:`agents.scorecard_figure`): ``tlp evaluate --json``'s scorecard.
 
-``python -m agents.plots curves RUN_DIR [RUN_DIR ...] --out F.png`` and
-``python -m agents.plots scorecard CARD.json --out F.png`` make the last two
-(:func:`main`: every input and ``--out`` are checked before the work, which for
-``curves`` may include minutes of reference episodes; a mistake is one line
-``python -m agents.plots: error: ...`` and status 2; only ``--out`` is written, an existing
-one refused without ``--force``). :func:`write_learning_curve` is ``tlp train``'s
-single-run ``learning_curve.png``.
+:func:`main` is ``python -m agents.plots {curves,scorecard} ... --out F.png [--force]``:
+every input and ``--out`` are checked before the work; a mistake is one line
+``python -m agents.plots: error: ...`` and status 2; only ``--out`` is written (an
+existing one refused without ``--force``).
 """
 
 from __future__ import annotations
@@ -36,10 +27,21 @@ from typing import TYPE_CHECKING, Any, NoReturn
 
 import numpy as np
 
-from tlp_env.base.files import atomic_path, refuse_input_as_output
+from tlp_env.base.files import refuse_input_as_output
 from tlp_env.base.paths import check_output_file
 
 from .figure_io import pyplot, save_png
+from .learning_curve import (
+    CURVE_FILE,
+    EVALUATIONS,
+    RUN_FILE,
+    RunCurve,
+    curve_groups,
+    read_references,
+    read_run,
+    reference_returns,
+    run_references,
+)
 from .scorecard_figure import plot_scorecard, read_card, scorecard_figure
 
 if TYPE_CHECKING:
@@ -70,7 +72,8 @@ def plot_distributions(samples: Mapping[str, Sequence[tuple[np.ndarray, np.ndarr
                        out_dir: str | os.PathLike[str], *, watch_circle: float | None = None,
                        tension_still: float | None = None, title: str = "",
                        labels: Mapping[str, str] | None = None) -> list[Path]:
-    """Write the two distribution figures to ``out_dir`` (created) and return their paths.
+    """Write the two distribution figures to ``out_dir`` (created) and return their paths:
+    per policy a violin with its median, the 1-99 % quantiles as a line and the maximum.
 
     :param samples: policy -> per-episode ``(|surge| [m], T_top [N])`` arrays
         (:func:`agents.evaluate.compare`'s ``samples``).
@@ -100,12 +103,14 @@ def plot_distributions(samples: Mapping[str, Sequence[tuple[np.ndarray, np.ndarr
         ax.set_title((title + "\n" if title else "") + "all control steps: median, 1-99 %, max",
                      fontsize=9)
         fig.tight_layout()
-        path = out / fname
-        with atomic_path(path, suffix=".png") as tmp:  # the one writer (tlp_env.base.files)
-            fig.savefig(tmp, dpi=110, format="png")
-        plt.close(fig)
-        paths.append(path)
+        paths.append(save_png(plt, fig, out / fname))
     return paths
+
+
+def _best_classical(references: Mapping[str, float]) -> str | None:
+    """The highest reference other than passive (the first of a tie), or None."""
+    return max((k for k in references if k != "passive"), key=references.__getitem__,
+               default=None)
 
 
 def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
@@ -123,27 +128,26 @@ def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
     plt = pyplot()
     fig, (ax, ax_d) = plt.subplots(2, 1, figsize=(7.0, 5.6), sharex=True,
                                    gridspec_kw={"height_ratios": (3, 2)})
-    best = max(references.items(), key=lambda kv: kv[1]) if references else None
+    best = max(references, key=references.__getitem__, default=None)
     steps = mean = None
     if evaluations is not None and Path(evaluations).is_file():
         with np.load(evaluations) as data:
             steps, returns = data["timesteps"], np.asarray(data["results"], dtype=float)
         if steps.size:
             mean = returns.mean(axis=1)
-            n = returns.shape[1]
             ax.plot(steps, mean, marker="o", ms=3, color="C0",
-                    label=f"agent (validation, mean of {n})")
+                    label=f"agent (validation, mean of {returns.shape[1]})")
     for k, (name, value) in enumerate(references.items()):
         ax.axhline(value, color=f"C{k + 1}", ls="--", lw=1.2, label=f"{name}: {value:.1f}")
     ax.set_ylabel("return per validation episode")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
     if best is not None:
-        k_best = list(references).index(best[0]) + 1
-        ax_d.axhline(0.0, color=f"C{k_best}", ls="--", lw=1.2, label=best[0])
+        k_best = list(references).index(best) + 1
+        ax_d.axhline(0.0, color=f"C{k_best}", ls="--", lw=1.2, label=best)
         if mean is not None:
-            ax_d.plot(steps, mean - best[1], marker="o", ms=3, color="C0",
-                      label=f"agent - {best[0]}")
+            ax_d.plot(steps, mean - references[best], marker="o", ms=3, color="C0",
+                      label=f"agent - {best}")
         ax_d.legend(fontsize=8, loc="lower right")
     ax_d.set_ylabel("return - best reference")
     ax_d.set_xlabel("timesteps")
@@ -155,21 +159,17 @@ def plot_learning_curve(evaluations: str | os.PathLike[str] | None,
 
 
 # ---------------------------------------------------------------------------- seeds
-def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str]],
+def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str] | RunCurve],
                          references: Mapping[str, float] | None,
                          out: str | os.PathLike[str], *, title: str = "") -> Path:
-    """Write the learning curves of several training runs (seeds) to ``out`` (a PNG).
-
-    Runs are grouped by ``(algo, residual, lagrangian)``
-    (:func:`agents.learning_curve.curve_groups`); per group: the mean over seeds of the
-    mean validation return per episode against the environment steps, its 95 % Student-t
-    interval over seeds as a band (none with one seed: the legend says so) and every seed
-    as a thin line. The references are horizontal lines; below, each group's mean (and
-    band) minus the best reference other than passive (the differences that matter are a
-    few per episode, invisible on the scale of the spread between sea states).
+    """Write the learning curves of several training runs (seeds) to ``out`` (a PNG): per
+    group of :func:`agents.learning_curve.curve_groups` its mean, band and seeds, the
+    references as lines; below, the groups minus the best reference other than passive
+    (``docs/agents.md``, v1 "Training", "Several training seeds").
 
     :param run_dirs: run directories of ``tlp train`` (``run.json``,
-        ``eval/evaluations.npz``), all validated on the same episodes.
+        ``eval/evaluations.npz``) or their :func:`~agents.learning_curve.read_run`, all
+        validated on the same episodes.
     :param references: name -> mean return per validation episode (e.g. passive,
         baseline, damping, lqg on the same sea states); None: the runs'
         ``validation_references`` if they all have them, else no lines.
@@ -178,9 +178,7 @@ def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str]],
     :raises ValueError: one line: a run that cannot be read, runs on different validation
         episodes, a seed twice in a group (:func:`agents.learning_curve.curve_groups`).
     """
-    from .learning_curve import curve_groups, read_run, run_references
-
-    runs = [read_run(d) for d in run_dirs]
+    runs = [d if isinstance(d, RunCurve) else read_run(d) for d in run_dirs]
     groups = curve_groups(runs)
     refs = dict(references) if references is not None else run_references(runs) or {}
     first = runs[0]
@@ -195,8 +193,7 @@ def plot_learning_curves(run_dirs: Sequence[str | os.PathLike[str]],
 def curves_figure(plt: Any, groups: Sequence[Any], references: Mapping[str, float],
                   title: str) -> Any:
     """The figure of :func:`plot_learning_curves` (returned open, for tests to read)."""
-    others = {k: v for k, v in references.items() if k != "passive"}
-    best = max(others.items(), key=lambda kv: kv[1]) if others else None
+    best = _best_classical(references)
     rows = 2 if best is not None else 1
     fig, axes = plt.subplots(rows, 1, figsize=(7.5, 3.4 + 2.4 * rows), sharex=True,
                              squeeze=False, gridspec_kw={"height_ratios": (3, 2)[:rows]})
@@ -218,16 +215,16 @@ def curves_figure(plt: Any, groups: Sequence[Any], references: Mapping[str, floa
     ax.legend(fontsize=7, loc="lower right")
     ax.set_title(title, fontsize=8)
     if best is not None:
-        ax_d = axes[1, 0]
-        k_best = len(groups) + list(references).index(best[0])
-        ax_d.axhline(0.0, color=f"C{k_best}", ls="--", lw=1.1, label=best[0])
+        ax_d, gap = axes[1, 0], references[best]
+        k_best = len(groups) + list(references).index(best)
+        ax_d.axhline(0.0, color=f"C{k_best}", ls="--", lw=1.1, label=best)
         for k, group in enumerate(groups):
-            ax_d.plot(group.timesteps, group.mean - best[1], color=f"C{k}", lw=2.0,
-                      marker="o", ms=3, label=f"{group.name} - {best[0]}")
+            ax_d.plot(group.timesteps, group.mean - gap, color=f"C{k}", lw=2.0,
+                      marker="o", ms=3, label=f"{group.name} - {best}")
             if group.low is not None:
-                ax_d.fill_between(group.timesteps, group.low - best[1], group.high - best[1],
+                ax_d.fill_between(group.timesteps, group.low - gap, group.high - gap,
                                   color=f"C{k}", alpha=0.2, lw=0)
-        ax_d.set_ylabel(f"return - {best[0]}")
+        ax_d.set_ylabel(f"return - {best}")
         ax_d.grid(alpha=0.3)
         ax_d.legend(fontsize=7, loc="lower right")
     axes[-1, 0].set_xlabel("agent steps (tlp train's timesteps: control steps, or "
@@ -238,14 +235,14 @@ def curves_figure(plt: Any, groups: Sequence[Any], references: Mapping[str, floa
 
 def write_learning_curve(config: TrainConfig, out: Path, references: dict[str, float]
                          ) -> str | None:
-    """Write ``learning_curve.png`` (None if matplotlib is missing: a note on stderr)."""
-    from .learning_curve import CURVE_FILE, EVALUATIONS
-
+    """Write ``learning_curve.png`` in the run directory ``out`` from its
+    ``eval/evaluations.npz`` and return its name (None if matplotlib is missing: a note on
+    stderr). ``references``: name -> mean return per validation episode; passive and the
+    best other one are drawn."""
     lines = {"passive": references["passive"]} if "passive" in references else {}
-    others = {k: v for k, v in references.items() if k != "passive"}
-    if others:
-        best = max(others, key=others.__getitem__)
-        lines[f"best classical ({best})"] = others[best]
+    best = _best_classical(references)
+    if best is not None:
+        lines[f"best classical ({best})"] = references[best]
     what = f" + residual on {config.residual}" if config.residual else ""
     try:
         plot_learning_curve(out / EVALUATIONS, lines, out / CURVE_FILE,
@@ -262,14 +259,12 @@ PROG = "python -m agents.plots"
 
 
 class _Parser(argparse.ArgumentParser):
-    """An argument parser whose mistakes are one line and status 2."""
+    """An argument parser whose mistakes are a ``ValueError``: one line and status 2 in
+    :func:`main`, like the other bad inputs (``tlp_env.cli.errors.UsageError`` is the
+    layer above ``agents``: not importable here)."""
 
     def error(self, message: str) -> NoReturn:
-        raise _UsageError(message)
-
-
-class _UsageError(Exception):
-    pass
+        raise ValueError(message)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -321,12 +316,10 @@ def _check_out(out: str, force: bool, inputs: dict[str, str]) -> Path:
 
 
 def _curves(args: argparse.Namespace) -> None:
-    from .learning_curve import curve_groups, read_references, read_run, reference_returns
-
     runs = [read_run(d) for d in args.runs]  # every run read and checked before the work
     groups = curve_groups(runs)
     inputs = {f"{r.path / name}": str(r.path / name) for r in runs
-              for name in ("run.json", "eval/evaluations.npz")}
+              for name in (RUN_FILE, EVALUATIONS)}
     if args.references:
         inputs["--references"] = args.references
     out = _check_out(args.out, args.force, inputs)
@@ -345,7 +338,7 @@ def _curves(args: argparse.Namespace) -> None:
         references = reference_returns(first.env_id, first.env_kwargs, first.episodes,
                                        progress=True, workers=args.workers or
                                        default_workers(), label=f"{PROG} curves")
-    plot_learning_curves(args.runs, references, out, title=args.title)
+    plot_learning_curves(runs, references, out, title=args.title)
     for g in groups:
         band = ("" if g.low is None else
                 f" (95 % t-interval {g.low[-1]:.1f} .. {g.high[-1]:.1f})")
@@ -372,7 +365,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except WriteError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 4
-    except (_UsageError, ValueError) as exc:
+    except ValueError as exc:
         print(f"{PROG}: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
         return 2
     return 0

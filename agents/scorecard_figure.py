@@ -8,7 +8,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from .figure_io import pyplot, save_png
+from .figure_io import pyplot, read_json, save_png
 
 __all__ = ["plot_scorecard", "read_card", "scorecard_figure"]
 
@@ -20,17 +20,12 @@ def read_card(card: str | os.PathLike[str] | Mapping[str, Any]
     :raises ValueError: one line naming the file: unreadable, not JSON, no ``scorecard``
         with ``policies``, a policy without its ``all`` score.
     """
-    import json
-
     where = "the scorecard"
     if isinstance(card, Mapping):
         data: Any = card
     else:
         where = repr(str(card))
-        try:
-            data = json.loads(Path(card).read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise ValueError(f"{where} cannot be read: {exc}") from None
+        data = read_json(card, where)
     sc = data.get("scorecard") if isinstance(data, Mapping) else None
     policies = sc.get("policies") if isinstance(sc, Mapping) else None
     if not isinstance(policies, Mapping) or not policies:
@@ -46,15 +41,11 @@ def read_card(card: str | os.PathLike[str] | Mapping[str, Any]
 
 def plot_scorecard(card: str | os.PathLike[str] | Mapping[str, Any],
                    out: str | os.PathLike[str]) -> Path:
-    """Write the scorecard as a figure to ``out`` (a PNG).
-
-    Top: per regime (then all episodes, then the site-weighted score) the normalised score
-    of every policy (passive 0, the top reference 1, both drawn as lines) with its paired
-    stratified bootstrap 95 % interval as error bars, on a symlog axis (linear in [-1, 1],
-    logarithmic beyond: a controller that chatters scores -50 where the others lie in
-    [0, 1]). Below left: the paired difference of the mean return per episode from the
-    best deployable controller, with its interval; below right: the mean cost per episode
-    [s] with its interval, the limit as a line, and the episodes over it.
+    """Write the scorecard as a figure to ``out`` (a PNG): per regime, all episodes and
+    site-weighted, each policy's normalised score with its interval (symlog axis); below,
+    the paired difference from the best deployable controller [return per episode] and
+    the cost [s per episode] against its limit (``docs/agents.md``, "Evaluation", "The
+    scorecard as a figure").
 
     :param card: ``tlp evaluate --json``'s file (``{policies, scorecard, metadata}``) or
         that dict.
@@ -88,9 +79,8 @@ def scorecard_figure(plt: Any, sc: Mapping[str, Any], meta: Mapping[str, Any]) -
     columns = [*counts, "all"] + (["site"] if any("site" in e for e in policies.values())
                                   else [])
     n_all = next((e["all"].get("n") for e in policies.values() if e["all"].get("n")), None)
-    ticks = [f"{g}\n(n={counts[g]})" if g in counts else
-             (f"all\n(n={n_all})" if g == "all" and n_all else
-              "site-\nweighted" if g == "site" else g) for g in columns]
+    ticks = {"all": f"all\n(n={n_all})" if n_all else "all", "site": "site-\nweighted",
+             **{g: f"{g}\n(n={n})" for g, n in counts.items()}}  # a regime's name first
     fig = plt.figure(figsize=(max(9.0, 1.3 * len(columns) + 2.5), 8.0))
     grid = fig.add_gridspec(2, 2, height_ratios=(3, 2))
     ax = fig.add_subplot(grid[0, :])
@@ -114,7 +104,7 @@ def scorecard_figure(plt: Any, sc: Mapping[str, Any], meta: Mapping[str, Any]) -
             for v in (e[g].get("mean"), *(e[g].get("ci") or ())) if v is not None]
     ax.set_ylim(1.3 * min(min(ends, default=0.0), -1.0) - 0.5,
                 10.0 * max(max(ends, default=1.0), 1.0))  # room above 1 for the legend
-    ax.set_xticks(range(len(columns)), ticks, fontsize=8)
+    ax.set_xticks(range(len(columns)), [ticks[g] for g in columns], fontsize=8)
     for i in range(1, len(columns)):
         ax.axvline(i - 0.5, color="0.85", lw=0.6)
     ax.set_xlim(-0.5, len(columns) - 0.5)
@@ -141,7 +131,7 @@ def scorecard_figure(plt: Any, sc: Mapping[str, Any], meta: Mapping[str, Any]) -
                           xytext=(5, 3), fontsize=7)
         cost = entry.get("cost")
         if _errorbar(ax_c, j, cost, **style[name]):
-            limit = cost.get("limit") if cost.get("limit") is not None else limit
+            limit = limit if cost.get("limit") is None else cost["limit"]
             over = cost.get("episodes_over_limit")
             if over is not None and entry["all"].get("n"):
                 ax_c.annotate(f"{over}/{entry['all']['n']} over", (j, cost["mean"]),
