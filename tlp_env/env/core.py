@@ -163,6 +163,9 @@ class TLPEnv(StepParts, LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
     | ``wave_ramp`` | 30.0 | wave ramp [s]; None keeps ``config.numerics.ramp_duration`` |
     | ``tendon_loads`` | ``"all"`` | the paper's load case: ``"all"``, ``"hull"`` or int k |
     | ``render_mode`` | None | ``"rgb_array"`` (matplotlib) or ``"human"`` (rerun viewer) |
+    | ``task`` | ``"v0"`` | ``"v0"``, ``"v1"``, ``"v2"``: observation, reward and cost |
+    | ``sensor_noise`` | 0.0 | multiplier [-] of each instrument's noise (0: exact readings) |
+    | ``sensor_delay`` | 0.0 | delay of every reading [s], whole control steps |
 
     ``reset(options={"sea_state": SeaState(...)})`` (or a dict of SeaState fields) pins the
     sea state; ``info["sea_state"]`` (reset) reports it as a dict of SeaState fields.
@@ -184,6 +187,8 @@ class TLPEnv(StepParts, LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
       site climate :class:`~tlp_env.sea.climate.SiteClimate` (storms, eddy onsets and
       decays, gusts), one hour long, the anemometer in the observation, a reward and cost
       of the watch circle (docs/env.md, "v1"). v0 is unchanged.
+    * v2 (``task="v2"``, :class:`~tlp_env.env.v2.TLPEnvV2`): reward and cost apart, fatigue,
+      noisy sensors, drawn coefficients (docs/env.md, "v2").
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": list(RENDER_MODES), "render_fps": 1}
@@ -225,7 +230,7 @@ class TLPEnv(StepParts, LoggerInterface, gym.Env[np.ndarray, np.ndarray]):
         :param wave_ramp: wave ramp duration [s], >= 0; None keeps the config's.
         :param tendon_loads: load case ``"all"``, ``"hull"`` or int ``k``.
         :param render_mode: None, ``"rgb_array"`` or ``"human"``.
-        :param task: ``"v0"`` or ``"v1"``: the observation table, reward and cost (docs/env.md).
+        :param task: ``"v0"``, ``"v1"`` or ``"v2"``: observation table, reward, cost (docs/env.md).
         :param sensor_noise: multiplier [-] (>= 0, <= 100) of each instrument's noise
             (``ObservationEntry.noise``); 0 (default): exact readings.
         :param sensor_delay: delay of every reading [s], a whole number of control steps
