@@ -145,17 +145,8 @@ def step_fields(telemetry: Mapping[str, Any], *, step: int, episode: int,
         Used to flatten non-array actions and observations.
     """
     tel = telemetry
-    fields: dict[str, Any] = {
-        "time": float(tel["time"]),
-        "step": int(step),
-        "episode": int(episode),
-        "reward": float(reward),
-        "terminated": bool(terminated),
-        "truncated": bool(truncated),
-        "failure": str(tel.get("failure") or ""),
-        "action": flat_numbers(action, action_space),
-        "observation": flat_numbers(observation, observation_space),
-    }
+    fields = _step_result(tel["time"], tel.get("failure"), step, episode, action, observation,
+                          reward, terminated, truncated, action_space, observation_space)
     keys = tuple(tel)
     plan = _PLANS.get(keys) or _plan(keys)
     for key in plan[0]:
@@ -170,6 +161,30 @@ def step_fields(telemetry: Mapping[str, Any], *, step: int, episode: int,
     fields["reward_terms"] = terms
     fields["extra"] = extra
     return fields
+
+
+def _step_result(time: Any, failure: Any, step: int, episode: int, action: Any,
+                 observation: Any, reward: float, terminated: bool, truncated: bool,
+                 action_space: gym.Space | None, observation_space: gym.Space | None
+                 ) -> dict[str, Any]:
+    """The ``Step`` fields that come from ``step()`` and the episode, with the time [s] and
+    the failure (None or "" for none) of the telemetry."""
+    return {"time": float(time), "step": int(step), "episode": int(episode),
+            "reward": float(reward), "terminated": bool(terminated),
+            "truncated": bool(truncated), "failure": str(failure or ""),
+            "action": flat_numbers(action, action_space),
+            "observation": flat_numbers(observation, observation_space)}
+
+
+def _message(fields: Mapping[str, Any], terms: Mapping[str, float],
+             extra: Mapping[str, float]) -> Any:
+    """A ``tlp_env.telemetry.Step`` of its scalar ``fields`` and its two maps (filled entry by
+    entry: protobuf's map keyword arguments go through a slow generic ``update``)."""
+    msg = schemas.Step(**fields)
+    for target, entries in ((msg.reward_terms, terms), (msg.extra, extra)):
+        for key, value in entries.items():
+            target[key] = value
+    return msg
 
 
 def _applied(fields: dict[str, Any], applied: Any) -> None:
@@ -247,13 +262,8 @@ class StepEncoder:
         scalars, flags, terms, extra = self._names
         p_scalars, p_flags, p_terms, p_extra = self._pick
         failure = values[self._failure] if self._failure is not None else None
-        fields: dict[str, Any] = {
-            "time": float(values[self._time]), "step": int(step), "episode": int(episode),
-            "reward": float(reward), "terminated": bool(terminated),
-            "truncated": bool(truncated), "failure": str(failure or ""),
-            "action": flat_numbers(action, action_space),
-            "observation": flat_numbers(observation, observation_space),
-        }
+        fields = _step_result(values[self._time], failure, step, episode, action, observation,
+                              reward, terminated, truncated, action_space, observation_space)
         fields.update(zip(scalars, map(float, p_scalars(values)), strict=True))
         fields.update(zip(flags, map(bool, p_flags(values)), strict=True))
         term_map = {k: float(v) for k, v in zip(terms, p_terms(values), strict=True)
@@ -270,20 +280,11 @@ class StepEncoder:
                 if len(self._info_getters) < 8:  # (one key set per environment, as a rule)
                     self._info_getters[keys] = getter
             _info_extra(info, getter(values + self._tail), extra_map)
-        msg = schemas.Step(**fields)
-        for target, entries in ((msg.reward_terms, term_map), (msg.extra, extra_map)):
-            for key, value in entries.items():
-                target[key] = value
-        return msg.SerializeToString(), fields
+        return _message(fields, term_map, extra_map).SerializeToString(), fields
 
 
 def step_message(fields: Mapping[str, Any]) -> Any:
-    """A ``tlp_env.telemetry.Step`` of :func:`step_fields` (the maps filled entry by entry:
-    protobuf's map keyword arguments go through a slow generic ``update``)."""
+    """A ``tlp_env.telemetry.Step`` of :func:`step_fields`."""
     kwargs = dict(fields)
     terms, extra = kwargs.pop("reward_terms", {}), kwargs.pop("extra", {})
-    msg = schemas.Step(**kwargs)
-    for target, entries in ((msg.reward_terms, terms), (msg.extra, extra)):
-        for key, value in entries.items():
-            target[key] = value
-    return msg
+    return _message(kwargs, terms, extra)
